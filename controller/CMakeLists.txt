@@ -1,0 +1,1 @@
+# controller: see the issue tracker; targets are added as the piece lands.

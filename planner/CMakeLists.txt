@@ -1,0 +1,1 @@
+# planner: see the issue tracker; targets are added as the piece lands.

@@ -1,0 +1,1 @@
+# supervisor: see the issue tracker; targets are added as the piece lands.
