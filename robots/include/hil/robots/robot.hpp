@@ -75,6 +75,11 @@ class Robot {
   // Generalized operational force of a wrench applied at the tool.
   virtual void wrench_to_operational(const PoseVector& x, const Wrench& w, PoseVector& tau_ext) const = 0;
 
+  // Tool centre point in the base frame, and the operational pose that puts it at p with the
+  // robot's two orientation coordinates set to `angles` (ARROW θz, θx; SPIDER4 φ, ψ).
+  [[nodiscard]] virtual Eigen::Vector3d tool_position(const PoseVector& x) const = 0;
+  virtual void pose_for_tool(const Eigen::Vector3d& p, const Eigen::Vector2d& angles, PoseVector& x) const = 0;
+
   [[nodiscard]] virtual double kinetic_energy(const PoseVector& x, const PoseVector& xd) const = 0;
   [[nodiscard]] virtual double potential_energy(const PoseVector& x) const = 0;
 };
