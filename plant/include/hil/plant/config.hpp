@@ -1,0 +1,84 @@
+#pragma once
+// Configuration of the simulated machine: everything that makes the plant more than the
+// controller's nominal model (friction, parameter mismatch, encoders, saturation, watchdog).
+//
+// A config is plain data. Per-actuator vectors left empty take the robot's defaults
+// (default_plant_config); resolve_plant_config fills them and validates every field against
+// the robot, throwing std::invalid_argument with the field name and the expected value.
+// Not real-time safe: construction only.
+
+#include "hil/robots/robot.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hil::plant {
+
+// Actuator friction, per actuator, in actuator units (N or N·m, at the actuator coordinate
+// q: the output side of a gearhead). The papers neglect it (Saied et al. sec. 2.4, hypothesis 1;
+// Escorcia-Hernández et al. sec. II); the real machine does not:
+//   Γ_f,i = −(viscous_i q̇_i + coulomb_i tanh(q̇_i / velocity_scale_i)).
+// tanh smooths the Coulomb sign so the integrator sees a Lipschitz right-hand side; below
+// velocity_scale the machine creeps instead of sticking (creep speed v_s·atanh(Γ/Γ_c)).
+struct FrictionConfig {
+  bool enabled = true;
+  std::vector<double> viscous;         // N·s/m or N·m·s/rad
+  std::vector<double> coulomb;         // N or N·m
+  std::vector<double> velocity_scale;  // m/s or rad/s
+};
+
+// Encoders: what the controller sees. The true q is rounded to the nearest multiple of the
+// resolution after optional Gaussian noise (σ in counts) is added, so a reading is always an
+// exact multiple of the resolution, as an encoder count is.
+struct EncoderConfig {
+  std::vector<double> resolution;     // m or rad per count, at the actuator coordinate
+  std::vector<double> noise_counts;   // standard deviation of the noise, in counts (0 = none)
+  unsigned long long seed = 1;
+};
+
+// Braking law of the safe stop (and of holding before the first command): per actuator
+//   Γ_brake = sat(Γ_hold(x) − damping ⊙ q̇),  Γ_hold = J (JᵀJ)⁻¹ G(x),  G(x) = h(x, 0),
+// i.e. actuator-space damping on top of a minimum-norm gravity hold, clamped to the force
+// limits. IEC 60204-1 stop category 2: the drives stay powered and hold the stopped machine.
+struct BrakeConfig {
+  std::vector<double> damping;  // N·s/m or N·m·s/rad
+};
+
+struct PlantConfig {
+  std::string robot = "arrow";            // "arrow" or "spider4"
+  std::string parameter_file;             // empty: the shipped robots/<robot>/<robot>.yaml
+  hil::robots::ParameterMismatch mismatch;  // true machine vs nominal model
+  FrictionConfig friction;
+  EncoderConfig encoder;
+  BrakeConfig brake;
+  // Sub-steps of the RK4 integrator per control period. 0 = automatic: the smallest n with
+  // (period/n)·λ_max <= rk4_stiffness_target, λ_max being the fastest friction/brake decay rate
+  // of the mechanism at its home pose (largest eigenvalue of M⁻¹ Jᵀ C J, C the linearized
+  // actuator damping). The smoothed Coulomb term is the stiff part: Γ_c / v_s acts as a damper.
+  int substeps = 0;
+  double rk4_stiffness_target = 0.3;
+  // Safe stop after this many consecutive periods without a command (LinuxCNC hostmot2 rule:
+  // a timeout shorter than 1.5 periods is warned about, since one late sample would trip it).
+  int watchdog_periods = 5;
+  // The machine is reported at rest when every |q̇_i| is below this many encoder counts per period.
+  double rest_counts_per_period = 0.5;
+  // Start pose (operational coordinates); empty = the robot's home.
+  std::vector<double> start_pose;
+};
+
+// Defaults for a robot, with every per-actuator vector filled (see config.cpp for the sources).
+// Throws std::invalid_argument for a robot it does not know.
+PlantConfig default_plant_config(const hil::robots::RobotInfo& info);
+
+// Fills empty per-actuator vectors with the robot's defaults and checks every field.
+// Throws std::invalid_argument naming the field and what was expected.
+PlantConfig resolve_plant_config(const PlantConfig& config, const hil::robots::RobotInfo& info);
+
+// Reads a plant config from YAML. Unknown keys are errors (a typo must not silently fall back to
+// a default). Per-actuator fields accept a list or one number for all actuators. Errors name the
+// file, the line and the field. Sizes are checked later, by resolve_plant_config.
+PlantConfig load_plant_config(const std::string& yaml_file);
+PlantConfig parse_plant_config(const std::string& yaml_text, const std::string& source_name = "<string>");
+
+}  // namespace hil::plant
