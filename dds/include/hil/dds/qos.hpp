@@ -1,0 +1,59 @@
+#pragma once
+// The timing contract of SYSTEM.md as named QoS profiles. This is the only place where QoS
+// values are chosen; the backends translate a QosProfile to their vendor's policies.
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+
+namespace hil::dds {
+
+using Duration = std::chrono::nanoseconds;
+
+enum class Reliability { best_effort, reliable };
+enum class Durability { volatile_, transient_local };
+enum class History { keep_last, keep_all };
+enum class Ownership { shared, exclusive };
+// MANUAL_BY_TOPIC: both vendors' readers notice a killed writer within the lease (AUTOMATIC
+// waited for the 10-20 s participant lease in Fast DDS 2.9; see shared/notes/dds-on-debian12.md).
+enum class Liveliness { automatic, manual_by_topic };
+
+struct QosProfile {
+  Reliability reliability = Reliability::reliable;
+  Durability durability = Durability::volatile_;
+  History history = History::keep_last;
+  std::int32_t depth = 1;
+  std::optional<Duration> deadline;
+  Ownership ownership = Ownership::shared;
+  std::int32_t strength = 0;
+  Liveliness liveliness = Liveliness::automatic;
+  std::optional<Duration> lease;
+};
+
+// How the control loop keeps time; the deadline of the loop topics derives from it.
+struct LoopTiming {
+  Duration period{200'000};                    // ARROW 0.2 ms, SPIDER4 0.4 ms
+  Duration deadline_slack{200'000};            // stated slack on top of one period
+  Duration liveliness_lease{50'000'000};       // a silent controller loses ownership after this
+};
+
+namespace profiles {
+
+// Plant → controllers: one sample per period, missed deadlines counted on both sides.
+QosProfile joint_state(const LoopTiming& timing);
+// Controllers → plant: exclusive ownership; the plant applies the strongest live writer.
+QosProfile torque_command(const LoopTiming& timing, std::int32_t strength);
+// Plant → supervisor, for metrics: nothing may be lost, so the plant is flow-controlled.
+QosProfile plant_truth();
+// Planner → controllers: the whole plan, also for a controller that joins late (a swap).
+QosProfile trajectory();
+// Supervisor → plant.
+QosProfile contact_wrench();
+// Supervisor/tools → every node.
+QosProfile run_control();
+// Every node → supervisor, a few times a second; the writer's lease shows a process has died.
+QosProfile node_status();
+
+}  // namespace profiles
+
+}  // namespace hil::dds

@@ -1,0 +1,140 @@
+#pragma once
+// Plain C++ mirrors of the IDL types in idl/hil.idl: what application code reads and writes.
+// No vendor type is visible here; the backends convert (dds/src/*_convert.hpp), and a static
+// check there keeps the field lists and constants in step with the IDL.
+//
+// Vectors have a fixed capacity equal to the IDL bound, so filling a sample never allocates.
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hil::wire {
+
+inline constexpr int kMaxActuators = 8;   // IDL: sequence<double, 8>
+inline constexpr int kMaxPose = 6;        // IDL: sequence<double, 6>
+inline constexpr int kMaxChunkSamples = 100;
+
+using ActuatorValues = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxActuators, 1>;
+using PoseValues = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxPose, 1>;
+using WrenchValues = Eigen::Matrix<double, 6, 1>;
+
+// Bounds of the IDL strings (string<N>).
+inline constexpr std::size_t kNameLength = 32;
+inline constexpr std::size_t kLawLength = 16;
+inline constexpr std::size_t kVendorLength = 16;
+inline constexpr std::size_t kPlanIdLength = 64;
+inline constexpr std::size_t kArgumentLength = 512;
+inline constexpr std::size_t kMessageLength = 256;
+
+// JointState.flags / PlantTruth.flags (IDL FLAG_*).
+inline constexpr std::uint32_t kFlagSafeStop = 1;
+inline constexpr std::uint32_t kFlagSaturated = 2;
+inline constexpr std::uint32_t kFlagCommandRejected = 4;
+inline constexpr std::uint32_t kFlagCommandHeld = 8;
+inline constexpr std::uint32_t kFlagLockstep = 16;
+
+struct JointState {
+  std::uint64_t sequence_number = 0;
+  double sim_time = 0.0;
+  ActuatorValues positions;
+  ActuatorValues applied_command;
+  std::uint64_t applied_answer = 0;
+  std::string applied_owner;
+  std::uint32_t flags = 0;
+};
+
+struct PlantTruth {
+  std::uint64_t sequence_number = 0;
+  double sim_time = 0.0;
+  PoseValues pose;
+  PoseValues pose_velocity;
+  PoseValues pose_acceleration;
+  ActuatorValues joint_positions;
+  ActuatorValues joint_velocities;
+  ActuatorValues applied_command;
+  WrenchValues contact_wrench = WrenchValues::Zero();
+  std::uint32_t flags = 0;
+};
+
+struct TorqueCommand {
+  std::uint64_t answers_sequence = 0;
+  std::string controller_id;
+  std::string law;
+  std::uint32_t strength = 0;
+  ActuatorValues forces;
+  double compute_time_us = 0.0;
+};
+
+struct TrajectorySample {
+  ActuatorValues q;
+  ActuatorValues qd;
+  ActuatorValues qdd;
+  PoseValues pose;
+  PoseValues pose_velocity;
+  PoseValues pose_acceleration;
+  std::uint32_t gcode_line = 0;
+};
+
+struct TrajectoryChunk {
+  std::uint32_t index = 0;
+  double start_time = 0.0;
+  double step = 0.0;
+  std::uint64_t first_sample = 0;
+  std::vector<TrajectorySample> samples;  // at most kMaxChunkSamples; sample_count on the wire
+  bool last = false;
+  std::string plan_id;
+};
+
+struct ContactWrench {
+  std::uint64_t id = 0;
+  double apply_time = 0.0;
+  double duration = 0.0;
+  std::array<double, 3> force{};
+  std::array<double, 3> torque{};
+  std::string source;
+  bool operator==(const ContactWrench&) const = default;
+};
+
+enum class RunCommandKind : std::int32_t {
+  configure = 0,
+  start,
+  stop,
+  swap,
+  rearm,
+  shutdown,
+  set_strength
+};
+
+struct RunControl {
+  std::uint64_t id = 0;
+  RunCommandKind command = RunCommandKind::configure;
+  std::string target;
+  std::string argument;
+  double value = 0.0;
+  bool operator==(const RunControl&) const = default;
+};
+
+enum class NodeRole : std::int32_t { plant = 0, controller, planner, supervisor, tool };
+enum class NodeState : std::int32_t { starting = 0, ready, running, standby, safe_stop, done, failed };
+
+struct NodeStatus {
+  std::string node;
+  NodeRole role = NodeRole::tool;
+  NodeState state = NodeState::starting;
+  std::string vendor;
+  double sim_time = 0.0;
+  std::uint64_t samples = 0;
+  std::uint32_t offered_deadline_missed = 0;
+  std::uint32_t requested_deadline_missed = 0;
+  std::uint32_t rejected_commands = 0;
+  std::uint32_t late_commands = 0;
+  std::uint32_t saturated_commands = 0;
+  std::string message;
+  bool operator==(const NodeStatus&) const = default;
+};
+
+}  // namespace hil::wire

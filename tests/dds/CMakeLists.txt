@@ -1,0 +1,11 @@
+add_executable(hil_dds_probe dds_probe.cpp)
+target_link_libraries(hil_dds_probe PRIVATE hil_dds CLI11::CLI11 spdlog::spdlog)
+target_compile_options(hil_dds_probe PRIVATE ${HIL_WARNINGS})
+
+foreach(name test_interop test_deadline test_ownership test_loopback)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
+    hil_add_gtest(${name} SOURCES ${name}.cpp LIBS hil_dds hil_subprocess LABELS "dds;integration")
+    target_compile_definitions(${name} PRIVATE HIL_DDS_PROBE="$<TARGET_FILE:hil_dds_probe>")
+    add_dependencies(${name} hil_dds_probe)
+  endif()
+endforeach()
