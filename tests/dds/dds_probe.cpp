@@ -113,11 +113,26 @@ int write_joint_state(dds::Participant& p, int period_ms, int burst_ms, int sile
   return 0;
 }
 
-int write_command(dds::Participant& p, const std::string& id, int strength, int period_ms, int duration_ms,
-                  int raise_after_ms, int raise_to, int lease_ms) {
+struct CommandOptions {
+  std::string id = "probe";
+  int strength = 10;
+  int period_ms = 2;
+  int slack_ms = 100;
+  int duration_ms = 0;
+  int raise_after_ms = 0;
+  int raise_to = 0;
+  int lease_ms = 50;
+  int pause_after_ms = 0;  // stop writing (but stay alive) once, for pause_ms
+  int pause_ms = 0;
+};
+
+int write_command(dds::Participant& p, const CommandOptions& o) {
+  const std::string& id = o.id;
+  const int strength = o.strength, period_ms = o.period_ms, duration_ms = o.duration_ms;
+  const int raise_after_ms = o.raise_after_ms, raise_to = o.raise_to, lease_ms = o.lease_ms;
   dds::LoopTiming timing;
   timing.period = std::chrono::milliseconds(period_ms);
-  timing.deadline_slack = std::chrono::milliseconds(period_ms);
+  timing.deadline_slack = std::chrono::milliseconds(o.slack_ms);
   timing.liveliness_lease = std::chrono::milliseconds(lease_ms);
   auto writer = p.create_writer(dds::topics::torque_command, dds::profiles::torque_command(timing, strength));
   if (!wait_matched(*writer, 20s)) {
@@ -133,12 +148,24 @@ int write_command(dds::Participant& p, const std::string& id, int strength, int 
   const auto start = Clock::now();
   auto next = start;
   bool raised = false;
+  bool paused = false;
   while (duration_ms <= 0 || Clock::now() - start < std::chrono::milliseconds(duration_ms)) {
     if (!raised && raise_after_ms > 0 && Clock::now() - start >= std::chrono::milliseconds(raise_after_ms)) {
       writer->set_strength(raise_to);
       c.strength = static_cast<std::uint32_t>(raise_to);
       raised = true;
       say("RAISED");
+    }
+    if (!paused && o.pause_after_ms > 0 && Clock::now() - start >= std::chrono::milliseconds(o.pause_after_ms)) {
+      paused = true;
+      say("PAUSED");
+      const auto resume = Clock::now() + std::chrono::milliseconds(o.pause_ms);
+      while (Clock::now() < resume) {  // late, but alive: liveliness is asserted, nothing is written
+        writer->assert_liveliness();
+        std::this_thread::sleep_for(std::chrono::milliseconds(std::max(1, lease_ms / 5)));
+      }
+      next = Clock::now();
+      say("RESUMED");
     }
     ++c.answers_sequence;
     writer->write(c);
@@ -171,23 +198,25 @@ int main(int argc, char** argv) {
   js->add_option("--silence-ms", silence_ms);
   js->add_option("--deadline-ms", deadline_ms);
 
-  std::string id = "probe";
-  int strength = 10, duration_ms = 0, raise_after_ms = 0, raise_to = 0, lease_ms = 50;
+  CommandOptions co;
   auto* cmd = app.add_subcommand("write-command", "periodic torque commands under exclusive ownership");
-  cmd->add_option("--id", id);
-  cmd->add_option("--strength", strength);
-  cmd->add_option("--period-ms", period_ms);
-  cmd->add_option("--duration-ms", duration_ms, "0: until killed");
-  cmd->add_option("--raise-after-ms", raise_after_ms);
-  cmd->add_option("--raise-to", raise_to);
-  cmd->add_option("--lease-ms", lease_ms);
+  cmd->add_option("--id", co.id);
+  cmd->add_option("--strength", co.strength);
+  cmd->add_option("--period-ms", co.period_ms);
+  cmd->add_option("--slack-ms", co.slack_ms, "deadline = period + slack");
+  cmd->add_option("--duration-ms", co.duration_ms, "0: until killed");
+  cmd->add_option("--raise-after-ms", co.raise_after_ms);
+  cmd->add_option("--raise-to", co.raise_to);
+  cmd->add_option("--lease-ms", co.lease_ms);
+  cmd->add_option("--pause-after-ms", co.pause_after_ms);
+  cmd->add_option("--pause-ms", co.pause_ms);
 
   CLI11_PARSE(app, argc, argv);
   try {
     auto participant = dds::Participant::create(dds::parse_vendor(vendor), {dds::default_domain_id(), "hil-probe"});
     if (*all) return write_all(*participant, seed, count, linger_ms);
     if (*js) return write_joint_state(*participant, period_ms, burst_ms, silence_ms, deadline_ms);
-    if (*cmd) return write_command(*participant, id, strength, period_ms, duration_ms, raise_after_ms, raise_to, lease_ms);
+    if (*cmd) return write_command(*participant, co);
   } catch (const std::exception& e) {
     spdlog::error("probe: {}", e.what());
     return 3;

@@ -1,0 +1,91 @@
+// A missed DEADLINE is detected on both sides, counted and surfaced as an event, in each
+// vendor and across vendors. Bounds are generous: the machine is shared and noisy.
+
+#include "dds_test_support.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <regex>
+
+namespace hil::test {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+struct Pair {
+  Vendor writer;
+  Vendor reader;
+};
+
+long count_in(const std::string& line) {
+  static const std::regex re("offered_deadline_missed=([0-9]+)");
+  std::smatch m;
+  return std::regex_search(line, m, re) ? std::stol(m[1]) : -1;
+}
+
+class Deadline : public ::testing::TestWithParam<Pair> {};
+
+TEST_P(Deadline, MissedOnBothSidesWhenTheWriterFallsSilent) {
+  const Pair pair = GetParam();
+  const int domain = test_domain(120, static_cast<int>(pair.writer) * 2 + static_cast<int>(pair.reader));
+  auto participant = dds::Participant::create(pair.reader, {domain, "deadline-reader"});
+  dds::QosProfile q;
+  q.reliability = dds::Reliability::reliable;
+  q.history = dds::History::keep_last;
+  q.depth = 8;
+  q.deadline = 50ms;
+  std::atomic<int> events{0};
+  auto reader = participant->create_reader(dds::topics::joint_state, q, [&](const dds::Event& e) {
+    if (e.kind == dds::EventKind::requested_deadline_missed) ++events;
+  });
+  // 10 ms period against a 50 ms deadline for 600 ms, then 600 ms of silence (about 12 periods
+  // of the deadline).
+  auto probe = start_probe(pair.writer, domain,
+                           {"write-joint-state", "--period-ms", "10", "--burst-ms", "600", "--silence-ms", "600",
+                            "--deadline-ms", "50"});
+  std::uint64_t received = 0;
+  std::uint64_t missed_during_burst = 0;
+  bool burst_over = false;
+  const auto end = Clock::now() + 30s;
+  while (!burst_over && Clock::now() < end) {
+    wire::JointState s;
+    while (reader->take(s)) {
+      ++received;
+      if (s.flags == wire::kFlagSafeStop) {
+        burst_over = true;
+        missed_during_burst = reader->status().requested_deadline_missed;
+      }
+    }
+    reader->wait(20ms);
+  }
+  ASSERT_TRUE(burst_over) << probe.transcript();
+  const auto burst_line = probe.wait_for_line("BURST_DONE", 10s);
+  const auto silence_line = probe.wait_for_line("SILENCE_DONE", 10s);
+  ASSERT_TRUE(burst_line && silence_line) << probe.transcript();
+  const std::uint64_t missed_total = reader->status().requested_deadline_missed;
+
+  EXPECT_GE(received, 30U);
+  // While samples flowed every 10 ms, a 50 ms deadline is rarely missed (scheduling hiccups only).
+  EXPECT_LE(missed_during_burst, 3U);
+  EXPECT_LE(count_in(*burst_line), 3);
+  // During 600 ms of silence, about 12 deadlines pass on each side.
+  EXPECT_GE(missed_total - missed_during_burst, 6U);
+  EXPECT_GE(count_in(*silence_line) - count_in(*burst_line), 6);
+  EXPECT_GE(events.load(), 1);
+  ASSERT_EQ(probe.wait(10s).value_or(-1), 0);
+}
+
+std::string pair_name(const ::testing::TestParamInfo<Pair>& info) {
+  return vendor_name(info.param.writer) + "_to_" + vendor_name(info.param.reader);
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, Deadline,
+                         ::testing::Values(Pair{Vendor::fastdds, Vendor::fastdds},
+                                           Pair{Vendor::cyclonedds, Vendor::cyclonedds},
+                                           Pair{Vendor::fastdds, Vendor::cyclonedds},
+                                           Pair{Vendor::cyclonedds, Vendor::fastdds}),
+                         pair_name);
+
+}  // namespace
+}  // namespace hil::test
