@@ -1,5 +1,9 @@
 #include "hil/planner/plan.hpp"
 
+#include <spdlog/spdlog.h>
+
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -238,6 +242,7 @@ class SegmentBuilder {
           for (std::size_t k = (i > 0 ? i - 1 : 0); k <= std::min(n - 1, i + 1); ++k) refine[k] = true;
         }
       }
+      spdlog::trace("planner refine {}: moves {}..{}, {} spans, worst span {} deviates {} m (move {}, u {})", iter, a, b, n, worst, dev[worst], refs[worst + 1].move, refs[worst + 1].u);
       if (!any) break;
       const int line = prog_.moves[static_cast<std::size_t>(refs[worst + 1].move)].line;
       if (iter >= kMaxRefinements) {

@@ -60,6 +60,37 @@ NaturalCubicSpline::NaturalCubicSpline(const std::vector<Eigen::Vector3d>& point
     s.c = M[i] / 2.0;
     s.d = (M[i + 1] - M[i]) / (6.0 * h[i]);
   }
+  // Panels for the arc length: double until the span length settles.
+  panels_.resize(n - 1);
+  panel_first_.resize(n - 1);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const int span = static_cast<int>(i);
+    int m = 1;
+    double coarse = gauss_legendre(span, 0.0, h[i]);
+    while (m < 1024) {
+      double fine = 0.0;
+      for (int k = 0; k < 2 * m; ++k) fine += gauss_legendre(span, h[i] * k / (2 * m), h[i] * (k + 1) / (2 * m));
+      const bool settled = std::abs(fine - coarse) <= 1e-14 * fine;
+      coarse = fine;
+      m *= 2;
+      if (settled) break;
+    }
+    panels_[i] = m;
+    panel_first_[i] = panel_start_length_.size();
+    double acc = 0.0;
+    for (int k = 0; k < m; ++k) {
+      panel_start_length_.push_back(acc);
+      acc += gauss_legendre(span, h[i] * k / m, h[i] * (k + 1) / m);
+    }
+  }
+}
+
+double NaturalCubicSpline::gauss_legendre(int i, double t0, double t1) const noexcept {
+  const double half = 0.5 * (t1 - t0);
+  const double mid = 0.5 * (t1 + t0);
+  double sum = 0.0;
+  for (std::size_t k = 0; k < kNodes.size(); ++k) sum += kWeights[k] * first(i, mid + half * kNodes[k]).norm();
+  return half * sum;
 }
 
 Eigen::Vector3d NaturalCubicSpline::position(int i, double t) const noexcept {
@@ -79,10 +110,11 @@ Eigen::Vector3d NaturalCubicSpline::third(int i, double /*t*/) const noexcept {
 }
 
 double NaturalCubicSpline::arc_length(int i, double t) const noexcept {
-  const double half = 0.5 * t;
-  double sum = 0.0;
-  for (std::size_t k = 0; k < kNodes.size(); ++k) sum += kWeights[k] * first(i, half * (kNodes[k] + 1.0)).norm();
-  return half * sum;
+  const auto si = static_cast<std::size_t>(i);
+  const int m = panels_[si];
+  const double w = spans_[si].h / m;
+  const int k = std::clamp(static_cast<int>(t / w), 0, m - 1);
+  return panel_start_length_[panel_first_[si] + static_cast<std::size_t>(k)] + gauss_legendre(i, k * w, t);
 }
 
 double NaturalCubicSpline::parameter_at_length(int i, double s, double span_length) const noexcept {
