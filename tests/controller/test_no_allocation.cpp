@@ -1,0 +1,118 @@
+// step() and track() of every law perform no heap allocation: global operator new is replaced
+// by a counting one for this executable.
+#include "hil/controller/arrow_pid.hpp"
+#include "hil/controller/spider4_laws.hpp"
+#include "linear_test_robot.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(size == 0 ? 1 : size);
+}
+void* operator new[](std::size_t size, const std::nothrow_t& t) noexcept { return operator new(size, t); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace hil::controller {
+namespace {
+
+using testing::LinearTestRobot;
+
+// Runs many owned steps and standby samples and returns the allocations they made.
+long allocations_during(const ControlLaw& law, const Eigen::MatrixXd& J, int samples) {
+  auto state = law.make_state();
+  const int m = static_cast<int>(J.cols());
+  Reference r;
+  r.x = PoseVector::Zero(m);
+  r.xd = PoseVector::Zero(m);
+  r.xdd = PoseVector::Zero(m);
+  Measurement meas;
+  ActuatorVector applied = ActuatorVector::Zero(J.rows());
+  const long before = g_allocations.load();
+  for (int k = 0; k < samples; ++k) {
+    const double t = k * law.sample_period();
+    for (int j = 0; j < m; ++j) {
+      r.x[j] = 0.01 * std::sin(3.0 * t + j);
+      r.xd[j] = 0.03 * std::cos(3.0 * t + j);
+      r.xdd[j] = -0.09 * std::sin(3.0 * t + j);
+    }
+    r.q.noalias() = J * r.x;
+    r.qd.noalias() = J * r.xd;
+    r.qdd.noalias() = J * r.xdd;
+    meas.time_s = t;
+    meas.q = r.q;
+    meas.q.array() += 1e-4 * std::cos(5.0 * t);
+    if (k % 2 == 0) {
+      applied = law.step(*state, meas, r).force;
+    } else {
+      law.track(*state, meas, r, applied);
+    }
+  }
+  law.reset(*state);
+  return g_allocations.load() - before;
+}
+
+TEST(NoAllocation, CounterSeesAllocations) {
+  const long before = g_allocations.load();
+  auto* p = new double[16];
+  delete[] p;
+  EXPECT_EQ(g_allocations.load() - before, 1);
+}
+
+TEST(NoAllocation, ArrowLaws) {
+  Eigen::MatrixXd J(8, 5);
+  J.setRandom();
+  const LinearTestRobot robot("arrow", J, Eigen::MatrixXd::Identity(5, 5) * 10.0, Eigen::VectorXd::Ones(5), 2e-4, 2500.0);
+  ArrowPidGains g;
+  g.kp = ActuatorVector::Constant(8, 1e5);
+  g.ki = ActuatorVector::Constant(8, 1e5);
+  g.kd = ActuatorVector::Constant(8, 100.0);
+  g.k_awp = ActuatorVector::Constant(8, 1e-3);
+  g.velocity_filter_cutoff_hz = 500.0;
+  for (bool ff : {false, true}) {
+    g.feedforward = ff;
+    const ArrowPidLaw law(robot, g);
+    EXPECT_EQ(allocations_during(law, J, 20000), 0) << law.name();
+  }
+}
+
+TEST(NoAllocation, Spider4Laws) {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(6, 5);
+  J.block<4, 3>(0, 0).setRandom();
+  J(4, 3) = J(5, 4) = 1.0;
+  const LinearTestRobot robot("spider4", J, Eigen::MatrixXd::Identity(5, 5) * 30.0, Eigen::VectorXd::Ones(5), 4e-4, 3100.0);
+  for (const char* name : {"pid", "pid_ff", "rise", "rise_ff", "rise_ff_ag"}) {
+    Spider4Gains g;
+    const std::string law_name = name;
+    g.feedback = law_name.starts_with("rise") ? Spider4Feedback::rise : Spider4Feedback::pid;
+    g.feedforward = law_name.find("ff") != std::string::npos;
+    g.adaptive = law_name == "rise_ff_ag";
+    for (int i = 0; i < 4; ++i) g.positioning[static_cast<size_t>(i)] = true;
+    for (ActuatorVector* v : {&g.kp, &g.ki, &g.kd, &g.lambda1, &g.beta, &g.ks_bar, &g.ks_min, &g.lambda2_bar,
+                              &g.lambda2_min, &g.wrist_kp, &g.wrist_kd}) {
+      v->setConstant(6, 1.0);
+    }
+    const Spider4Law law(robot, g, law_name);
+    EXPECT_EQ(allocations_during(law, J, 20000), 0) << name;
+  }
+}
+
+}  // namespace
+}  // namespace hil::controller
