@@ -1,5 +1,6 @@
 #include "hil/planner/trajectory_stream.hpp"
 
+#include <Eigen/LU>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>

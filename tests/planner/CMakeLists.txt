@@ -6,3 +6,5 @@ target_compile_definitions(test_planner_gcode PRIVATE HIL_SHARED_PROGRAMS_DIR="$
 
 hil_add_gtest(test_planner_plan SOURCES test_plan.cpp LIBS hil_planner LABELS unit planner)
 target_compile_definitions(test_planner_plan PRIVATE HIL_SHARED_PROGRAMS_DIR="${HIL_SHARED_PROGRAMS_DIR}")
+
+hil_add_gtest(test_planner_trajectory SOURCES test_trajectory.cpp LIBS hil_planner LABELS unit planner)
