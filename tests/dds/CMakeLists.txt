@@ -9,3 +9,12 @@ foreach(name test_interop test_deadline test_ownership test_loopback)
     add_dependencies(${name} hil_dds_probe)
   endif()
 endforeach()
+
+add_test(NAME dds_loopback_only
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loopback_only.sh $<TARGET_FILE:test_interop> $<TARGET_FILE:hil_dds_probe>)
+set_tests_properties(dds_loopback_only PROPERTIES LABELS "dds;integration;netns" TIMEOUT 120 RUN_SERIAL TRUE)
+
+# Benchmark, not a test: prints round-trip figures for the README.
+add_executable(hil_bench_roundtrip bench_roundtrip.cpp)
+target_link_libraries(hil_bench_roundtrip PRIVATE hil_dds hil_subprocess CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+target_compile_options(hil_bench_roundtrip PRIVATE ${HIL_WARNINGS})

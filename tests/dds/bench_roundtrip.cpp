@@ -1,0 +1,278 @@
+// Round-trip benchmark (not a test): a joint state goes out, a torque command answering it
+// comes back from a separate process, for every vendor pairing, at a fixed rate and flat out;
+// and, as the floor, a raw UDP ping-pong of the same payload size over loopback.
+//
+//   hil_bench_roundtrip [--count N] [--rate-hz R] [--json FILE]
+
+#include "hil/dds/participant.hpp"
+#include "hil/supervisor/subprocess.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <cstdio>
+#include <fstream>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace {
+
+using namespace hil;
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+// The payload of a SPIDER4 joint state: 6 positions and 6 applied commands.
+constexpr int kActuators = 6;
+
+dds::LoopTiming bench_timing() {
+  dds::LoopTiming t;
+  t.period = 400us;
+  t.deadline_slack = 10ms;  // the benchmark measures latency; deadlines are not its subject
+  t.liveliness_lease = 1s;
+  return t;
+}
+
+void say(const std::string& s) {
+  std::printf("%s\n", s.c_str());
+  std::fflush(stdout);
+}
+
+// The controller side: answers each joint state from the middleware's callback thread.
+int run_echo(dds::Vendor vendor) {
+  auto participant = dds::Participant::create(vendor, {dds::default_domain_id(), "bench-echo"});
+  auto writer = participant->create_writer(dds::topics::torque_command, dds::profiles::torque_command(bench_timing(), 10));
+  std::unique_ptr<dds::Reader<wire::JointState>> reader;
+  wire::JointState state;
+  wire::TorqueCommand command;
+  command.controller_id = "bench-echo";
+  command.law = "echo";
+  command.forces.setZero(kActuators);
+  std::mutex mutex;
+  reader = participant->create_reader(dds::topics::joint_state, dds::profiles::joint_state(bench_timing()), {}, [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!reader) return;
+    while (reader->take(state)) {
+      command.answers_sequence = state.sequence_number;
+      writer->write(command);
+    }
+  });
+  say("READY");
+  for (;;) ::pause();  // until the benchmark kills us
+}
+
+int run_udp_echo(int port) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) return 2;
+  say("READY");
+  char buf[2048];
+  for (;;) {
+    sockaddr_in from{};
+    socklen_t len = sizeof from;
+    const ssize_t n = ::recvfrom(fd, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&from), &len);
+    if (n <= 0) break;
+    ::sendto(fd, buf, static_cast<size_t>(n), 0, reinterpret_cast<sockaddr*>(&from), len);
+  }
+  return 0;
+}
+
+struct Stats {
+  std::string name;
+  std::size_t samples = 0;
+  std::size_t lost = 0;
+  double p50 = 0, p99 = 0, p999 = 0, max = 0;
+};
+
+Stats summarize(std::string name, std::vector<double> us, std::size_t lost) {
+  Stats s;
+  s.name = std::move(name);
+  s.samples = us.size();
+  s.lost = lost;
+  if (us.empty()) return s;
+  std::sort(us.begin(), us.end());
+  const auto at = [&](double q) { return us[std::min(us.size() - 1, static_cast<std::size_t>(q * (us.size() - 1)))]; };
+  s.p50 = at(0.50);
+  s.p99 = at(0.99);
+  s.p999 = at(0.999);
+  s.max = us.back();
+  return s;
+}
+
+// The plant side of one pairing: N round trips, paced at `rate_hz` (0: flat out).
+Stats ping_dds(dds::Vendor plant, dds::Vendor controller, int count, double rate_hz, const std::string& exe) {
+  supervisor::Subprocess echo({exe, "--echo", std::string(dds::to_string(controller))});
+  if (!echo.wait_for_line("READY", 20s)) throw std::runtime_error("echo process did not start");
+  auto participant = dds::Participant::create(plant, {dds::default_domain_id(), "bench-ping"});
+  auto writer = participant->create_writer(dds::topics::joint_state, dds::profiles::joint_state(bench_timing()));
+  std::vector<Clock::time_point> arrival(static_cast<std::size_t>(count));
+  std::vector<std::atomic<bool>> arrived(static_cast<std::size_t>(count));
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::unique_ptr<dds::Reader<wire::TorqueCommand>> reader;
+  wire::TorqueCommand answer;
+  reader = participant->create_reader(
+      dds::topics::torque_command, dds::profiles::torque_command(bench_timing(), 0), {}, [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!reader) return;
+        while (reader->take(answer)) {
+          const auto k = static_cast<std::size_t>(answer.answers_sequence);
+          if (k < arrival.size()) {
+            arrival[k] = Clock::now();
+            arrived[k].store(true);
+          }
+        }
+        cv.notify_one();
+      });
+  // Discovery both ways before timing anything.
+  const auto discovery_end = Clock::now() + 20s;
+  while ((writer->status().matched_readers < 1 || reader->status().matched_writers < 1) &&
+         Clock::now() < discovery_end) {
+    std::this_thread::sleep_for(5ms);
+  }
+  wire::JointState state;
+  state.positions.setConstant(kActuators, 0.1);
+  state.applied_command.setConstant(kActuators, 1.0);
+  state.applied_owner = "bench";
+  // Warm-up until answers come back (both directions matched), then 200 more; none counted.
+  std::atomic<std::uint64_t> warm_answers{0};
+  const auto warm_end = Clock::now() + 20s;
+  for (int i = 0; warm_answers.load() < 200 && Clock::now() < warm_end; ++i) {
+    const auto seq = static_cast<std::uint64_t>(count + i);
+    state.sequence_number = seq;
+    writer->write(state);
+    std::unique_lock<std::mutex> lock(mutex);
+    if (cv.wait_for(lock, 5ms, [&] { return answer.answers_sequence == seq; })) ++warm_answers;
+  }
+  if (warm_answers.load() < 200) throw std::runtime_error("no answers from the echo process");
+  std::vector<Clock::time_point> sent(static_cast<std::size_t>(count));
+  const auto period = rate_hz > 0 ? std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_hz))
+                                  : Clock::duration::zero();
+  auto next = Clock::now();
+  for (int k = 0; k < count; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (rate_hz > 0) {
+      next += period;
+      std::this_thread::sleep_until(next);
+    }
+    state.sequence_number = static_cast<std::uint64_t>(k);
+    sent[i] = Clock::now();
+    writer->write(state);
+    if (rate_hz <= 0) {
+      std::unique_lock<std::mutex> lock(mutex);
+      cv.wait_for(lock, 1s, [&] { return arrived[i].load(); });
+    }
+  }
+  std::this_thread::sleep_for(500ms);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    reader.reset();
+  }
+  std::vector<double> us;
+  std::size_t lost = 0;
+  for (std::size_t i = 0; i < sent.size(); ++i) {
+    if (!arrived[i].load()) {
+      ++lost;
+      continue;
+    }
+    us.push_back(std::chrono::duration<double, std::micro>(arrival[i] - sent[i]).count());
+  }
+  const std::string name = std::string(dds::to_string(plant)) + " -> " + std::string(dds::to_string(controller)) +
+                           (rate_hz > 0 ? " @" + std::to_string(static_cast<int>(rate_hz)) + " Hz" : " flat out");
+  return summarize(name, std::move(us), lost);
+}
+
+Stats ping_udp(int count, double rate_hz, const std::string& exe) {
+  const int port = 17000 + static_cast<int>(::getpid() % 1000);
+  supervisor::Subprocess echo({exe, "--udp-echo", std::to_string(port)});
+  if (!echo.wait_for_line("READY", 10s)) throw std::runtime_error("udp echo did not start");
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  timeval tv{1, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  // Same payload as the DDS joint state sample (serialized size of the message plus RTPS headers
+  // aside): 8+8+4+6*8+4+6*8+8+4+5+4 bytes of fields.
+  std::vector<char> payload(148, 'x');
+  std::vector<double> us;
+  std::size_t lost = 0;
+  const auto period = rate_hz > 0 ? std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_hz))
+                                  : Clock::duration::zero();
+  auto next = Clock::now();
+  char buf[2048];
+  for (int k = 0; k < count; ++k) {
+    if (rate_hz > 0) {
+      next += period;
+      std::this_thread::sleep_until(next);
+    }
+    const auto t0 = Clock::now();
+    ::sendto(fd, payload.data(), payload.size(), 0, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+    if (::recv(fd, buf, sizeof buf, 0) <= 0) {
+      ++lost;
+      continue;
+    }
+    us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
+  }
+  ::close(fd);
+  return summarize(std::string("raw UDP loopback") + (rate_hz > 0 ? " @" + std::to_string(static_cast<int>(rate_hz)) + " Hz" : " flat out"),
+                   std::move(us), lost);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Round trip joint state -> torque command between two processes, every vendor pairing"};
+  int count = 20000;
+  double rate_hz = 2500.0;
+  std::string json_path;
+  std::string echo_vendor;
+  int udp_port = 0;
+  app.add_option("--count", count, "round trips per pairing and mode")->check(CLI::PositiveNumber);
+  app.add_option("--rate-hz", rate_hz, "fixed rate (SPIDER4: 2500)")->check(CLI::PositiveNumber);
+  app.add_option("--json", json_path, "also write the figures here");
+  app.add_option("--echo", echo_vendor, "internal: run the answering side");
+  app.add_option("--udp-echo", udp_port, "internal: run the UDP floor's answering side");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (!echo_vendor.empty()) return run_echo(dds::parse_vendor(echo_vendor));
+    if (udp_port != 0) return run_udp_echo(udp_port);
+
+    const std::string exe = "/proc/self/exe";
+    std::vector<Stats> all;
+    const dds::Vendor F = dds::Vendor::fastdds, C = dds::Vendor::cyclonedds;
+    for (double rate : {rate_hz, 0.0}) {
+      all.push_back(ping_udp(count, rate, exe));
+      for (auto [plant, controller] : {std::pair{F, F}, std::pair{C, C}, std::pair{F, C}, std::pair{C, F}}) {
+        all.push_back(ping_dds(plant, controller, count, rate, exe));
+      }
+    }
+    std::printf("\n%-34s %8s %6s %9s %9s %9s %9s\n", "pair (plant -> controller)", "samples", "lost", "p50 us",
+                "p99 us", "p99.9 us", "max us");
+    nlohmann::json out = nlohmann::json::array();
+    for (const Stats& s : all) {
+      std::printf("%-34s %8zu %6zu %9.1f %9.1f %9.1f %9.1f\n", s.name.c_str(), s.samples, s.lost, s.p50, s.p99, s.p999,
+                  s.max);
+      out.push_back({{"pair", s.name}, {"samples", s.samples}, {"lost", s.lost}, {"p50_us", s.p50},
+                     {"p99_us", s.p99}, {"p999_us", s.p999}, {"max_us", s.max}});
+    }
+    if (!json_path.empty()) std::ofstream(json_path) << out.dump(2) << "\n";
+  } catch (const std::exception& e) {
+    spdlog::error("bench_roundtrip: {}", e.what());
+    return 1;
+  }
+  return 0;
+}
