@@ -1,7 +1,5 @@
 #include "hil/planner/plan.hpp"
 
-#include <spdlog/spdlog.h>
-
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -72,6 +70,7 @@ constexpr int kCheckGrid = 16;      // deviation/curvature checks per span
 constexpr int kMaxRefinements = 40;
 constexpr double kMinSpan = 1e-7;   // m: spans are not split below this
 constexpr double kMinMoveLength = 1e-9;
+constexpr double kMaxMoveLength = 10.0;  // m; both robots' workspaces are under 1 m
 
 struct PointRef {
   int move;
@@ -242,7 +241,6 @@ class SegmentBuilder {
           for (std::size_t k = (i > 0 ? i - 1 : 0); k <= std::min(n - 1, i + 1); ++k) refine[k] = true;
         }
       }
-      spdlog::trace("planner refine {}: moves {}..{}, {} spans, worst span {} deviates {} m (move {}, u {})", iter, a, b, n, worst, dev[worst], refs[worst + 1].move, refs[worst + 1].u);
       if (!any) break;
       const int line = prog_.moves[static_cast<std::size_t>(refs[worst + 1].move)].line;
       if (iter >= kMaxRefinements) {
@@ -322,6 +320,10 @@ std::shared_ptr<const Plan> plan_program(const GcodeProgram& program, const Plan
   const double corner = o.corner_angle_deg * std::numbers::pi / 180.0;
   std::vector<ProgramMove> moves;
   for (const ProgramMove& mv : program.moves) {
+    if (!(mv.length() <= kMaxMoveLength)) {
+      throw PlanError(program.source, mv.line, "a move longer than " + std::to_string(kMaxMoveLength) +
+                                                   " m: no machine here reaches that far");
+    }
     if (mv.length() < kMinMoveLength) continue;
     if (mv.kind != MoveKind::rapid && mv.feed * o.feed_override > l.max_feed * (1.0 + 1e-12)) {
       std::ostringstream os;
