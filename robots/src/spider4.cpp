@@ -114,7 +114,7 @@ Spider4::Spider4(const Spider4Parameters& nominal, const ParameterMismatch& mism
   info_.cartesian_dims = 3;
 }
 
-void Spider4::chain_states(const Eigen::Vector3d& plate, std::array<ChainState, 4>& chains) const {
+void Spider4::chain_states(const Eigen::Vector3d& plate, std::array<ChainState, 4>& chains) const noexcept {
   const double L = params_.rear_arm_length;
   const double l = params_.forearm_length;
   for (int i = 0; i < kChains; ++i) {
@@ -135,28 +135,28 @@ void Spider4::chain_states(const Eigen::Vector3d& plate, std::array<ChainState, 
   }
 }
 
-Eigen::Vector3d Spider4::elbow_position(int chain, double q) const {
+Eigen::Vector3d Spider4::elbow_position(int chain, double q) const noexcept {
   return base_pivot_[chain] + params_.rear_arm_length * (std::cos(q) * radial_[chain] + std::sin(q) * kAxisZ);
 }
 
-Eigen::Vector3d Spider4::plate_joint_position(int chain, const Eigen::Vector3d& plate) const {
+Eigen::Vector3d Spider4::plate_joint_position(int chain, const Eigen::Vector3d& plate) const noexcept {
   return plate + plate_offset_[chain];
 }
 
-void Spider4::plate_inverse_kinematics(const Eigen::Vector3d& plate, Spider4ChainVector& q) const {
+void Spider4::plate_inverse_kinematics(const Eigen::Vector3d& plate, Spider4ChainVector& q) const noexcept {
   std::array<ChainState, 4> chains;
   chain_states(plate, chains);
   for (int i = 0; i < kChains; ++i) q[i] = chains[i].q;
 }
 
-void Spider4::parallel_inverse_jacobian(const Eigen::Vector3d& plate, Spider4ParallelJacobian& Jp) const {
+void Spider4::parallel_inverse_jacobian(const Eigen::Vector3d& plate, Spider4ParallelJacobian& Jp) const noexcept {
   std::array<ChainState, 4> chains;
   chain_states(plate, chains);
   for (int i = 0; i < kChains; ++i) Jp.row(i) = chains[i].forearm.transpose() / chains[i].lever;
 }
 
 void Spider4::parallel_inverse_jacobian_derivative(const Eigen::Vector3d& plate, const Eigen::Vector3d& plate_velocity,
-                                                   Spider4ParallelJacobian& Jpd) const {
+                                                   Spider4ParallelJacobian& Jpd) const noexcept {
   const double L = params_.rear_arm_length;
   std::array<ChainState, 4> chains;
   chain_states(plate, chains);
@@ -170,7 +170,7 @@ void Spider4::parallel_inverse_jacobian_derivative(const Eigen::Vector3d& plate,
   }
 }
 
-void Spider4::pseudo_inverse_jacobian(const Eigen::Vector3d& plate, Spider4PseudoInverseJacobian& H) const {
+void Spider4::pseudo_inverse_jacobian(const Eigen::Vector3d& plate, Spider4PseudoInverseJacobian& H) const noexcept {
   Spider4ParallelJacobian Jp;
   parallel_inverse_jacobian(plate, Jp);
   const Eigen::Matrix3d JtJ = Jp.transpose() * Jp;
@@ -178,7 +178,7 @@ void Spider4::pseudo_inverse_jacobian(const Eigen::Vector3d& plate, Spider4Pseud
 }
 
 void Spider4::pseudo_inverse_jacobian_derivative(const Eigen::Vector3d& plate, const Eigen::Vector3d& plate_velocity,
-                                                 Spider4PseudoInverseJacobian& Hd) const {
+                                                 Spider4PseudoInverseJacobian& Hd) const noexcept {
   Spider4ParallelJacobian Jp, Jpd;
   parallel_inverse_jacobian(plate, Jp);
   parallel_inverse_jacobian_derivative(plate, plate_velocity, Jpd);
@@ -188,14 +188,14 @@ void Spider4::pseudo_inverse_jacobian_derivative(const Eigen::Vector3d& plate, c
   Hd = JtJ_inv * Jpd.transpose() - JtJ_inv * (Jpd.transpose() * Jp + Jp.transpose() * Jpd) * H;
 }
 
-void Spider4::rear_arm_gravity(const Spider4ChainVector& q, Spider4ChainVector& G) const {
+void Spider4::rear_arm_gravity(const Spider4ChainVector& q, Spider4ChainVector& G) const noexcept {
   // ∂/∂q_i of V_rfa = g m_rfa,i cos q_i (rear-arm and half-forearm heights are ∝ cos q_i sin α_i
   // with eq. 1's angle convention). Eq. 5 prints +g M_rfa cos q; see README "Inconsistencies".
   for (int i = 0; i < kChains; ++i) G[i] = -params_.gravity * gravity_moment_[i] * std::sin(q[i]);
 }
 
 void Spider4::joint_space_dynamics(const Eigen::Vector3d& plate, const Eigen::Vector3d& plate_velocity,
-                                   Spider4JointDynamics& out) const {
+                                   Spider4JointDynamics& out) const noexcept {
   Spider4ParallelJacobian Jp;
   parallel_inverse_jacobian(plate, Jp);
   const Eigen::Matrix3d JtJ_inv = (Jp.transpose() * Jp).inverse();
@@ -213,7 +213,7 @@ void Spider4::joint_space_dynamics(const Eigen::Vector3d& plate, const Eigen::Ve
 }
 
 void Spider4::joint_space_torque(const Eigen::Vector3d& plate, const Eigen::Vector3d& plate_velocity,
-                                 const Eigen::Vector3d& plate_acceleration, Spider4ChainVector& torque) const {
+                                 const Eigen::Vector3d& plate_acceleration, Spider4ChainVector& torque) const noexcept {
   Spider4ParallelJacobian Jp, Jpd;
   parallel_inverse_jacobian(plate, Jp);
   parallel_inverse_jacobian_derivative(plate, plate_velocity, Jpd);
@@ -224,7 +224,7 @@ void Spider4::joint_space_torque(const Eigen::Vector3d& plate, const Eigen::Vect
   torque = dyn.mass * qdd + dyn.coriolis * qd + dyn.gravity;
 }
 
-void Spider4::null_space_projector(const Eigen::Vector3d& plate, Spider4ChainMatrix& R_H) const {
+void Spider4::null_space_projector(const Eigen::Vector3d& plate, Spider4ChainMatrix& R_H) const noexcept {
   Spider4ParallelJacobian Jp;
   parallel_inverse_jacobian(plate, Jp);
   R_H = Jp * (Jp.transpose() * Jp).inverse() * Jp.transpose();
@@ -232,7 +232,7 @@ void Spider4::null_space_projector(const Eigen::Vector3d& plate, Spider4ChainMat
 
 // --- Robot interface ---------------------------------------------------------------------------
 
-void Spider4::inverse_kinematics(const PoseVector& x, ActuatorVector& q) const {
+void Spider4::inverse_kinematics(const PoseVector& x, ActuatorVector& q) const noexcept {
   Spider4ChainVector qp;
   plate_inverse_kinematics(x.head<3>(), qp);
   q.resize(kActuators);
@@ -241,7 +241,7 @@ void Spider4::inverse_kinematics(const PoseVector& x, ActuatorVector& q) const {
   q[5] = x[4];
 }
 
-void Spider4::inverse_jacobian(const PoseVector& x, InverseJacobian& J) const {
+void Spider4::inverse_jacobian(const PoseVector& x, InverseJacobian& J) const noexcept {
   Spider4ParallelJacobian Jp;
   parallel_inverse_jacobian(x.head<3>(), Jp);
   J.setZero(kActuators, kDof);
@@ -250,14 +250,14 @@ void Spider4::inverse_jacobian(const PoseVector& x, InverseJacobian& J) const {
   J(5, 4) = 1.0;
 }
 
-void Spider4::inverse_jacobian_derivative(const PoseVector& x, const PoseVector& xd, InverseJacobian& Jd) const {
+void Spider4::inverse_jacobian_derivative(const PoseVector& x, const PoseVector& xd, InverseJacobian& Jd) const noexcept {
   Spider4ParallelJacobian Jpd;
   parallel_inverse_jacobian_derivative(x.head<3>(), xd.head<3>(), Jpd);
   Jd.setZero(kActuators, kDof);
   Jd.topLeftCorner<4, 3>() = Jpd;
 }
 
-void Spider4::dynamics(const PoseVector& x, const PoseVector& xd, OperationalDynamics& out) const {
+void Spider4::dynamics(const PoseVector& x, const PoseVector& xd, OperationalDynamics& out) const noexcept {
   const Eigen::Vector3d plate = x.head<3>();
   const Eigen::Vector3d plate_velocity = xd.head<3>();
   Spider4ParallelJacobian Jp, Jpd;
@@ -281,7 +281,7 @@ void Spider4::dynamics(const PoseVector& x, const PoseVector& xd, OperationalDyn
   // neither gravity nor coupling terms.
 }
 
-void Spider4::wrench_to_operational(const PoseVector& x, const Wrench& w, PoseVector& tau_ext) const {
+void Spider4::wrench_to_operational(const PoseVector& x, const Wrench& w, PoseVector& tau_ext) const noexcept {
   const ToolFrame f = tool_frame(x[3], x[4]);
   const Eigen::Vector3d force = w.head<3>();
   const Eigen::Vector3d torque = w.tail<3>();
@@ -292,13 +292,13 @@ void Spider4::wrench_to_operational(const PoseVector& x, const Wrench& w, PoseVe
   tau_ext[4] = params_.spindle_offset * force.dot(f.d_psi) + torque.dot(f.psi_axis);
 }
 
-Eigen::Vector3d Spider4::tool_position(const PoseVector& x) const {
+Eigen::Vector3d Spider4::tool_position(const PoseVector& x) const noexcept {
   const ToolFrame f = tool_frame(x[3], x[4]);
   // ^oS_S = ^oN_N + A_offset z_o (the ψ axis sits on the ϕ axis) + S_offset t.
   return x.head<3>() + params_.wrist_offset * kAxisZ + params_.spindle_offset * f.direction;
 }
 
-void Spider4::pose_for_tool(const Eigen::Vector3d& p, const Eigen::Vector2d& angles, PoseVector& x) const {
+void Spider4::pose_for_tool(const Eigen::Vector3d& p, const Eigen::Vector2d& angles, PoseVector& x) const noexcept {
   const ToolFrame f = tool_frame(angles[0], angles[1]);
   x.resize(kDof);
   x.head<3>() = p - params_.wrist_offset * kAxisZ - params_.spindle_offset * f.direction;
@@ -306,7 +306,7 @@ void Spider4::pose_for_tool(const Eigen::Vector3d& p, const Eigen::Vector2d& ang
   x[4] = angles[1];
 }
 
-double Spider4::kinetic_energy(const PoseVector& x, const PoseVector& xd) const {
+double Spider4::kinetic_energy(const PoseVector& x, const PoseVector& xd) const noexcept {
   Spider4ParallelJacobian Jp;
   parallel_inverse_jacobian(x.head<3>(), Jp);
   const Eigen::Vector3d plate_velocity = xd.head<3>();
@@ -315,7 +315,7 @@ double Spider4::kinetic_energy(const PoseVector& x, const PoseVector& xd) const 
          0.5 * params_.phi_axis_inertia * xd[3] * xd[3] + 0.5 * params_.psi_axis_inertia * xd[4] * xd[4];
 }
 
-double Spider4::potential_energy(const PoseVector& x) const {
+double Spider4::potential_energy(const PoseVector& x) const noexcept {
   Spider4ChainVector q;
   plate_inverse_kinematics(x.head<3>(), q);
   double v = plate_mass_ * params_.gravity * x[1];

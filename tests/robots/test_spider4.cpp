@@ -605,8 +605,16 @@ TEST_F(Spider4YamlErrors, NameFileAndField) {
     EXPECT_NE(message.find("'" + c.field + "'"), std::string::npos) << message;
   }
   // The line of the offending value is reported.
+  std::ifstream in(shipped_yaml());
+  std::string line;
+  int plate_mass_line = 0;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.rfind("  plate_mass:", 0) == 0) plate_mass_line = n;
+  }
+  ASSERT_GT(plate_mass_line, 0);
   const std::string message = load_with("  plate_mass: 22.76", "  plate_mass: heavy");
-  EXPECT_NE(message.find(path_ + ":"), std::string::npos) << message;
+  EXPECT_NE(message.find(path_ + ":" + std::to_string(plate_mass_line) + ":"), std::string::npos) << message;
+  EXPECT_NE(message.find("heavy"), std::string::npos) << message;
   // A missing field, and a missing file.
   const std::string missing = load_with("  rear_arm_inertia: 1.69", "");
   EXPECT_NE(missing.find("'table_I.rear_arm_inertia'"), std::string::npos) << missing;

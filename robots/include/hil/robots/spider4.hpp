@@ -98,56 +98,56 @@ class Spider4 final : public Robot {
 
   Spider4(const Spider4Parameters& nominal, const ParameterMismatch& mismatch);
 
-  [[nodiscard]] const RobotInfo& info() const override { return info_; }
+  [[nodiscard]] const RobotInfo& info() const noexcept override { return info_; }
   // Nominal parameters with mass/inertia scales applied (attachment offsets are in the geometry).
-  [[nodiscard]] const Spider4Parameters& parameters() const { return params_; }
-  [[nodiscard]] const Eigen::Vector3d& base_pivot(int chain) const { return base_pivot_[chain]; }
-  [[nodiscard]] const Eigen::Vector3d& plate_joint_offset(int chain) const { return plate_offset_[chain]; }
-  [[nodiscard]] const Eigen::Vector3d& chain_direction(int chain) const { return radial_[chain]; }
+  [[nodiscard]] const Spider4Parameters& parameters() const noexcept { return params_; }
+  [[nodiscard]] const Eigen::Vector3d& base_pivot(int chain) const noexcept { return base_pivot_[chain]; }
+  [[nodiscard]] const Eigen::Vector3d& plate_joint_offset(int chain) const noexcept { return plate_offset_[chain]; }
+  [[nodiscard]] const Eigen::Vector3d& chain_direction(int chain) const noexcept { return radial_[chain]; }
 
   // --- Robot interface ---------------------------------------------------------------------------
-  void inverse_kinematics(const PoseVector& x, ActuatorVector& q) const override;
-  void inverse_jacobian(const PoseVector& x, InverseJacobian& J) const override;
-  void inverse_jacobian_derivative(const PoseVector& x, const PoseVector& xd, InverseJacobian& Jd) const override;
-  void dynamics(const PoseVector& x, const PoseVector& xd, OperationalDynamics& out) const override;
-  void wrench_to_operational(const PoseVector& x, const Wrench& w, PoseVector& tau_ext) const override;
-  [[nodiscard]] Eigen::Vector3d tool_position(const PoseVector& x) const override;
-  void pose_for_tool(const Eigen::Vector3d& p, const Eigen::Vector2d& angles, PoseVector& x) const override;
-  [[nodiscard]] double kinetic_energy(const PoseVector& x, const PoseVector& xd) const override;
-  [[nodiscard]] double potential_energy(const PoseVector& x) const override;
+  void inverse_kinematics(const PoseVector& x, ActuatorVector& q) const noexcept override;
+  void inverse_jacobian(const PoseVector& x, InverseJacobian& J) const noexcept override;
+  void inverse_jacobian_derivative(const PoseVector& x, const PoseVector& xd, InverseJacobian& Jd) const noexcept override;
+  void dynamics(const PoseVector& x, const PoseVector& xd, OperationalDynamics& out) const noexcept override;
+  void wrench_to_operational(const PoseVector& x, const Wrench& w, PoseVector& tau_ext) const noexcept override;
+  [[nodiscard]] Eigen::Vector3d tool_position(const PoseVector& x) const noexcept override;
+  void pose_for_tool(const Eigen::Vector3d& p, const Eigen::Vector2d& angles, PoseVector& x) const noexcept override;
+  [[nodiscard]] double kinetic_energy(const PoseVector& x, const PoseVector& xd) const noexcept override;
+  [[nodiscard]] double potential_energy(const PoseVector& x) const noexcept override;
 
   // --- Positioning device (the 4 parallel motors), from the plate position N ----------------------
   // Eq. 1; NaN where the plate is out of reach (Δ_i < 0).
-  void plate_inverse_kinematics(const Eigen::Vector3d& plate, Spider4ChainVector& q) const;
+  void plate_inverse_kinematics(const Eigen::Vector3d& plate, Spider4ChainVector& q) const noexcept;
   // Elbow B_i = A_i + L u_i(q_i), for checks against the closure |C_i − B_i| = l.
-  [[nodiscard]] Eigen::Vector3d elbow_position(int chain, double q) const;
-  [[nodiscard]] Eigen::Vector3d plate_joint_position(int chain, const Eigen::Vector3d& plate) const;
-  void parallel_inverse_jacobian(const Eigen::Vector3d& plate, Spider4ParallelJacobian& Jp) const;
+  [[nodiscard]] Eigen::Vector3d elbow_position(int chain, double q) const noexcept;
+  [[nodiscard]] Eigen::Vector3d plate_joint_position(int chain, const Eigen::Vector3d& plate) const noexcept;
+  void parallel_inverse_jacobian(const Eigen::Vector3d& plate, Spider4ParallelJacobian& Jp) const noexcept;
   void parallel_inverse_jacobian_derivative(const Eigen::Vector3d& plate, const Eigen::Vector3d& plate_velocity,
-                                            Spider4ParallelJacobian& Jpd) const;
+                                            Spider4ParallelJacobian& Jpd) const noexcept;
   // H of eq. 3 and 8: the pseudo-inverse (J_pᵀ J_p)⁻¹ J_pᵀ, so that Ṅ = H q̇ and N̈ = H q̈ + Ḣ q̇.
-  void pseudo_inverse_jacobian(const Eigen::Vector3d& plate, Spider4PseudoInverseJacobian& H) const;
+  void pseudo_inverse_jacobian(const Eigen::Vector3d& plate, Spider4PseudoInverseJacobian& H) const noexcept;
   void pseudo_inverse_jacobian_derivative(const Eigen::Vector3d& plate, const Eigen::Vector3d& plate_velocity,
-                                          Spider4PseudoInverseJacobian& Hd) const;
+                                          Spider4PseudoInverseJacobian& Hd) const noexcept;
   // Eq. 9 terms evaluated at the plate pose/velocity (q = IKM(N), q̇ = J_p Ṅ), as the paper does.
   void joint_space_dynamics(const Eigen::Vector3d& plate, const Eigen::Vector3d& plate_velocity,
-                            Spider4JointDynamics& out) const;
+                            Spider4JointDynamics& out) const noexcept;
   // Eq. 2-9 summed: Γ = Γ_na + Γ_rfa + Γ_act for a plate motion (N, Ṅ, N̈).
   void joint_space_torque(const Eigen::Vector3d& plate, const Eigen::Vector3d& plate_velocity,
-                          const Eigen::Vector3d& plate_acceleration, Spider4ChainVector& torque) const;
+                          const Eigen::Vector3d& plate_acceleration, Spider4ChainVector& torque) const noexcept;
   // R_H of eq. 55 written as the 4×4 projector H⁺H = J_p H onto the torques that move the plate;
   // Γ* = R_H Γ (eq. 56) removes the antagonistic (internal) part.
-  void null_space_projector(const Eigen::Vector3d& plate, Spider4ChainMatrix& R_H) const;
+  void null_space_projector(const Eigen::Vector3d& plate, Spider4ChainMatrix& R_H) const noexcept;
 
   // Joint-side inertia of chain i: I_act·ratio² + I_arm + L² m_fa/2 (eq. 5, 7).
-  [[nodiscard]] double chain_inertia() const { return chain_inertia_; }
+  [[nodiscard]] double chain_inertia() const noexcept { return chain_inertia_; }
   // M_p of eq. 4: m_na + m_ϕ + m_ψ + m_s + 4 m_fa/2.
-  [[nodiscard]] double plate_equivalent_mass() const { return plate_mass_; }
+  [[nodiscard]] double plate_equivalent_mass() const noexcept { return plate_mass_; }
 
  private:
   struct ChainState;  // per-chain kinematic quantities at one plate position
-  void chain_states(const Eigen::Vector3d& plate, std::array<ChainState, 4>& chains) const;
-  void rear_arm_gravity(const Spider4ChainVector& q, Spider4ChainVector& G) const;
+  void chain_states(const Eigen::Vector3d& plate, std::array<ChainState, 4>& chains) const noexcept;
+  void rear_arm_gravity(const Spider4ChainVector& q, Spider4ChainVector& G) const noexcept;
 
   Spider4Parameters params_;
   RobotInfo info_;
