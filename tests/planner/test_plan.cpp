@@ -9,11 +9,18 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <sstream>
 #include <string>
 
 using namespace hil::planner;
 
 namespace {
+
+std::string scientific(double v) {
+  std::ostringstream os;
+  os << std::scientific << v;
+  return os.str();
+}
 
 PlanParameters test_parameters() {
   PlanParameters p;
@@ -166,7 +173,7 @@ TEST(Plan, FeedIsConstantDuringCruise) {
   EXPECT_GT(cruise, 1000);
   EXPECT_LT(worst_speed, 1e-12);
   EXPECT_LT(worst_chord, 1e-6) << "feed error in cruise (chord-measured)";
-  RecordProperty("cruise_feed_error_relative", std::to_string(worst_chord));
+  RecordProperty("cruise_feed_error_relative", scientific(worst_chord));
 }
 
 TEST(Plan, TangentialAccelerationJerkAndNormalAccelerationStayWithinLimits) {
@@ -209,7 +216,7 @@ TEST(Plan, SplineStaysWithinTheStatedToleranceOfTheProgrammedGeometry) {
   }
   EXPECT_LE(worst, params.path.path_tolerance * 1.01) << "independently measured deviation";
   EXPECT_GT(worst, 0.0);
-  RecordProperty("max_deviation_m", std::to_string(worst));
+  RecordProperty("max_deviation_m", scientific(worst));
 }
 
 TEST(Plan, SharpCornersStopTheTool) {
