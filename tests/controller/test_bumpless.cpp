@@ -55,7 +55,9 @@ struct Handover {
   // The standby law's own sample-to-sample change when it runs the scenario by itself: what
   // "one sample's change of reference and measurement" amounts to for that law.
   double standby_change = 0.0;
-  [[nodiscard]] double bound() const { return 2.0 * (owner_change + standby_change) + 1e-9; }
+  // The designed fade of the SPIDER4 wrist hand-over offset over one sample.
+  double offset_fade = 0.0;
+  [[nodiscard]] double bound() const { return 2.0 * (owner_change + standby_change) + offset_fade + 1e-9; }
 };
 
 Handover handover(const ControlLaw& owner, const ControlLaw& standby, const Scenario& sc) {
@@ -73,6 +75,10 @@ Handover handover(const ControlLaw& owner, const ControlLaw& standby, const Scen
     const ActuatorVector alone_now = standby.step(*alone, sc.measurement(k), sc.reference(k)).force;
     if (k > switch_at - 50) h.standby_change = std::max(h.standby_change, (alone_now - alone_previous).norm());
     alone_previous = alone_now;
+  }
+  if (const auto* spider = dynamic_cast<const Spider4Law*>(&standby)) {
+    const auto& st = static_cast<const Spider4Law::State&>(*ss);
+    h.offset_fade = (1.0 - std::exp(-sc.ts / spider->gains().transfer_time_constant_s)) * st.wrist_offset.norm();
   }
   const Command first = standby.step(*ss, sc.measurement(switch_at), sc.reference(switch_at));
   const Command owner_next = owner.step(*so, sc.measurement(switch_at), sc.reference(switch_at));

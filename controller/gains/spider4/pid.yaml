@@ -1,4 +1,10 @@
-# SPIDER4, PID, Table II gains (Escorcia-Hernández et al.).
+# SPIDER4, PID, from Table II (Escorcia-Hernández et al.).
+# Tuned: Table II's gains read as joint-side values leave the simulated machine on its stops
+# (K_P = 160 N·m/rad against ~300 N·m of gravity on q1..q4: PID alone hit the workspace limit and
+# the plant's safe stop). Table II is taken as motor-side gains, the SPIDER4 motors driving
+# through the 1:22 gearhead of sec. IV-A: reflected to the joint (encoder and torque at the
+# gearhead output, as robots/spider4 models them) a torque-per-angle gain scales by 22² = 484:
+#   K_P = 160·484 = 77440, K_I = 80·484 = 38720, K_D = 20·484 = 9680.
 robot: spider4
 law: pid
 # T_s = 0.4 ms (2.5 kHz, sec. IV-A).
@@ -8,9 +14,9 @@ sample_period_s: 0.0004
 velocity_filter_cutoff_hz: 250.0
 positioning:                 # q1..q4, the delta-like positioning device (N·m, rad)
   actuators: [0, 1, 2, 3]
-  kp: 160.0                  # Table II
-  ki: 80.0                   # Table II
-  kd: 20.0                   # Table II
+  kp: 77440.0                # Table II 160 × 484
+  ki: 38720.0                # Table II 80 × 484
+  kd: 9680.0                 # Table II 20 × 484
 wrist:                       # φ, ψ motors: outside the paper's study, a PD (+ the law's feedforward)
   actuators: [4, 5]
   # Critically damped at ω = 60 rad/s on the axis inertias of robots/spider4 (I_φ 0.80, I_ψ 0.25 kg·m²):

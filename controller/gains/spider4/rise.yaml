@@ -1,4 +1,9 @@
-# SPIDER4, standard RISE (eq. 16 with constant gains), Table II gains (Escorcia-Hernández et al.).
+# SPIDER4, standard RISE (eq. 16 with constant gains), from Table II (Escorcia-Hernández et al.).
+# Tuned: Table II's gains read as joint-side values (K_s + 1 = 34 N·m·s/rad) are far too soft for
+# ~300 N·m of gravity on q1..q4 (PID with Table II gains hit the workspace limit). Table II is
+# taken as motor-side gains behind the 1:22 gearhead (sec. IV-A) and reflected to the joint:
+# torque-per-e2 gains scale by 22² = 484 ((K_s + 1)·484 − 1), torques by 22 (β), rates (Λ1, Λ2)
+# are unchanged.
 robot: spider4
 law: rise
 # T_s = 0.4 ms (2.5 kHz, sec. IV-A).
@@ -10,8 +15,8 @@ positioning:
   actuators: [0, 1, 2, 3]
   lambda1: 110.0             # Table II
   lambda2: 1.0               # Table II
-  ks: 33.0                   # Table II
-  beta: 0.5                  # Table II
+  ks: 16455.0                # Table II 33: (33 + 1)·484 − 1
+  beta: 11.0                 # Table II 0.5 × 22
 wrist:                       # φ, ψ motors: outside the paper's study, a PD (+ the law's feedforward)
   actuators: [4, 5]
   # Critically damped at ω = 60 rad/s on the axis inertias of robots/spider4 (I_φ 0.80, I_ψ 0.25 kg·m²):

@@ -1,4 +1,10 @@
-# SPIDER4, RISE FF AG (eq. 14-19), Table II gains (Escorcia-Hernández et al.).
+# SPIDER4, RISE FF AG (eq. 14-19), from Table II (Escorcia-Hernández et al.).
+# Tuned: Table II's gains read as joint-side values (K_s + 1 = 34 N·m·s/rad) are far too soft for
+# ~300 N·m of gravity on q1..q4 (PID with Table II gains hit the workspace limit). Table II is
+# taken as motor-side gains behind the 1:22 gearhead (sec. IV-A) and reflected to the joint:
+# torque-per-e2 gains scale by 22² = 484 ((K_s + 1)·484 − 1), torques by 22 (β), rates (Λ1, Λ2)
+# are unchanged.
+# The adaptive part K̄s |η| is reflected like K_s (× 484); Λ̄2 |η| is a rate and kept.
 robot: spider4
 law: rise_ff_ag
 # T_s = 0.4 ms (2.5 kHz, sec. IV-A).
@@ -10,9 +16,9 @@ positioning:
   actuators: [0, 1, 2, 3]
   lambda1: 110.0             # Table II
   lambda2_bar: 3500.0        # Table II  Λ̄2
-  ks_bar: 3500.0             # Table II  K̄s
-  beta: 0.5                  # Table II
-  k2: 33.0                   # Table II  minimum of K_s(t)
+  ks_bar: 1694000.0          # Table II  K̄s 3500 × 484
+  beta: 11.0                 # Table II 0.5 × 22
+  k2: 16455.0                # Table II 33: (33 + 1)·484 − 1, minimum of K_s(t)
   k3: 1.0                    # Table II  minimum of Λ2(t)
 wrist:                       # φ, ψ motors: outside the paper's study, a PD (+ the law's feedforward)
   actuators: [4, 5]

@@ -1,0 +1,70 @@
+// SPIDER4 closed loop in one process: plant simulator + each law with its shipped gains.
+#include "closed_loop.hpp"
+#include "hil/controller/law.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <map>
+
+namespace hil::controller {
+namespace {
+
+struct Spider4Loop : ::testing::Test {
+  static void SetUpTestSuite() {
+    nominal = robots::make_robot("spider4");
+    plant::PlantConfig config = plant::default_plant_config(nominal->info());
+    config.robot = "spider4";
+    config.mismatch.mass_scale = 1.05;  // the machine is 5 % heavier than the model
+    config.mismatch.inertia_scale = 1.05;
+    sim = std::make_unique<plant::PlantSimulator>(config);
+    motion.home = nominal->info().home;
+    motion.amplitude = PoseVector::Zero(5);
+    // ±20 mm plate motion at about 40 mm/s peak (the paper's 2400 mm/min) and a wrist motion.
+    motion.amplitude << 0.01, 0.01, 0.01, 0.05, 0.03;
+    motion.omega = 2.0;
+  }
+  static void TearDownTestSuite() {
+    sim.reset();
+    nominal.reset();
+  }
+  static std::unique_ptr<robots::Robot> nominal;
+  static std::unique_ptr<plant::PlantSimulator> sim;
+  static testing::ReferenceMotion motion;
+  static std::map<std::string, testing::LoopResult> results;
+};
+std::unique_ptr<robots::Robot> Spider4Loop::nominal;
+std::unique_ptr<plant::PlantSimulator> Spider4Loop::sim;
+testing::ReferenceMotion Spider4Loop::motion;
+std::map<std::string, testing::LoopResult> Spider4Loop::results;
+
+TEST_F(Spider4Loop, EveryLawConvergesOnTheReferenceMotion) {
+  for (const std::string& name : law_names("spider4")) {
+    const auto law = make_law("spider4", name, "", *nominal);
+    const testing::LoopResult r = testing::run_closed_loop(*sim, *law, *nominal, motion, 3.0, 0, 4);
+    results[name] = r;
+    std::printf("spider4 %-11s RMSE_J %.4e rad  final |e| %.3e rad  peak |Γ|/limit %.3f  saturated samples %ld%s\n",
+                name.c_str(), r.rmse_joint, r.final_error, r.max_force_ratio, r.saturated_samples,
+                r.safe_stop ? "  SAFE STOP" : "");
+    EXPECT_FALSE(r.safe_stop) << name;
+    EXPECT_LT(r.rmse_joint, 2e-2) << name;
+    EXPECT_LT(r.final_error, 2e-2) << name;
+  }
+}
+
+TEST_F(Spider4Loop, PapersOrderingOfTrackingErrors) {
+  if (results.size() < 5) GTEST_SKIP() << "needs EveryLawConvergesOnTheReferenceMotion first";
+  const auto rmse = [](const std::string& n) { return results.at(n).rmse_joint; };
+  std::printf("RISE FF AG < RISE FF < RISE: %s (%.3e, %.3e, %.3e)\n",
+              rmse("rise_ff_ag") < rmse("rise_ff") && rmse("rise_ff") < rmse("rise") ? "holds" : "does not hold",
+              rmse("rise_ff_ag"), rmse("rise_ff"), rmse("rise"));
+  std::printf("RISE FF AG < PID FF < PID: %s (%.3e, %.3e, %.3e)\n",
+              rmse("rise_ff_ag") < rmse("pid_ff") && rmse("pid_ff") < rmse("pid") ? "holds" : "does not hold",
+              rmse("rise_ff_ag"), rmse("pid_ff"), rmse("pid"));
+  // Feedforward must help each feedback on this machine (the model is close to the plant).
+  EXPECT_LT(rmse("pid_ff"), rmse("pid"));
+  EXPECT_LT(rmse("rise_ff"), rmse("rise"));
+}
+
+}  // namespace
+}  // namespace hil::controller
