@@ -1,0 +1,99 @@
+// The real-time calls never touch the heap (Drake's limit_malloc idea): every operator new in
+// this executable is counted while a guard is active.
+
+#include "hil/plant/plant.hpp"
+#include "plant_test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <limits>
+#include <new>
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+// GCC sees free() of a pointer from this operator new once both are inlined into a caller and
+// warns of a mismatch; here the pair is matched by construction (malloc/free underneath both).
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+void* operator new(std::size_t size) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return ::operator new(size); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace hil::plant::test {
+namespace {
+
+struct CountAllocations {
+  CountAllocations() {
+    g_allocations = 0;
+    g_counting = true;
+  }
+  ~CountAllocations() { g_counting = false; }
+  [[nodiscard]] long count() const { return g_allocations.load(); }
+};
+
+class PlantNoAlloc : public testing::TestWithParam<std::string> {};
+
+TEST_P(PlantNoAlloc, StepAndCommandsDoNotAllocateInAnyMode) {
+  PlantConfig c;
+  c.robot = GetParam();
+  c.encoder.noise_counts = {0.5};
+  c.mismatch.geometry_offset_m = 1e-4;
+  const PlantSimulator plant(c);
+  PlantState s = plant.initial_state();
+  ActuatorVector force(plant.info().actuators);
+  ActuatorVector nan_cmd = ActuatorVector::Constant(plant.info().actuators, std::numeric_limits<double>::quiet_NaN());
+  ActuatorVector big = 10.0 * plant.info().force_limit;
+  hil::robots::Wrench w = hil::robots::Wrench::Zero();
+  w[2] = 30.0;
+  long allocations = 0;
+  {
+    const CountAllocations guard;
+    plant.set_wrench(s, w);
+    for (int k = 0; k < 50; ++k) plant.step(s);  // holding
+    for (int k = 0; k < 200; ++k) {
+      force.setZero();
+      plant.apply_command(s, force);
+      plant.step(s);
+    }
+    plant.apply_command(s, nan_cmd);
+    plant.apply_command(s, big);
+    plant.step(s);
+    for (int k = 0; k < 50; ++k) plant.step(s);  // watchdog → safe stop, braking
+    plant.request_safe_stop(s);
+    plant.apply_command(s, force);
+    plant.rearm(s);
+    plant.step(s);
+    allocations = guard.count();
+  }
+  EXPECT_EQ(s.mode, PlantMode::Holding);
+  EXPECT_EQ(s.counters.safe_stops, 1u);
+  EXPECT_EQ(allocations, 0);
+}
+
+TEST(PlantNoAllocGuard, CountsAnAllocation) {
+  long n = 0;
+  {
+    const CountAllocations guard;
+    double* volatile p = new double(1.0);  // volatile: the allocation may not be elided
+    n = guard.count();
+    delete p;
+  }
+  EXPECT_EQ(n, 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothRobots, PlantNoAlloc, testing::Values("arrow", "spider4"), param_name);
+
+}  // namespace
+}  // namespace hil::plant::test
