@@ -96,8 +96,9 @@ inline bool to_vendor(const wire::PlantTruth& in, hil_msg_PlantTruth& out, Scrat
   put(out.joint_velocities, in.joint_velocities);
   put(out.applied_command, in.applied_command);
   for (int i = 0; i < 6; ++i) out.contact_wrench[i] = in.contact_wrench[i];
+  out.command_latency_us = in.command_latency_us;
   out.flags = in.flags;
-  return true;
+  return put(out.applied_owner, in.applied_owner);
 }
 inline void from_vendor(const hil_msg_PlantTruth& in, wire::PlantTruth& out) {
   out.sequence_number = in.sequence_number;
@@ -109,6 +110,8 @@ inline void from_vendor(const hil_msg_PlantTruth& in, wire::PlantTruth& out) {
   get(out.joint_velocities, in.joint_velocities);
   get(out.applied_command, in.applied_command);
   for (int i = 0; i < 6; ++i) out.contact_wrench[i] = in.contact_wrench[i];
+  out.command_latency_us = in.command_latency_us;
+  get(out.applied_owner, in.applied_owner);
   out.flags = in.flags;
 }
 
@@ -219,6 +222,7 @@ inline bool to_vendor(const wire::NodeStatus& in, hil_msg_NodeStatus& out, Scrat
   out.rejected_commands = in.rejected_commands;
   out.late_commands = in.late_commands;
   out.saturated_commands = in.saturated_commands;
+  out.matched_writers = in.matched_writers;
   return put(out.node, in.node) && put(out.vendor, in.vendor) && put(out.message, in.message);
 }
 inline void from_vendor(const hil_msg_NodeStatus& in, wire::NodeStatus& out) {
@@ -233,6 +237,7 @@ inline void from_vendor(const hil_msg_NodeStatus& in, wire::NodeStatus& out) {
   out.rejected_commands = in.rejected_commands;
   out.late_commands = in.late_commands;
   out.saturated_commands = in.saturated_commands;
+  out.matched_writers = in.matched_writers;
   get(out.message, in.message);
 }
 

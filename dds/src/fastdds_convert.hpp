@@ -83,8 +83,9 @@ inline bool to_vendor(const wire::PlantTruth& in, hil::msg::PlantTruth& out) {
   put(out.joint_velocities(), in.joint_velocities);
   put(out.applied_command(), in.applied_command);
   for (int i = 0; i < 6; ++i) out.contact_wrench()[static_cast<std::size_t>(i)] = in.contact_wrench[i];
+  out.command_latency_us(in.command_latency_us);
   out.flags(in.flags);
-  return true;
+  return put(out.applied_owner(), in.applied_owner);
 }
 inline void from_vendor(const hil::msg::PlantTruth& in, wire::PlantTruth& out) {
   out.sequence_number = in.sequence_number();
@@ -96,6 +97,8 @@ inline void from_vendor(const hil::msg::PlantTruth& in, wire::PlantTruth& out) {
   get(out.joint_velocities, in.joint_velocities());
   get(out.applied_command, in.applied_command());
   for (int i = 0; i < 6; ++i) out.contact_wrench[i] = in.contact_wrench()[static_cast<std::size_t>(i)];
+  out.command_latency_us = in.command_latency_us();
+  get(out.applied_owner, in.applied_owner());
   out.flags = in.flags();
 }
 
@@ -199,6 +202,7 @@ inline bool to_vendor(const wire::NodeStatus& in, hil::msg::NodeStatus& out) {
   out.rejected_commands(in.rejected_commands);
   out.late_commands(in.late_commands);
   out.saturated_commands(in.saturated_commands);
+  out.matched_writers(in.matched_writers);
   return put(out.node(), in.node) && put(out.vendor(), in.vendor) && put(out.message(), in.message);
 }
 inline void from_vendor(const hil::msg::NodeStatus& in, wire::NodeStatus& out) {
@@ -213,6 +217,7 @@ inline void from_vendor(const hil::msg::NodeStatus& in, wire::NodeStatus& out) {
   out.rejected_commands = in.rejected_commands();
   out.late_commands = in.late_commands();
   out.saturated_commands = in.saturated_commands();
+  out.matched_writers = in.matched_writers();
   get(out.message, in.message());
 }
 

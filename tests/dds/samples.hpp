@@ -50,6 +50,8 @@ inline void make(wire::PlantTruth& s, std::uint64_t seed, int k) {
   fill(s.joint_velocities, 8, seed, k, 9);
   fill(s.applied_command, 6, seed, k, 10);
   for (int i = 0; i < 6; ++i) s.contact_wrench[i] = value(seed, k, 11 + i);
+  s.command_latency_us = value(seed, k, 31);
+  s.applied_owner = text(wire::kNameLength, seed, k + 2);
   s.flags = static_cast<std::uint32_t>(k);
 }
 inline void make(wire::TorqueCommand& s, std::uint64_t seed, int k) {
@@ -110,6 +112,7 @@ inline void make(wire::NodeStatus& s, std::uint64_t seed, int k) {
   s.rejected_commands = 3U + static_cast<std::uint32_t>(k);
   s.late_commands = 4U + static_cast<std::uint32_t>(k);
   s.saturated_commands = 5U + static_cast<std::uint32_t>(k);
+  s.matched_writers = 6U + static_cast<std::uint32_t>(k);
   s.message = text(wire::kMessageLength, seed, k);
 }
 
@@ -158,7 +161,8 @@ inline std::string diff(const wire::JointState& e, const wire::JointState& g) {
 }
 inline std::string diff(const wire::PlantTruth& e, const wire::PlantTruth& g) {
   return Diff() HIL_F(sequence_number) HIL_F(sim_time) HIL_F(pose) HIL_F(pose_velocity) HIL_F(pose_acceleration)
-      HIL_F(joint_positions) HIL_F(joint_velocities) HIL_F(applied_command) HIL_F(contact_wrench) HIL_F(flags)
+      HIL_F(joint_positions) HIL_F(joint_velocities) HIL_F(applied_command) HIL_F(contact_wrench)
+          HIL_F(command_latency_us) HIL_F(applied_owner) HIL_F(flags)
           .str();
 }
 inline std::string diff(const wire::TorqueCommand& e, const wire::TorqueCommand& g) {
@@ -188,7 +192,7 @@ inline std::string diff(const wire::RunControl& e, const wire::RunControl& g) {
 inline std::string diff(const wire::NodeStatus& e, const wire::NodeStatus& g) {
   return Diff() HIL_F(node) HIL_F(role) HIL_F(state) HIL_F(vendor) HIL_F(sim_time) HIL_F(samples)
       HIL_F(offered_deadline_missed) HIL_F(requested_deadline_missed) HIL_F(rejected_commands) HIL_F(late_commands)
-          HIL_F(saturated_commands) HIL_F(message).str();
+          HIL_F(saturated_commands) HIL_F(matched_writers) HIL_F(message).str();
 }
 #undef HIL_F
 

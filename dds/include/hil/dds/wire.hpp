@@ -57,6 +57,8 @@ struct PlantTruth {
   ActuatorValues joint_velocities;
   ActuatorValues applied_command;
   WrenchValues contact_wrench = WrenchValues::Zero();
+  double command_latency_us = 0.0;
+  std::string applied_owner;
   std::uint32_t flags = 0;
 };
 
@@ -133,6 +135,7 @@ struct NodeStatus {
   std::uint32_t rejected_commands = 0;
   std::uint32_t late_commands = 0;
   std::uint32_t saturated_commands = 0;
+  std::uint32_t matched_writers = 0;
   std::string message;
   bool operator==(const NodeStatus&) const = default;
 };

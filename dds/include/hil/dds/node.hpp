@@ -1,0 +1,71 @@
+#pragma once
+// What every bench process has in common: command-line options for the middleware, logging,
+// its status on the wire, the run-control commands addressed to it, and a clean stop on
+// SIGINT/SIGTERM.
+//
+// The run protocol (how the supervisor drives plant, controllers and planner):
+//   1. Each node starts, publishes NodeStatus (state READY once its endpoints exist; the
+//      planner once its whole plan is published) about every 100 ms, and its own settings
+//      come from its command line.
+//   2. The supervisor waits until every expected node is READY and the plant reports as
+//      matched_writers the number of controllers, then sends RUN_START with value = run
+//      duration in simulated seconds. The plant steps until then and reports DONE.
+//   3. RUN_SWAP (target = controller, value = strength) makes that controller raise its
+//      ownership strength; RUN_SET_STRENGTH does the same for any value. RUN_REARM clears a
+//      latched safe stop in the plant. RUN_STOP ends stepping early. RUN_SHUTDOWN: every node
+//      exits cleanly, whether addressed by name or with an empty target.
+
+#include "hil/dds/participant.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <string>
+
+namespace hil::dds {
+
+struct NodeOptions {
+  std::string vendor = "fastdds";
+  int domain_id = default_domain_id();
+  std::string name;
+  std::string log_level = "info";
+};
+
+// Adds --dds, --domain, --name and --log-level to a command line.
+void add_node_options(CLI::App& app, NodeOptions& options, const std::string& default_name);
+
+// spdlog at the requested level, with the node's name in every line, on stderr.
+void setup_logging(const NodeOptions& options);
+
+// Set by SIGINT/SIGTERM once install_stop_handlers() ran.
+void install_stop_handlers();
+[[nodiscard]] bool stop_requested();
+
+class Node {
+ public:
+  Node(const NodeOptions& options, wire::NodeRole role);
+
+  [[nodiscard]] Participant& participant() { return *participant_; }
+  [[nodiscard]] const std::string& name() const { return status_.node; }
+  [[nodiscard]] Vendor vendor() const { return participant_->vendor(); }
+
+  // The node's status, filled in by its loop; publish() sends it if 100 ms passed since the
+  // last one or the state changed (force: always).
+  wire::NodeStatus& status() { return status_; }
+  void publish_status(bool force = false);
+
+  // Next run-control command addressed to this node (by name) or to every node (empty target).
+  bool next_command(wire::RunControl& out);
+
+ private:
+  std::unique_ptr<Participant> participant_;
+  std::unique_ptr<Writer<wire::NodeStatus>> status_writer_;
+  std::unique_ptr<Reader<wire::RunControl>> control_reader_;
+  wire::NodeStatus status_;
+  wire::NodeState last_published_state_ = wire::NodeState::starting;
+  std::chrono::steady_clock::time_point last_publish_{};
+};
+
+}  // namespace hil::dds
