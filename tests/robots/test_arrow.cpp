@@ -253,6 +253,31 @@ TEST(Arrow, BiasIsLagrangianOfTheKineticAndPotentialEnergy) {
   }
 }
 
+// The plate's Coriolis/centrifugal force must carry no power beyond ½ ẊᵀṀ_PẊ (Lagrange). The
+// code's Λ_c does; eq. 17's Λ_c as printed (ours without the θ̇z factor) does not.
+TEST(Arrow, PrintedCoriolisIsNotEnergyConsistent) {
+  const ArrowRobot robot(shipped());
+  Uniform u(41);
+  ArrowParallelModuleDynamics pm, pp, pn;
+  for (int n = 0; n < 50; ++n) {
+    const PoseVector x = random_pose(robot, u);
+    PoseVector v = random_velocity(u);
+    v[3] = u(0.5, 3.0) * (n % 2 == 0 ? 1 : -1);
+    robot.parallel_module_dynamics(x, v, pm);
+    const double eps = 1e-6;
+    robot.parallel_module_dynamics(x + eps * v, v, pp);
+    robot.parallel_module_dynamics(x - eps * v, v, pn);
+    const Eigen::Matrix4d Mdot = (pp.platform_mass - pn.platform_mass) / (2 * eps);
+    const Eigen::Vector4d X = v.head<4>();
+    const double lagrange_power = 0.5 * X.dot(Mdot * X);
+    EXPECT_NEAR(X.dot(pm.coriolis * X), lagrange_power, 1e-7 * (1 + std::abs(lagrange_power)));
+    const Eigen::Matrix4d printed = pm.coriolis / v[3];
+    if (std::abs(lagrange_power) > 1e-3 && std::abs(std::abs(v[3]) - 1.0) > 0.2) {
+      EXPECT_GT(std::abs(X.dot(printed * X) - lagrange_power), 0.1 * std::abs(lagrange_power));
+    }
+  }
+}
+
 TEST(Arrow, ForwardDynamicsReturnsTheMotionTheInverseDynamicsWasAskedFor) {
   const ArrowRobot robot(shipped());
   Uniform u(29);
