@@ -1,6 +1,7 @@
 // step() and track() of every law perform no heap allocation: global operator new is replaced
 // by a counting one for this executable.
 #include "hil/controller/arrow_pid.hpp"
+#include "hil/controller/law.hpp"
 #include "hil/controller/spider4_laws.hpp"
 #include "linear_test_robot.hpp"
 
@@ -111,6 +112,38 @@ TEST(NoAllocation, Spider4Laws) {
     }
     const Spider4Law law(robot, g, law_name);
     EXPECT_EQ(allocations_during(law, J, 20000), 0) << name;
+  }
+}
+
+// The same on the real models with the shipped gains: the models' kinematics and dynamics,
+// which the feedforward and the projections call every sample, must not allocate either.
+TEST(NoAllocation, RealModelsAndShippedGains) {
+  for (const char* robot_name : {"arrow", "spider4"}) {
+    const auto robot = robots::make_robot(robot_name);
+    for (const std::string& name : law_names(robot_name)) {
+      const auto law = make_law(robot_name, name, "", *robot);
+      auto state = law->make_state();
+      Reference r;
+      r.x = robot->info().home;
+      r.xd = PoseVector::Zero(r.x.size());
+      r.xdd = PoseVector::Zero(r.x.size());
+      r.xd[0] = 0.02;
+      r.xdd[1] = 0.1;
+      robots::actuator_motion(*robot, r.x, r.xd, r.xdd, r.q, r.qd, r.qdd);
+      Measurement m{0.0, r.q};
+      ActuatorVector applied = ActuatorVector::Zero(r.q.size());
+      const long before = g_allocations.load();
+      for (int k = 0; k < 5000; ++k) {
+        m.time_s = k * law->sample_period();
+        m.q[0] = r.q[0] + 1e-6 * (k % 5);
+        if (k % 2 == 0) {
+          applied = law->step(*state, m, r).force;
+        } else {
+          law->track(*state, m, r, applied);
+        }
+      }
+      EXPECT_EQ(g_allocations.load() - before, 0) << robot_name << " " << name;
+    }
   }
 }
 
