@@ -93,7 +93,7 @@ struct ArrowRobot::ChainScalars {
   double q = 0;
 };
 
-void ArrowRobot::chain_scalars(const PoseVector& x, int i, ChainScalars& s) const {
+void ArrowRobot::chain_scalars(const PoseVector& x, int i, ChainScalars& s) const noexcept {
   const ArrowChain& ch = params_.chains[static_cast<std::size_t>(i)];
   const double c = std::cos(x[3]);
   const double sn = std::sin(x[3]);
@@ -213,7 +213,7 @@ void ArrowRobot::compute_workspace() {
   info_.home << 0.5 * (x_range.min + x_range.max), y0, 0.0, 0.0, 0.0;
 }
 
-void ArrowRobot::inverse_kinematics(const PoseVector& x, ActuatorVector& q) const {
+void ArrowRobot::inverse_kinematics(const PoseVector& x, ActuatorVector& q) const noexcept {
   q.resize(kArrowActuators);
   ChainScalars s;
   for (int i = 0; i < kArrowChains; ++i) {
@@ -224,7 +224,7 @@ void ArrowRobot::inverse_kinematics(const PoseVector& x, ActuatorVector& q) cons
   q[7] = -x[4];
 }
 
-void ArrowRobot::parallel_module_jacobian(const PoseVector& x, ArrowJm& Jm) const {
+void ArrowRobot::parallel_module_jacobian(const PoseVector& x, ArrowJm& Jm) const noexcept {
   // Eq. 13 reduced with L_i = w u_i − h e_z, n_i = a u_i − h e_z, μ_i = u_i × e_z, for which
   // e_zᵀ(L_i×μ_i) = −w and e_zᵀ(n_i×μ_i) = −a; equivalently ∂q_i/∂X of eq. 7.
   ChainScalars s;
@@ -241,7 +241,7 @@ void ArrowRobot::parallel_module_jacobian(const PoseVector& x, ArrowJm& Jm) cons
 }
 
 void ArrowRobot::parallel_module_jacobian_derivative(const PoseVector& x, const PoseVector& xd,
-                                                     ArrowJm& Jm_dot) const {
+                                                     ArrowJm& Jm_dot) const noexcept {
   ChainScalars s;
   const double theta_dot = xd[3];
   for (int i = 0; i < kArrowChains; ++i) {
@@ -267,7 +267,7 @@ void ArrowRobot::parallel_module_jacobian_derivative(const PoseVector& x, const 
   }
 }
 
-void ArrowRobot::parallel_module_jacobian_pinv(const PoseVector& x, ArrowJmPinv& Jm_star) const {
+void ArrowRobot::parallel_module_jacobian_pinv(const PoseVector& x, ArrowJmPinv& Jm_star) const noexcept {
   ArrowJm Jm;
   parallel_module_jacobian(x, Jm);
   // Eq. 14 with J_m of full column rank: J_m* = (J_mᵀ J_m)⁻¹ J_mᵀ.
@@ -275,7 +275,7 @@ void ArrowRobot::parallel_module_jacobian_pinv(const PoseVector& x, ArrowJmPinv&
   Jm_star = JtJ.ldlt().solve(Jm.transpose());
 }
 
-void ArrowRobot::inverse_jacobian(const PoseVector& x, InverseJacobian& J) const {
+void ArrowRobot::inverse_jacobian(const PoseVector& x, InverseJacobian& J) const noexcept {
   ArrowJm Jm;
   parallel_module_jacobian(x, Jm);
   J.setZero(kArrowActuators, kArrowDof);
@@ -284,14 +284,14 @@ void ArrowRobot::inverse_jacobian(const PoseVector& x, InverseJacobian& J) const
   J(7, 4) = -1.0;
 }
 
-void ArrowRobot::inverse_jacobian_derivative(const PoseVector& x, const PoseVector& xd, InverseJacobian& Jd) const {
+void ArrowRobot::inverse_jacobian_derivative(const PoseVector& x, const PoseVector& xd, InverseJacobian& Jd) const noexcept {
   ArrowJm Jm_dot;
   parallel_module_jacobian_derivative(x, xd, Jm_dot);
   Jd.setZero(kArrowActuators, kArrowDof);
   Jd.topLeftCorner<6, 4>() = Jm_dot;
 }
 
-void ArrowRobot::chain_states(const PoseVector& x, ArrowChainStates& chains) const {
+void ArrowRobot::chain_states(const PoseVector& x, ArrowChainStates& chains) const noexcept {
   ChainScalars s;
   for (int i = 0; i < kArrowChains; ++i) {
     chain_scalars(x, i, s);
@@ -318,7 +318,7 @@ void ArrowRobot::chain_states(const PoseVector& x, ArrowChainStates& chains) con
 }
 
 void ArrowRobot::parallel_module_jacobian_factors(const PoseVector& x, ArrowPmForces& Jq_diagonal,
-                                                  ArrowJm& Jx) const {
+                                                  ArrowJm& Jx) const noexcept {
   ArrowChainStates st;
   chain_states(x, st);
   for (int i = 0; i < kArrowChains; ++i) {
@@ -335,7 +335,7 @@ void ArrowRobot::parallel_module_jacobian_factors(const PoseVector& x, ArrowPmFo
   }
 }
 
-ArrowSingularityMargins ArrowRobot::singularity_margins(const PoseVector& x) const {
+ArrowSingularityMargins ArrowRobot::singularity_margins(const PoseVector& x) const noexcept {
   ArrowChainStates st;
   chain_states(x, st);
   std::array<double, kArrowChains> L_mu{}, n_mu{}, m_x{}, L_z{};
@@ -362,7 +362,7 @@ ArrowSingularityMargins ArrowRobot::singularity_margins(const PoseVector& x) con
 }
 
 void ArrowRobot::parallel_module_dynamics(const PoseVector& x, const PoseVector& xd,
-                                          ArrowParallelModuleDynamics& out) const {
+                                          ArrowParallelModuleDynamics& out) const noexcept {
   const double c = std::cos(x[3]);
   const double sn = std::sin(x[3]);
   const double theta_dot = xd[3];
@@ -393,7 +393,7 @@ void ArrowRobot::parallel_module_dynamics(const PoseVector& x, const PoseVector&
   out.A_G = mass_llt.solve(out.gravity_force);
 }
 
-void ArrowRobot::dynamics(const PoseVector& x, const PoseVector& xd, OperationalDynamics& out) const {
+void ArrowRobot::dynamics(const PoseVector& x, const PoseVector& xd, OperationalDynamics& out) const noexcept {
   // M ẍ + h = Jᵀ Γ + τ_ext with, for the parallel module (eq. 16-17 with q̈ = J_m Ẍ + J̇_m Ẋ),
   //   M = M_P + J_mᵀ M_a J_m,  h = J_mᵀ M_a J̇_m Ẋ + Λ_c Ẋ − m_P g,
   // and for the turntable (eq. 23-24) I_T θ̈x = Γ_T1 − Γ_T2. This is Lagrange's equation for
@@ -431,7 +431,7 @@ void ArrowRobot::dynamics(const PoseVector& x, const PoseVector& xd, Operational
   out.bias[2] += mP * params_.gravity_mps2;
 }
 
-void ArrowRobot::wrench_to_operational(const PoseVector& x, const Wrench& w, PoseVector& tau_ext) const {
+void ArrowRobot::wrench_to_operational(const PoseVector& x, const Wrench& w, PoseVector& tau_ext) const noexcept {
   // w = (F, N) acts on the platform at the tool tip; the platform's angular velocity is θ̇z e_z
   // (the mechanism reacts the other torque components without work). The reaction (−F, −N)
   // acts on the workpiece at the same point, which turns with θ̇x about the turntable axis
@@ -450,14 +450,14 @@ void ArrowRobot::wrench_to_operational(const PoseVector& x, const Wrench& w, Pos
   tau_ext[4] = -(N.x() + kEx.dot(from_axis.cross(F)));
 }
 
-Eigen::Vector3d ArrowRobot::tool_position(const PoseVector& x) const {
+Eigen::Vector3d ArrowRobot::tool_position(const PoseVector& x) const noexcept {
   const double c = std::cos(x[3]);
   const double sn = std::sin(x[3]);
   const Eigen::Vector3d& t = params_.spindle_offset_m;
   return Eigen::Vector3d(x[0] + c * t.x() - sn * t.y(), x[1] + sn * t.x() + c * t.y(), x[2] + t.z());
 }
 
-void ArrowRobot::pose_for_tool(const Eigen::Vector3d& p, const Eigen::Vector2d& angles, PoseVector& x) const {
+void ArrowRobot::pose_for_tool(const Eigen::Vector3d& p, const Eigen::Vector2d& angles, PoseVector& x) const noexcept {
   const double c = std::cos(angles[0]);
   const double sn = std::sin(angles[0]);
   const Eigen::Vector3d& t = params_.spindle_offset_m;
@@ -465,7 +465,7 @@ void ArrowRobot::pose_for_tool(const Eigen::Vector3d& p, const Eigen::Vector2d& 
   x << p.x() - (c * t.x() - sn * t.y()), p.y() - (sn * t.x() + c * t.y()), p.z() - t.z(), angles[0], angles[1];
 }
 
-double ArrowRobot::kinetic_energy(const PoseVector& x, const PoseVector& xd) const {
+double ArrowRobot::kinetic_energy(const PoseVector& x, const PoseVector& xd) const noexcept {
   ArrowJm Jm;
   parallel_module_jacobian(x, Jm);
   const ArrowPmVector xd_pm = xd.head<4>();
@@ -485,12 +485,12 @@ double ArrowRobot::kinetic_energy(const PoseVector& x, const PoseVector& xd) con
   return platform + actuators + turntable;
 }
 
-double ArrowRobot::potential_energy(const PoseVector& x) const {
+double ArrowRobot::potential_energy(const PoseVector& x) const noexcept {
   // Carts and their arm halves move horizontally; the turntable's springs cancel gravity (sec. 2.2.3).
   return platform_mass_ * params_.gravity_mps2 * x[2];
 }
 
-Eigen::Vector2d ArrowRobot::turntable_torques(double theta_x_ddot) const {
+Eigen::Vector2d ArrowRobot::turntable_torques(double theta_x_ddot) const noexcept {
   const double g1 = 0.5 * turntable_inertia_ * theta_x_ddot;  // eq. 24
   return {g1, -g1};
 }

@@ -146,30 +146,30 @@ class ArrowRobot final : public Robot {
   ArrowRobot(const ArrowParameters& parameters, const ParameterMismatch& mismatch = {});
 
   [[nodiscard]] const RobotInfo& info() const override { return info_; }
-  void inverse_kinematics(const PoseVector& x, ActuatorVector& q) const override;
-  void inverse_jacobian(const PoseVector& x, InverseJacobian& J) const override;
-  void inverse_jacobian_derivative(const PoseVector& x, const PoseVector& xd, InverseJacobian& Jd) const override;
-  void dynamics(const PoseVector& x, const PoseVector& xd, OperationalDynamics& out) const override;
-  void wrench_to_operational(const PoseVector& x, const Wrench& w, PoseVector& tau_ext) const override;
-  [[nodiscard]] Eigen::Vector3d tool_position(const PoseVector& x) const override;
-  void pose_for_tool(const Eigen::Vector3d& p, const Eigen::Vector2d& angles, PoseVector& x) const override;
-  [[nodiscard]] double kinetic_energy(const PoseVector& x, const PoseVector& xd) const override;
-  [[nodiscard]] double potential_energy(const PoseVector& x) const override;
+  void inverse_kinematics(const PoseVector& x, ActuatorVector& q) const noexcept override;
+  void inverse_jacobian(const PoseVector& x, InverseJacobian& J) const noexcept override;
+  void inverse_jacobian_derivative(const PoseVector& x, const PoseVector& xd, InverseJacobian& Jd) const noexcept override;
+  void dynamics(const PoseVector& x, const PoseVector& xd, OperationalDynamics& out) const noexcept override;
+  void wrench_to_operational(const PoseVector& x, const Wrench& w, PoseVector& tau_ext) const noexcept override;
+  [[nodiscard]] Eigen::Vector3d tool_position(const PoseVector& x) const noexcept override;
+  void pose_for_tool(const Eigen::Vector3d& p, const Eigen::Vector2d& angles, PoseVector& x) const noexcept override;
+  [[nodiscard]] double kinetic_energy(const PoseVector& x, const PoseVector& xd) const noexcept override;
+  [[nodiscard]] double potential_energy(const PoseVector& x) const noexcept override;
 
   // ---- ARROW-specific, for the controller (x may be the 5-vector or X_PM's 4 leading values) ----
-  void parallel_module_jacobian(const PoseVector& x, ArrowJm& Jm) const;                    // eq. 13
-  void parallel_module_jacobian_derivative(const PoseVector& x, const PoseVector& xd, ArrowJm& Jm_dot) const;
-  void parallel_module_jacobian_pinv(const PoseVector& x, ArrowJmPinv& Jm_star) const;      // eq. 14
+  void parallel_module_jacobian(const PoseVector& x, ArrowJm& Jm) const noexcept;                    // eq. 13
+  void parallel_module_jacobian_derivative(const PoseVector& x, const PoseVector& xd, ArrowJm& Jm_dot) const noexcept;
+  void parallel_module_jacobian_pinv(const PoseVector& x, ArrowJmPinv& Jm_star) const noexcept;      // eq. 14
   // Eq. 13 literally: J_qPM (diagonal, returned as a vector) and J_XPM from the vectors L, μ, n, m.
   void parallel_module_jacobian_factors(const PoseVector& x, ArrowPmForces& Jq_diagonal,
-                                        ArrowJm& Jx) const;
-  void parallel_module_dynamics(const PoseVector& x, const PoseVector& xd, ArrowParallelModuleDynamics& out) const;
+                                        ArrowJm& Jx) const noexcept;
+  void parallel_module_dynamics(const PoseVector& x, const PoseVector& xd, ArrowParallelModuleDynamics& out) const noexcept;
   // Eq. 24: the two turntable torques for a table acceleration θ̈x (gravity cancelled by the springs).
-  [[nodiscard]] Eigen::Vector2d turntable_torques(double theta_x_ddot) const;
+  [[nodiscard]] Eigen::Vector2d turntable_torques(double theta_x_ddot) const noexcept;
   [[nodiscard]] double turntable_inertia() const { return turntable_inertia_; }  // I_T, eq. 23
 
-  void chain_states(const PoseVector& x, ArrowChainStates& chains) const;
-  [[nodiscard]] ArrowSingularityMargins singularity_margins(const PoseVector& x) const;
+  void chain_states(const PoseVector& x, ArrowChainStates& chains) const noexcept;
+  [[nodiscard]] ArrowSingularityMargins singularity_margins(const PoseVector& x) const noexcept;
 
   // Effective (mismatched) parameters and the lumped platform cluster of eq. 17-19.
   [[nodiscard]] const ArrowParameters& parameters() const { return params_; }
@@ -179,7 +179,7 @@ class ArrowRobot final : public Robot {
 
  private:
   struct ChainScalars;  // intermediate values of eq. 3-7 for one chain
-  void chain_scalars(const PoseVector& x, int i, ChainScalars& s) const;
+  void chain_scalars(const PoseVector& x, int i, ChainScalars& s) const noexcept;
   void compute_workspace();
 
   ArrowParameters params_;
