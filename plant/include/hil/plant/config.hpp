@@ -56,10 +56,15 @@ struct PlantConfig {
   // (period/n)·λ_max <= rk4_stiffness_target, λ_max being the fastest friction/brake decay rate
   // of the mechanism at its home pose (largest eigenvalue of M⁻¹ Jᵀ C J, C the linearized
   // actuator damping). The smoothed Coulomb term is the stiff part: Γ_c / v_s acts as a damper.
+  // With the defaults: ARROW λ_max ≈ 1700/s → 2 sub-steps of 0.1 ms; SPIDER4 λ_max ≈ 3300/s →
+  // 5 sub-steps of 0.08 ms. test_plant_energy checks them against 8× finer integration: the joint
+  // positions agree to 0.04 (ARROW) and 0.0003 (SPIDER4) encoder counts over 0.6 s of tracking.
   int substeps = 0;
   double rk4_stiffness_target = 0.3;
   // Safe stop after this many consecutive periods without a command (LinuxCNC hostmot2 rule:
   // a timeout shorter than 1.5 periods is warned about, since one late sample would trip it).
+  // 5 periods = 1 ms on ARROW, 2 ms on SPIDER4. Only accepted commands feed the watchdog, and it
+  // runs only once a first command has been accepted (before that the plant holds the machine).
   int watchdog_periods = 5;
   // The machine is reported at rest when every |q̇_i| is below this many encoder counts per period.
   double rest_counts_per_period = 0.5;
