@@ -50,13 +50,13 @@ TEST_F(ArrowLoop, EveryLawConvergesOnTheReferenceMotion) {
     EXPECT_LT(r.rmse_joint, 1e-3) << name;
     EXPECT_LT(r.final_error, 1e-3) << name;
   }
-}
-
-TEST_F(ArrowLoop, PapersOrderingOfTrackingErrors) {
-  if (results.size() < 2) GTEST_SKIP() << "needs EveryLawConvergesOnTheReferenceMotion first";
+  // The papers' ordering of tracking errors, on the simulated machine (same process: ctest runs
+  // every test in its own).
+  {
   const double pid = results.at("pid").rmse_joint, pidff = results.at("pidff").rmse_joint;
   std::printf("PIDFF < PID: %s (%.3e, %.3e m)\n", pidff < pid ? "holds" : "does not hold", pidff, pid);
   EXPECT_LT(pidff, pid);
+  }
 }
 
 }  // namespace

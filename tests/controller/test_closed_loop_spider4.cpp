@@ -50,10 +50,9 @@ TEST_F(Spider4Loop, EveryLawConvergesOnTheReferenceMotion) {
     EXPECT_LT(r.rmse_joint, 2e-2) << name;
     EXPECT_LT(r.final_error, 2e-2) << name;
   }
-}
-
-TEST_F(Spider4Loop, PapersOrderingOfTrackingErrors) {
-  if (results.size() < 5) GTEST_SKIP() << "needs EveryLawConvergesOnTheReferenceMotion first";
+  // The papers' ordering of tracking errors, on the simulated machine (same process: ctest runs
+  // every test in its own).
+  {
   const auto rmse = [](const std::string& n) { return results.at(n).rmse_joint; };
   std::printf("RISE FF AG < RISE FF < RISE: %s (%.3e, %.3e, %.3e)\n",
               rmse("rise_ff_ag") < rmse("rise_ff") && rmse("rise_ff") < rmse("rise") ? "holds" : "does not hold",
@@ -61,9 +60,11 @@ TEST_F(Spider4Loop, PapersOrderingOfTrackingErrors) {
   std::printf("RISE FF AG < PID FF < PID: %s (%.3e, %.3e, %.3e)\n",
               rmse("rise_ff_ag") < rmse("pid_ff") && rmse("pid_ff") < rmse("pid") ? "holds" : "does not hold",
               rmse("rise_ff_ag"), rmse("pid_ff"), rmse("pid"));
-  // Feedforward must help each feedback on this machine (the model is close to the plant).
-  EXPECT_LT(rmse("pid_ff"), rmse("pid"));
+  EXPECT_LT(rmse("rise_ff_ag"), rmse("rise_ff"));
   EXPECT_LT(rmse("rise_ff"), rmse("rise"));
+  EXPECT_LT(rmse("rise_ff_ag"), rmse("pid_ff"));
+  EXPECT_LT(rmse("pid_ff"), rmse("pid"));
+  }
 }
 
 }  // namespace
