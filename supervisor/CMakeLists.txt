@@ -2,3 +2,29 @@
 add_library(hil_subprocess src/subprocess.cpp)
 target_include_directories(hil_subprocess PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(hil_subprocess PRIVATE ${HIL_WARNINGS})
+
+# The milling contact-force model (transport-free).
+add_library(hil_milling src/milling.cpp)
+target_include_directories(hil_milling PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hil_milling PUBLIC Eigen3::Eigen)
+target_compile_options(hil_milling PRIVATE ${HIL_WARNINGS})
+
+# Scenario files and the papers' error criteria (transport-free).
+add_library(hil_supervisor_core src/scenario.cpp src/metrics.cpp)
+target_include_directories(hil_supervisor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hil_supervisor_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
+target_compile_options(hil_supervisor_core PRIVATE ${HIL_WARNINGS})
+target_compile_definitions(hil_supervisor_core PRIVATE HIL_PROJECT_ROOT="${CMAKE_SOURCE_DIR}")
+
+if(HIL_WITH_DDS)
+  add_executable(hil-supervisor src/supervisor_main.cpp)
+  target_link_libraries(hil-supervisor PRIVATE hil_supervisor_core hil_milling hil_planner hil_dds
+                        CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+  target_compile_options(hil-supervisor PRIVATE ${HIL_WARNINGS})
+
+  add_executable(hil-launch src/launch_main.cpp)
+  target_link_libraries(hil-launch PRIVATE hil_supervisor_core hil_subprocess hil_dds
+                        CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+  target_compile_options(hil-launch PRIVATE ${HIL_WARNINGS})
+  target_compile_definitions(hil-launch PRIVATE HIL_BUILD_DIR="${CMAKE_BINARY_DIR}")
+endif()

@@ -120,6 +120,7 @@ inline bool to_vendor(const wire::TorqueCommand& in, hil_msg_TorqueCommand& out,
   out.strength = in.strength;
   put(out.forces, in.forces);
   out.compute_time_us = in.compute_time_us;
+  put(out.diagnostics, in.diagnostics);
   return put(out.controller_id, in.controller_id) && put(out.law, in.law);
 }
 inline void from_vendor(const hil_msg_TorqueCommand& in, wire::TorqueCommand& out) {
@@ -129,6 +130,7 @@ inline void from_vendor(const hil_msg_TorqueCommand& in, wire::TorqueCommand& ou
   out.strength = in.strength;
   get(out.forces, in.forces);
   out.compute_time_us = in.compute_time_us;
+  get(out.diagnostics, in.diagnostics);
 }
 
 inline bool to_vendor(const wire::TrajectoryChunk& in, hil_msg_TrajectoryChunk& out, Scratch& scratch) {

@@ -107,6 +107,7 @@ inline bool to_vendor(const wire::TorqueCommand& in, hil::msg::TorqueCommand& ou
   out.strength(in.strength);
   put(out.forces(), in.forces);
   out.compute_time_us(in.compute_time_us);
+  put(out.diagnostics(), in.diagnostics);
   return put(out.controller_id(), in.controller_id) && put(out.law(), in.law);
 }
 inline void from_vendor(const hil::msg::TorqueCommand& in, wire::TorqueCommand& out) {
@@ -116,6 +117,7 @@ inline void from_vendor(const hil::msg::TorqueCommand& in, wire::TorqueCommand& 
   out.strength = in.strength();
   get(out.forces, in.forces());
   out.compute_time_us = in.compute_time_us();
+  get(out.diagnostics, in.diagnostics());
 }
 
 inline bool to_vendor(const wire::TrajectoryChunk& in, hil::msg::TrajectoryChunk& out) {

@@ -61,6 +61,7 @@ inline void make(wire::TorqueCommand& s, std::uint64_t seed, int k) {
   s.strength = static_cast<std::uint32_t>(seed % 1000 + 1);
   fill(s.forces, actuators(k), seed, k, 12);
   s.compute_time_us = value(seed, k, 13);
+  fill(s.diagnostics, k == 0 ? wire::kMaxDiagnostics : 8, seed, k, 14);
 }
 inline void make(wire::TrajectoryChunk& s, std::uint64_t seed, int k) {
   s.index = static_cast<std::uint32_t>(k);
@@ -167,7 +168,7 @@ inline std::string diff(const wire::PlantTruth& e, const wire::PlantTruth& g) {
 }
 inline std::string diff(const wire::TorqueCommand& e, const wire::TorqueCommand& g) {
   return Diff() HIL_F(answers_sequence) HIL_F(controller_id) HIL_F(law) HIL_F(strength) HIL_F(forces)
-      HIL_F(compute_time_us).str();
+      HIL_F(compute_time_us) HIL_F(diagnostics).str();
 }
 inline std::string diff(const wire::TrajectorySample& e, const wire::TrajectorySample& g) {
   return Diff() HIL_F(q) HIL_F(qd) HIL_F(qdd) HIL_F(pose) HIL_F(pose_velocity) HIL_F(pose_acceleration)

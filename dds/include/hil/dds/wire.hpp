@@ -21,6 +21,8 @@ inline constexpr int kMaxChunkSamples = 100;
 using ActuatorValues = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxActuators, 1>;
 using PoseValues = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxPose, 1>;
 using WrenchValues = Eigen::Matrix<double, 6, 1>;
+inline constexpr int kMaxDiagnostics = 16;  // IDL: sequence<double, 16>
+using DiagnosticValues = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDiagnostics, 1>;
 
 // Bounds of the IDL strings (string<N>).
 inline constexpr std::size_t kNameLength = 32;
@@ -69,6 +71,7 @@ struct TorqueCommand {
   std::uint32_t strength = 0;
   ActuatorValues forces;
   double compute_time_us = 0.0;
+  DiagnosticValues diagnostics;  // the law's internals, in the order its documentation gives
 };
 
 struct TrajectorySample {

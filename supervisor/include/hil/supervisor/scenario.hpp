@@ -1,0 +1,87 @@
+#pragma once
+// A HIL run as its user writes it (YAML). Every key is checked: an unknown key or a bad value
+// is an error naming the file, the key path and what was expected.
+
+#include <array>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hil::supervisor {
+
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ControllerSpec {
+  std::string name;        // node name on the wire
+  std::string law;         // pid, pidff (ARROW); pid, pid_ff, rise, rise_ff, rise_ff_ag (SPIDER4)
+  int strength = 10;       // exclusive-ownership strength at start
+  std::string dds = "fastdds";
+  std::string gains;       // gains file; empty: the shipped controller/gains/<robot>/<law>.yaml
+};
+
+enum class WrenchKind { step, ramp, impulse, sine };
+
+struct WrenchEvent {
+  WrenchKind kind = WrenchKind::step;
+  double at_s = 0.0;          // simulation time it starts
+  double duration_s = 0.0;    // step/ramp/sine: how long; impulse: its width
+  std::array<double, 3> force_n{};   // step/impulse: value; ramp: final value; sine: amplitude
+  std::array<double, 3> torque_nm{};
+  double frequency_hz = 0.0;  // sine only
+};
+
+struct MillingSpec {
+  bool enabled = false;
+  std::string material = "aluminium_7075";  // a preset of hil::supervisor::milling
+  int teeth = 2;
+  double tool_diameter_mm = 6.0;
+  double max_axial_depth_mm = 20.0;
+  // Stock box in program coordinates (mm): the tool cuts while inside it.
+  std::array<double, 3> stock_min_mm{-1e9, -1e9, -1e9};
+  std::array<double, 3> stock_max_mm{1e9, 1e9, 0.0};
+};
+
+struct SwapSpec {
+  double at_s = 0.0;
+  std::string to;   // controller name
+};
+
+struct Scenario {
+  std::string file;              // where it was read from (for messages)
+  std::string name;
+  std::string robot = "spider4";
+  std::string program;           // G-code path, resolved against the scenario's folder
+  std::optional<double> feed_mm_min;
+  std::string timing = "lockstep";  // lockstep | realtime
+  unsigned long seed = 1;
+  double settle_s = 0.5;         // simulated time after the plan ends
+  std::optional<double> duration_s;  // overrides plan duration + settle
+  double step_timeout_s = 2.0;   // lockstep: an answer later than this is a fault
+  std::string plant_dds = "fastdds";
+  std::string planner_dds = "fastdds";
+  std::string supervisor_dds = "fastdds";
+  std::vector<ControllerSpec> controllers;
+  // Simulated machine.
+  double mass_scale = 1.0;
+  double inertia_scale = 1.0;
+  double geometry_offset_m = 0.0;
+  std::optional<double> encoder_noise_counts;  // standard deviation, in encoder counts
+  std::optional<bool> friction;                // false: friction off
+  MillingSpec milling;
+  std::vector<WrenchEvent> wrenches;
+  std::vector<SwapSpec> swaps;
+};
+
+// Throws ScenarioError. Relative paths in the file are resolved against the file's folder,
+// then against the project root.
+Scenario load_scenario(const std::string& path);
+
+// The shipped default: SPIDER4, RISE FF AG, the milling program at 2400 mm/min, milling on, lockstep.
+std::string default_scenario_path();
+std::string project_root();
+
+}  // namespace hil::supervisor

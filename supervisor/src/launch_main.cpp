@@ -1,0 +1,292 @@
+// hil-launch: one command for a whole HIL run, and the tools that act on a running one.
+//   hil-launch run [SCENARIO.yaml] [--out DIR]
+//   hil-launch swap --to LAW|NAME
+//   hil-launch inject --force FX FY FZ [--torque MX MY MZ] --duration S
+//   hil-launch compare DIR...
+
+#include "hil/dds/node.hpp"
+#include "hil/supervisor/scenario.hpp"
+#include "hil/supervisor/subprocess.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <signal.h>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+namespace {
+
+using namespace hil;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::string exe(const std::string& piece, const std::string& name) {
+  return std::string(HIL_BUILD_DIR) + "/" + piece + "/" + name;
+}
+
+std::string timestamp() {
+  const std::time_t now = std::time(nullptr);
+  std::ostringstream os;
+  os << std::put_time(std::localtime(&now), "%Y%m%d-%H%M%S");
+  return os.str();
+}
+
+std::string fmt_double(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+struct Child {
+  std::string name;
+  std::unique_ptr<supervisor::Subprocess> process;
+};
+
+int run(const std::string& scenario_path, std::string out, int domain, const std::string& log_level) {
+  supervisor::Scenario s;
+  try {
+    s = supervisor::load_scenario(scenario_path);
+  } catch (const supervisor::ScenarioError& e) {
+    std::fprintf(stderr, "hil run: %s\n", e.what());
+    return 2;
+  }
+  if (out.empty()) out = (fs::path(supervisor::project_root()) / "results" / (s.name + "-" + timestamp())).string();
+  fs::create_directories(fs::path(out) / "logs");
+  std::printf("hil run: %s (%s, %s, %s) -> %s\n", s.name.c_str(), s.robot.c_str(), s.controllers.front().law.c_str(),
+              s.timing.c_str(), out.c_str());
+
+  const std::string dom = std::to_string(domain);
+  const auto common = [&](const std::string& vendor, const std::string& name) {
+    return std::vector<std::string>{"--dds", vendor, "--domain", dom, "--name", name, "--log-level", log_level};
+  };
+  const bool wrenches = s.milling.enabled || !s.wrenches.empty();
+  std::vector<std::pair<std::string, std::vector<std::string>>> commands;
+  {
+    std::vector<std::string> a{exe("plant", "hil-plant"), "--robot", s.robot, "--timing", s.timing, "--seed",
+                               std::to_string(s.seed), "--step-timeout", fmt_double(s.step_timeout_s),
+                               "--mass-scale", fmt_double(s.mass_scale), "--inertia-scale",
+                               fmt_double(s.inertia_scale), "--geometry-offset", fmt_double(s.geometry_offset_m)};
+    if (s.encoder_noise_counts) a.insert(a.end(), {"--encoder-noise", fmt_double(*s.encoder_noise_counts)});
+    if (s.friction && !*s.friction) a.push_back("--no-friction");
+    if (wrenches) a.push_back("--wait-wrench-horizon");
+    auto c = common(s.plant_dds, "plant");
+    a.insert(a.end(), c.begin(), c.end());
+    commands.emplace_back("plant", a);
+  }
+  {
+    std::vector<std::string> a{exe("planner", "hil-planner"), "--robot", s.robot, "--program", s.program};
+    if (s.feed_mm_min) a.insert(a.end(), {"--feed-mm-min", fmt_double(*s.feed_mm_min)});
+    auto c = common(s.planner_dds, "planner");
+    a.insert(a.end(), c.begin(), c.end());
+    commands.emplace_back("planner", a);
+  }
+  for (const auto& ctl : s.controllers) {
+    std::vector<std::string> a{exe("controller", "hil-controller"), "--robot", s.robot, "--law", ctl.law,
+                               "--strength", std::to_string(ctl.strength), "--timing", s.timing};
+    if (!ctl.gains.empty()) a.insert(a.end(), {"--gains", ctl.gains});
+    auto c = common(ctl.dds, ctl.name);
+    a.insert(a.end(), c.begin(), c.end());
+    commands.emplace_back(ctl.name, a);
+  }
+
+  std::vector<Child> children;
+  for (const auto& [name, argv] : commands) {
+    supervisor::Subprocess::Options o;
+    o.capture_stdout = false;
+    o.stderr_file = (fs::path(out) / "logs" / (name + ".log")).string();
+    children.push_back({name, std::make_unique<supervisor::Subprocess>(argv, o)});
+  }
+  std::vector<std::string> sup_argv{exe("supervisor", "hil-supervisor"), "--scenario", s.file, "--out", out};
+  {
+    auto c = common(s.supervisor_dds, "supervisor");
+    sup_argv.insert(sup_argv.end(), c.begin(), c.end());
+  }
+  supervisor::Subprocess::Options so;
+  so.stderr_file = (fs::path(out) / "logs" / "supervisor.log").string();
+  auto sup = std::make_unique<supervisor::Subprocess>(sup_argv, so);
+
+  // Relay the supervisor's progress and summary; notice processes that die on their own.
+  std::optional<int> sup_status;
+  std::vector<std::string> died;
+  for (;;) {
+    if (auto line = sup->read_line(200ms)) {
+      std::printf("%s\n", line->c_str());
+      std::fflush(stdout);
+    }
+    if (!sup->running()) {
+      while (auto line = sup->read_line(50ms)) std::printf("%s\n", line->c_str());
+      sup_status = sup->wait(0ms);
+      break;
+    }
+    for (auto& c : children) {
+      if (!c.process->running() && std::find(died.begin(), died.end(), c.name) == died.end()) {
+        died.push_back(c.name);
+        const int code = c.process->wait(0ms).value_or(-1);
+        std::fprintf(stderr, "hil run: %s exited with status %d (log: %s/logs/%s.log)\n", c.name.c_str(), code,
+                     out.c_str(), c.name.c_str());
+      }
+    }
+    if (dds::stop_requested()) {
+      std::fprintf(stderr, "hil run: interrupted, stopping every process\n");
+      sup->signal(SIGTERM);
+    }
+  }
+  // Every node got RUN_SHUTDOWN from the supervisor; give them a moment, then insist.
+  const auto stop_all = [&](int signo, std::chrono::milliseconds grace) {
+    for (auto& c : children) {
+      if (c.process->running()) c.process->signal(signo);
+    }
+    const auto end = Clock::now() + grace;
+    for (auto& c : children) {
+      while (c.process->running() && Clock::now() < end) std::this_thread::sleep_for(20ms);
+    }
+  };
+  stop_all(0, 5s);
+  stop_all(SIGTERM, 5s);
+  stop_all(SIGKILL, 2s);
+
+  // Plots and report (python3 with matplotlib, from Debian).
+  const std::string report_cmd = "python3 '" + supervisor::project_root() + "/supervisor/report.py' '" + out + "'";
+  if (std::system(report_cmd.c_str()) != 0) std::fprintf(stderr, "hil run: the report could not be made\n");
+  const int status = sup_status.value_or(1);
+  if (status != 0) std::fprintf(stderr, "hil run: the run FAILED (supervisor status %d); logs in %s/logs\n", status, out.c_str());
+  return status == 0 ? 0 : 1;
+}
+
+// A short-lived participant that tells the running supervisor to do something.
+int tool_send(const std::string& vendor, int domain, wire::RunControl rc) {
+  dds::NodeOptions o;
+  o.vendor = vendor;
+  o.domain_id = domain;
+  o.name = "hil-tool";
+  o.log_level = "warn";
+  dds::setup_logging(o);
+  auto p = dds::Participant::create(dds::parse_vendor(vendor), {domain, "hil-tool"});
+  auto w = p->create_writer(dds::topics::run_control, dds::profiles::run_control());
+  const auto end = Clock::now() + 10s;
+  while (w->status().matched_readers == 0 && Clock::now() < end) std::this_thread::sleep_for(20ms);
+  if (w->status().matched_readers == 0) {
+    std::fprintf(stderr, "hil: no running HIL run found on domain %d\n", domain);
+    return 1;
+  }
+  std::this_thread::sleep_for(300ms);  // let every reader match, not only the first
+  w->write(rc);
+  std::this_thread::sleep_for(500ms);
+  return 0;
+}
+
+int inject(const std::string& vendor, int domain, const std::vector<double>& force, const std::vector<double>& torque,
+           double duration) {
+  auto p = dds::Participant::create(dds::parse_vendor(vendor), {domain, "hil-tool"});
+  auto w = p->create_writer(dds::topics::contact_wrench, dds::profiles::contact_wrench());
+  const auto end = Clock::now() + 10s;
+  while (w->status().matched_readers < 2 && Clock::now() < end) std::this_thread::sleep_for(20ms);  // plant + supervisor
+  if (w->status().matched_readers == 0) {
+    std::fprintf(stderr, "hil inject: no running HIL run found on domain %d\n", domain);
+    return 1;
+  }
+  wire::ContactWrench c;
+  c.id = static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
+  c.apply_time = -1.0;  // from the plant's current time
+  c.duration = duration;
+  for (std::size_t i = 0; i < 3; ++i) {
+    c.force[i] = force[i];
+    c.torque[i] = torque[i];
+  }
+  c.source = "inject";
+  w->write(c);
+  std::this_thread::sleep_for(500ms);
+  std::printf("hil inject: %.1f %.1f %.1f N for %.3f s sent\n", force[0], force[1], force[2], duration);
+  return 0;
+}
+
+int compare(const std::vector<std::string>& dirs) {
+  std::printf("%-28s %-8s %-11s %-9s %12s %12s %12s %12s %8s\n", "run", "robot", "law", "feed", "RMSE_C um",
+              "MSE_C um", "RMSE_J", "MSE_J", "ok");
+  for (const auto& d : dirs) {
+    std::ifstream in(fs::path(d) / "summary.json");
+    if (!in) {
+      std::fprintf(stderr, "hil compare: %s/summary.json not found\n", d.c_str());
+      return 2;
+    }
+    nlohmann::json s;
+    try {
+      in >> s;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "hil compare: %s/summary.json: %s\n", d.c_str(), e.what());
+      return 2;
+    }
+    const std::string feed = s["feed_mm_min"].is_null() ? "program" : std::to_string(s["feed_mm_min"].get<int>());
+    std::printf("%-28s %-8s %-11s %-9s %12.3f %12.3f %12.6g %12.6g %8s\n", fs::path(d).filename().c_str(),
+                s.value("robot", "?").c_str(), s["controllers"][0].value("law", "?").c_str(), feed.c_str(),
+                s.value("rmse_cartesian_m", 0.0) * 1e6, s.value("mse_cartesian_m", 0.0) * 1e6,
+                s.value("rmse_joint", 0.0), s.value("mse_joint", 0.0), s.value("ok", false) ? "yes" : "no");
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"hil: hardware-in-the-loop runs of ARROW and SPIDER4 over DDS"};
+  app.require_subcommand(1);
+  int domain = dds::default_domain_id();
+  std::string vendor = "fastdds";
+  std::string log_level = "info";
+  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+
+  std::string scenario, out;
+  auto* run_cmd = app.add_subcommand("run", "run a scenario (default: " + supervisor::default_scenario_path() + ")");
+  run_cmd->add_option("scenario", scenario, "scenario YAML");
+  run_cmd->add_option("--out", out, "results folder (default: results/<scenario>-<time>)");
+  run_cmd->add_option("--log-level", log_level, "log level of every process")->capture_default_str();
+
+  std::string to;
+  auto* swap_cmd = app.add_subcommand("swap", "hand the running plant to another controller");
+  swap_cmd->add_option("--to", to, "law or controller name")->required();
+  swap_cmd->add_option("--dds", vendor, "vendor of this tool")->capture_default_str();
+
+  std::vector<double> force{0, 0, 0}, torque{0, 0, 0};
+  double duration = 0.5;
+  auto* inject_cmd = app.add_subcommand("inject", "apply a contact wrench to the running plant now");
+  inject_cmd->add_option("--force", force, "FX FY FZ (N)")->expected(3);
+  inject_cmd->add_option("--torque", torque, "MX MY MZ (N·m)")->expected(3);
+  inject_cmd->add_option("--duration", duration, "seconds of simulated time")->check(CLI::PositiveNumber);
+  inject_cmd->add_option("--dds", vendor, "vendor of this tool")->capture_default_str();
+
+  std::vector<std::string> dirs;
+  auto* compare_cmd = app.add_subcommand("compare", "papers'-style table of several runs");
+  compare_cmd->add_option("dirs", dirs, "results folders")->required();
+
+  CLI11_PARSE(app, argc, argv);
+  dds::install_stop_handlers();
+  try {
+    if (*run_cmd) return run(scenario.empty() ? supervisor::default_scenario_path() : scenario, out, domain, log_level);
+    if (*swap_cmd) {
+      wire::RunControl rc;
+      rc.id = static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
+      rc.command = wire::RunCommandKind::swap;
+      rc.target = "supervisor";
+      rc.argument = to;
+      return tool_send(vendor, domain, rc);
+    }
+    if (*inject_cmd) return inject(vendor, domain, force, torque, duration);
+    if (*compare_cmd) return compare(dirs);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,285 @@
+#include "hil/supervisor/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace hil::supervisor {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Reads one mapping, checking every key it has against the ones the caller consumes.
+class Mapping {
+ public:
+  Mapping(const YAML::Node& node, std::string file, std::string path)
+      : node_(node), file_(std::move(file)), path_(std::move(path)) {
+    if (!node_.IsMap()) fail(path_.empty() ? "the scenario" : path_, "a mapping of keys to values");
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& expected) const {
+    std::ostringstream os;
+    os << file_;
+    if (node_.Mark().line >= 0) os << ":" << node_.Mark().line + 1;
+    os << ": '" << key << "': expected " << expected;
+    throw ScenarioError(os.str());
+  }
+  [[noreturn]] void fail_at(const YAML::Node& at, const std::string& key, const std::string& expected) const {
+    std::ostringstream os;
+    os << file_;
+    if (at.Mark().line >= 0) os << ":" << at.Mark().line + 1;
+    os << ": '" << key << "': expected " << expected;
+    throw ScenarioError(os.str());
+  }
+
+  std::string key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  YAML::Node get(const std::string& key) {
+    seen_.insert(key);
+    return node_[key];
+  }
+
+  template <class T>
+  void read(const std::string& key, T& out, const std::string& expected) {
+    const YAML::Node v = get(key);
+    if (!v) return;
+    try {
+      out = v.as<T>();
+    } catch (const YAML::Exception&) {
+      fail_at(v, key_path(key), expected);
+    }
+  }
+  template <class T>
+  void read_optional(const std::string& key, std::optional<T>& out, const std::string& expected) {
+    const YAML::Node v = get(key);
+    if (!v) return;
+    try {
+      out = v.as<T>();
+    } catch (const YAML::Exception&) {
+      fail_at(v, key_path(key), expected);
+    }
+  }
+  void read_choice(const std::string& key, std::string& out, const std::set<std::string>& allowed) {
+    read(key, out, "a string");
+    if (node_[key] && allowed.count(out) == 0) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      fail_at(node_[key], key_path(key), "one of " + list + " (got '" + out + "')");
+    }
+  }
+  void read_vec3(const std::string& key, std::array<double, 3>& out) {
+    const YAML::Node v = get(key);
+    if (!v) return;
+    if (!v.IsSequence() || v.size() != 3) fail_at(v, key_path(key), "a list of 3 numbers");
+    try {
+      for (std::size_t i = 0; i < 3; ++i) out[i] = v[i].as<double>();
+    } catch (const YAML::Exception&) {
+      fail_at(v, key_path(key), "a list of 3 numbers");
+    }
+  }
+  void require_positive(const std::string& key, double v) const {
+    if (!(v > 0.0)) fail_at(node_[key], key_path(key), "a positive number");
+  }
+  void require_non_negative(const std::string& key, double v) const {
+    if (!(v >= 0.0)) fail_at(node_[key], key_path(key), "a number >= 0");
+  }
+
+  // Every key not consumed is unknown.
+  void finish() const {
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.as<std::string>();
+      if (seen_.count(key) == 0) {
+        std::string list;
+        for (const auto& s : seen_) list += (list.empty() ? "" : ", ") + s;
+        fail_at(kv.first, key_path(key), "a known key (" + list + ")");
+      }
+    }
+  }
+
+  const YAML::Node& node() const { return node_; }
+  const std::string& file() const { return file_; }
+
+ private:
+  YAML::Node node_;
+  std::string file_;
+  std::string path_;
+  std::set<std::string> seen_;
+};
+
+const std::set<std::string> kVendors{"fastdds", "cyclonedds"};
+
+std::string resolve(const std::string& p, const fs::path& base) {
+  if (p.empty() || fs::path(p).is_absolute()) return p;
+  if (fs::exists(base / p)) return fs::weakly_canonical(base / p).string();
+  const fs::path from_root = fs::path(project_root()) / p;
+  if (fs::exists(from_root)) return fs::weakly_canonical(from_root).string();
+  return (base / p).lexically_normal().string();
+}
+
+void read_machine(Mapping& m, Scenario& s) {
+  const YAML::Node node = m.get("plant");
+  if (!node) return;
+  Mapping plant(node, m.file(), "plant");
+  plant.read_choice("dds", s.plant_dds, kVendors);
+  plant.read("mass_scale", s.mass_scale, "a number");
+  plant.require_positive("mass_scale", s.mass_scale);
+  plant.read("inertia_scale", s.inertia_scale, "a number");
+  plant.require_positive("inertia_scale", s.inertia_scale);
+  plant.read("geometry_offset_m", s.geometry_offset_m, "a number (m)");
+  plant.require_non_negative("geometry_offset_m", s.geometry_offset_m);
+  plant.read_optional("encoder_noise_counts", s.encoder_noise_counts, "a number (counts)");
+  if (s.encoder_noise_counts) plant.require_non_negative("encoder_noise_counts", *s.encoder_noise_counts);
+  plant.read_optional("friction", s.friction, "true or false");
+  plant.finish();
+}
+
+void read_controllers(Mapping& m, Scenario& s) {
+  const YAML::Node list = m.get("controllers");
+  if (!list) return;
+  if (!list.IsSequence() || list.size() == 0) m.fail_at(list, "controllers", "a non-empty list of controllers");
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    Mapping c(list[i], m.file(), "controllers[" + std::to_string(i) + "]");
+    ControllerSpec spec;
+    c.read("law", spec.law, "a law name");
+    if (spec.law.empty()) c.fail(c.key_path("law"), "a law name");
+    spec.name = "ctl-" + spec.law;
+    c.read("name", spec.name, "a node name");
+    c.read("strength", spec.strength, "an integer");
+    if (spec.strength < 0) c.fail_at(c.node()["strength"], c.key_path("strength"), "an integer >= 0");
+    c.read_choice("dds", spec.dds, kVendors);
+    c.read("gains", spec.gains, "a gains file path");
+    c.finish();
+    if (spec.name.size() > 32) c.fail(c.key_path("name"), "at most 32 characters");
+    if (!names.insert(spec.name).second) c.fail(c.key_path("name"), "a name no other controller has");
+    s.controllers.push_back(spec);
+  }
+}
+
+void read_disturbances(Mapping& m, Scenario& s) {
+  const YAML::Node node = m.get("disturbances");
+  if (!node) return;
+  Mapping d(node, m.file(), "disturbances");
+  if (const YAML::Node milling = d.get("milling")) {
+    Mapping ml(milling, m.file(), "disturbances.milling");
+    ml.read("enabled", s.milling.enabled, "true or false");
+    ml.read("material", s.milling.material, "a material preset name");
+    ml.read("teeth", s.milling.teeth, "an integer");
+    if (s.milling.teeth < 1) ml.fail(ml.key_path("teeth"), "an integer >= 1");
+    ml.read("tool_diameter_mm", s.milling.tool_diameter_mm, "a number (mm)");
+    ml.require_positive("tool_diameter_mm", s.milling.tool_diameter_mm);
+    ml.read("max_axial_depth_mm", s.milling.max_axial_depth_mm, "a number (mm)");
+    ml.require_positive("max_axial_depth_mm", s.milling.max_axial_depth_mm);
+    ml.read_vec3("stock_min_mm", s.milling.stock_min_mm);
+    ml.read_vec3("stock_max_mm", s.milling.stock_max_mm);
+    for (int i = 0; i < 3; ++i) {
+      if (!(s.milling.stock_min_mm[static_cast<std::size_t>(i)] < s.milling.stock_max_mm[static_cast<std::size_t>(i)])) {
+        ml.fail(ml.key_path("stock_min_mm"), "each coordinate below stock_max_mm's");
+      }
+    }
+    ml.finish();
+  }
+  if (const YAML::Node list = d.get("wrenches")) {
+    if (!list.IsSequence()) d.fail_at(list, "disturbances.wrenches", "a list of wrench events");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      Mapping w(list[i], m.file(), "disturbances.wrenches[" + std::to_string(i) + "]");
+      WrenchEvent e;
+      std::string kind = "step";
+      w.read_choice("kind", kind, {"step", "ramp", "impulse", "sine"});
+      e.kind = kind == "step" ? WrenchKind::step
+               : kind == "ramp" ? WrenchKind::ramp
+               : kind == "impulse" ? WrenchKind::impulse
+                                    : WrenchKind::sine;
+      w.read("at_s", e.at_s, "a time (s)");
+      w.require_non_negative("at_s", e.at_s);
+      w.read("duration_s", e.duration_s, "a duration (s)");
+      w.require_positive("duration_s", e.duration_s);
+      w.read_vec3("force_n", e.force_n);
+      w.read_vec3("torque_nm", e.torque_nm);
+      w.read("frequency_hz", e.frequency_hz, "a frequency (Hz)");
+      if (e.kind == WrenchKind::sine) w.require_positive("frequency_hz", e.frequency_hz);
+      w.finish();
+      s.wrenches.push_back(e);
+    }
+  }
+  d.finish();
+}
+
+void read_swaps(Mapping& m, Scenario& s) {
+  const YAML::Node list = m.get("swaps");
+  if (!list) return;
+  if (!list.IsSequence()) m.fail_at(list, "swaps", "a list of {at_s, to}");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    Mapping w(list[i], m.file(), "swaps[" + std::to_string(i) + "]");
+    SwapSpec sw;
+    w.read("at_s", sw.at_s, "a time (s)");
+    w.require_positive("at_s", sw.at_s);
+    w.read("to", sw.to, "a controller name");
+    w.finish();
+    const bool known = std::any_of(s.controllers.begin(), s.controllers.end(),
+                                   [&](const ControllerSpec& c) { return c.name == sw.to; });
+    if (!known) w.fail(w.key_path("to"), "the name of one of the scenario's controllers (got '" + sw.to + "')");
+    s.swaps.push_back(sw);
+  }
+}
+
+}  // namespace
+
+std::string project_root() {
+  if (const char* env = std::getenv("HIL_PROJECT_ROOT"); env != nullptr && *env != '\0') return env;
+  return HIL_PROJECT_ROOT;
+}
+
+std::string default_scenario_path() { return project_root() + "/supervisor/scenarios/default.yaml"; }
+
+Scenario load_scenario(const std::string& path) {
+  if (!fs::exists(path)) throw ScenarioError(path + ": no such scenario file");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(path + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  Scenario s;
+  s.file = path;
+  s.name = fs::path(path).stem().string();
+  const fs::path base = fs::path(path).parent_path();
+  Mapping m(root, path, "");
+  m.read("name", s.name, "a string");
+  m.read_choice("robot", s.robot, {"arrow", "spider4"});
+  m.read("program", s.program, "a G-code file path");
+  if (s.program.empty()) m.fail("program", "a G-code file path");
+  s.program = resolve(s.program, base);
+  if (!fs::exists(s.program)) m.fail_at(root["program"], "program", "an existing file (" + s.program + ")");
+  m.read_optional("feed_mm_min", s.feed_mm_min, "a feed (mm/min)");
+  if (s.feed_mm_min) m.require_positive("feed_mm_min", *s.feed_mm_min);
+  m.read_choice("timing", s.timing, {"lockstep", "realtime"});
+  m.read("seed", s.seed, "a non-negative integer");
+  m.read("settle_s", s.settle_s, "a duration (s)");
+  m.require_non_negative("settle_s", s.settle_s);
+  m.read_optional("duration_s", s.duration_s, "a duration (s)");
+  if (s.duration_s) m.require_positive("duration_s", *s.duration_s);
+  m.read("step_timeout_s", s.step_timeout_s, "a duration (s)");
+  m.require_positive("step_timeout_s", s.step_timeout_s);
+  if (const YAML::Node vendors = m.get("vendors")) {
+    Mapping v(vendors, path, "vendors");
+    v.read_choice("plant", s.plant_dds, kVendors);
+    v.read_choice("planner", s.planner_dds, kVendors);
+    v.read_choice("supervisor", s.supervisor_dds, kVendors);
+    v.finish();
+  }
+  read_machine(m, s);
+  read_controllers(m, s);
+  if (s.controllers.empty()) m.fail("controllers", "at least one controller");
+  read_disturbances(m, s);
+  read_swaps(m, s);
+  m.finish();
+  return s;
+}
+
+}  // namespace hil::supervisor

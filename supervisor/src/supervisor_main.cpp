@@ -1,0 +1,726 @@
+// hil-supervisor: drives one HIL run (the run protocol of dds/include/hil/dds/node.hpp),
+// injects contact wrenches, performs scheduled and requested controller swaps, records every
+// signal and writes the run's results.
+
+#include "hil/dds/node.hpp"
+#include "hil/supervisor/metrics.hpp"
+#include "hil/supervisor/milling.hpp"
+#include "hil/supervisor/scenario.hpp"
+#include "hil/planner/gcode.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <set>
+#include <thread>
+
+namespace {
+
+using namespace hil;
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr double kSwapWindowS = 0.5;  // the transient after a swap is measured over this
+
+struct Options {
+  dds::NodeOptions node;
+  std::string scenario;
+  std::string out = "results/run";
+  double discovery_timeout_s = 60.0;
+  std::vector<std::string> expect;  // nodes that must be READY before the start
+};
+
+struct NodeRecord {
+  wire::NodeStatus last;
+  Clock::time_point seen;
+};
+
+struct SwapRecord {
+  double time = 0;
+  std::string from, to;
+  double peak_cartesian_error = 0;   // over kSwapWindowS after the swap
+  double peak_command_jump = 0;      // largest one-step change of any actuator command
+  bool requested = false;            // by hil swap, not the scenario
+};
+
+struct EventRecord {
+  double time;
+  std::string what;
+};
+
+// Desired samples by global index, kept only as long as the plant may still reach them.
+class DesiredBuffer {
+ public:
+  void add(const wire::TrajectoryChunk& c) {
+    if (step_ == 0) step_ = c.step;
+    for (std::size_t i = 0; i < c.samples.size(); ++i) {
+      const std::uint64_t k = c.first_sample + i;
+      if (k < base_ + samples_.size()) continue;  // already have it (redelivery)
+      if (samples_.empty()) base_ = k;
+      samples_.push_back(c.samples[i]);
+    }
+    if (c.last) {
+      last_seen_ = true;
+      total_ = c.first_sample + c.samples.size();
+    }
+  }
+  // The sample for global index k, or the last one after the plan ended.
+  const wire::TrajectorySample* at(std::uint64_t k) const {
+    if (samples_.empty()) return nullptr;
+    if (k < base_) return &samples_.front();
+    if (k - base_ < samples_.size()) return &samples_[k - base_];
+    if (last_seen_) return &samples_.back();
+    return nullptr;
+  }
+  void drop_before(std::uint64_t k) {
+    while (samples_.size() > 1 && base_ < k) {
+      samples_.pop_front();
+      ++base_;
+    }
+  }
+  double step() const { return step_; }
+  bool complete() const { return last_seen_; }
+  std::uint64_t total() const { return total_; }
+
+ private:
+  std::deque<wire::TrajectorySample> samples_;
+  std::uint64_t base_ = 0;
+  double step_ = 0;
+  bool last_seen_ = false;
+  std::uint64_t total_ = 0;
+};
+
+std::string state_name(wire::NodeState s) {
+  switch (s) {
+    case wire::NodeState::starting: return "starting";
+    case wire::NodeState::ready: return "ready";
+    case wire::NodeState::running: return "running";
+    case wire::NodeState::standby: return "standby";
+    case wire::NodeState::safe_stop: return "safe_stop";
+    case wire::NodeState::done: return "done";
+    case wire::NodeState::failed: return "failed";
+  }
+  return "?";
+}
+
+class Supervisor {
+ public:
+  Supervisor(const Options& options, supervisor::Scenario scenario)
+      : options_(options),
+        scenario_(std::move(scenario)),
+        node_(options.node, wire::NodeRole::supervisor),
+        metrics_(supervisor::error_definition_for(scenario_.robot)) {
+    auto& p = node_.participant();
+    status_reader_ = p.create_reader(dds::topics::node_status, dds::profiles::node_status());
+    truth_reader_ = p.create_reader(dds::topics::plant_truth, dds::profiles::plant_truth());
+    trajectory_reader_ = p.create_reader(dds::topics::trajectory, dds::profiles::trajectory());
+    // The owner's commands only (exclusive ownership): the law and its diagnostics for the record.
+    dds::LoopTiming timing;
+    timing.deadline_slack = std::chrono::seconds(3600);  // the plant counts deadlines; we only log
+    command_reader_ = p.create_reader(dds::topics::torque_command, dds::profiles::torque_command(timing, 0));
+    injected_reader_ = p.create_reader(dds::topics::contact_wrench, dds::profiles::contact_wrench());
+    control_writer_ = p.create_writer(dds::topics::run_control, dds::profiles::run_control());
+    wrench_writer_ = p.create_writer(dds::topics::contact_wrench, dds::profiles::contact_wrench());
+    for (const auto& c : scenario_.controllers) strengths_[c.name] = c.strength;
+    if (scenario_.milling.enabled) setup_milling();
+    fs::create_directories(options_.out);
+    csv_.open(fs::path(options_.out) / "signals.csv");
+    if (!csv_) throw std::runtime_error("cannot write " + (fs::path(options_.out) / "signals.csv").string());
+  }
+
+  int run() {
+    node_.status().state = wire::NodeState::ready;
+    node_.publish_status(true);
+    if (!wait_for_nodes()) return finish(false);
+    publish_scripted_wrenches();
+    start_run();
+    const bool completed = supervise();
+    return finish(completed);
+  }
+
+ private:
+  // ---------------------------------------------------------------- discovery
+  bool wait_for_nodes() {
+    const auto deadline = Clock::now() + std::chrono::duration<double>(options_.discovery_timeout_s);
+    auto last_report = Clock::now();
+    for (;;) {
+      poll_status();
+      poll_trajectory();
+      std::vector<std::string> missing;
+      for (const auto& name : options_.expect) {
+        auto it = nodes_.find(name);
+        if (it == nodes_.end()) {
+          missing.push_back(name + " (not seen)");
+          continue;
+        }
+        const auto s = it->second.last.state;
+        if (s == wire::NodeState::failed) {
+          spdlog::error("{} failed before the start: {}", name, it->second.last.message);
+          failure_ = name + " failed: " + it->second.last.message;
+          return false;
+        }
+        if (s != wire::NodeState::ready && s != wire::NodeState::running && s != wire::NodeState::standby &&
+            s != wire::NodeState::done) {
+          missing.push_back(name + " (" + state_name(s) + ")");
+        }
+      }
+      const auto plant = nodes_.find("plant");
+      if (plant != nodes_.end() && plant->second.last.matched_writers < scenario_.controllers.size()) {
+        missing.push_back("plant sees " + std::to_string(plant->second.last.matched_writers) + " of " +
+                          std::to_string(scenario_.controllers.size()) + " controllers");
+      }
+      if (missing.empty() && desired_.step() > 0) return true;
+      if (dds::stop_requested()) {
+        failure_ = "interrupted before the start";
+        return false;
+      }
+      if (Clock::now() > deadline) {
+        std::string list;
+        for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+        if (desired_.step() <= 0) list += (list.empty() ? "" : ", ") + std::string("no trajectory yet");
+        failure_ = "discovery timed out after " + std::to_string(static_cast<int>(options_.discovery_timeout_s)) +
+                   " s waiting for: " + list;
+        spdlog::error("{}", failure_);
+        return false;
+      }
+      if (Clock::now() - last_report > 2s) {
+        std::string list;
+        for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+        spdlog::info("waiting for: {}", list);
+        last_report = Clock::now();
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+
+  // ---------------------------------------------------------------- wrenches
+  void setup_milling() {
+    const auto program = planner::read_gcode_file(scenario_.program);
+    for (const auto& move : program.moves) {
+      const auto dir = move.spindle == planner::SpindleState::clockwise          ? supervisor::SpindleDirection::clockwise
+                       : move.spindle == planner::SpindleState::counterclockwise ? supervisor::SpindleDirection::counterclockwise
+                                                                                : supervisor::SpindleDirection::off;
+      spindle_by_line_[move.line] = {move.spindle_rpm, dir};
+    }
+    supervisor::MillingParameters params;
+    params.coefficients = supervisor::CuttingCoefficients::by_name(scenario_.milling.material);
+    params.tool.teeth = scenario_.milling.teeth;
+    params.tool.diameter_m = scenario_.milling.tool_diameter_mm * 1e-3;
+    params.tool.flute_length_m = scenario_.milling.max_axial_depth_mm * 1e-3;
+    for (int i = 0; i < 3; ++i) {
+      params.stock.min_m[i] = scenario_.milling.stock_min_mm[static_cast<std::size_t>(i)] * 1e-3;
+      params.stock.max_m[i] = scenario_.milling.stock_max_mm[static_cast<std::size_t>(i)] * 1e-3;
+    }
+    milling_.emplace(params, scenario_.file + ": disturbances.milling");
+    milling_schedule_.emplace(*milling_);
+  }
+
+  void publish_wrench(double start, double duration, const Eigen::Matrix<double, 6, 1>& w, const std::string& source) {
+    wire::ContactWrench msg;
+    msg.id = ++wrench_id_;
+    msg.apply_time = start;
+    msg.duration = duration;
+    for (std::size_t i = 0; i < 3; ++i) {
+      msg.force[i] = w[static_cast<Eigen::Index>(i)];
+      msg.torque[i] = w[static_cast<Eigen::Index>(i + 3)];
+    }
+    msg.source = source;
+    wrench_writer_->write(msg);
+  }
+
+  void publish_horizon(double until) {
+    wire::ContactWrench msg;
+    msg.id = ++wrench_id_;
+    msg.apply_time = until;
+    msg.source = "horizon";
+    wrench_writer_->write(msg);
+  }
+
+  // Step, ramp, impulse and sine events of the scenario, as piecewise-constant segments.
+  void publish_scripted_wrenches() {
+    for (const auto& e : scenario_.wrenches) {
+      Eigen::Matrix<double, 6, 1> w;
+      w << e.force_n[0], e.force_n[1], e.force_n[2], e.torque_nm[0], e.torque_nm[1], e.torque_nm[2];
+      switch (e.kind) {
+        case supervisor::WrenchKind::step:
+          publish_wrench(e.at_s, e.duration_s, w, "step");
+          break;
+        case supervisor::WrenchKind::impulse:
+          publish_wrench(e.at_s, e.duration_s, w, "impulse");
+          break;
+        case supervisor::WrenchKind::ramp: {
+          constexpr int kSegments = 50;
+          const double dt = e.duration_s / kSegments;
+          for (int i = 0; i < kSegments; ++i) publish_wrench(e.at_s + i * dt, dt, w * ((i + 0.5) / kSegments), "ramp");
+          break;
+        }
+        case supervisor::WrenchKind::sine: {
+          const double dt = 1.0 / (e.frequency_hz * 20.0);  // 20 segments per period
+          const int n = static_cast<int>(std::ceil(e.duration_s / dt));
+          for (int i = 0; i < n; ++i) {
+            const double t = (i + 0.5) * dt;
+            publish_wrench(e.at_s + i * dt, dt, w * std::sin(2 * std::numbers::pi * e.frequency_hz * t), "sine");
+          }
+          break;
+        }
+      }
+    }
+    if (!milling_) publish_horizon(1e18);  // nothing more will come: the plant need not wait
+  }
+
+  // Milling segments for newly received desired samples, then the new horizon.
+  void feed_milling(const wire::TrajectoryChunk& chunk) {
+    if (!milling_) return;
+    path_.clear();
+    for (std::size_t i = 0; i < chunk.samples.size(); ++i) {
+      const auto& s = chunk.samples[i];
+      supervisor::PathSample ps;
+      ps.time_s = chunk.start_time + static_cast<double>(i) * chunk.step;
+      ps.position_m = tool_position(s);
+      ps.velocity_m_s = tool_velocity(s);
+      if (auto it = spindle_by_line_.find(static_cast<int>(s.gcode_line)); it != spindle_by_line_.end()) {
+        ps.spindle_rpm = it->second.first;
+        ps.spindle = it->second.second;
+      }
+      path_.push_back(ps);
+    }
+    segments_.clear();
+    milling_schedule_->feed(path_, segments_);
+    if (chunk.last) milling_schedule_->finish(segments_);
+    for (const auto& seg : segments_) {
+      publish_wrench(seg.start_time_s, seg.duration_s, seg.wrench, "milling");
+      ++milling_segments_;
+    }
+    publish_horizon(chunk.last ? 1e18 : milling_schedule_->emitted_until());
+  }
+
+  // The planner's pose is the robot's operational pose; for milling we need the tool tip in the
+  // program frame, which the planner placed at the workspace centre: the tool position relative
+  // to the first sample's is what the stock box is written in (program coordinates).
+  Eigen::Vector3d tool_position(const wire::TrajectorySample& s) {
+    Eigen::Vector3d p(s.pose[0], s.pose[1], s.pose[2]);
+    if (!program_origin_) program_origin_ = p - first_program_point_;
+    return p - *program_origin_;
+  }
+  Eigen::Vector3d tool_velocity(const wire::TrajectorySample& s) const {
+    return {s.pose_velocity[0], s.pose_velocity[1], s.pose_velocity[2]};
+  }
+
+  // ---------------------------------------------------------------- the run
+  void start_run() {
+    double plan = 0.0;
+    if (auto it = nodes_.find("planner"); it != nodes_.end()) plan = it->second.last.sim_time;
+    duration_ = scenario_.duration_s.value_or(plan + scenario_.settle_s);
+    expected_steps_ = static_cast<std::uint64_t>(std::llround(duration_ / desired_.step()));
+    send(wire::RunCommandKind::start, "", duration_);
+    started_ = Clock::now();
+    spdlog::info("run started: {:.3f} s simulated ({} steps of {:.1f} us), {} controller(s), timing {}", duration_,
+                 expected_steps_, desired_.step() * 1e6, scenario_.controllers.size(), scenario_.timing);
+    for (const auto& c : scenario_.controllers) {
+      if (!owner_candidate_ || strengths_[c.name] > strengths_[*owner_candidate_]) owner_candidate_ = c.name;
+    }
+  }
+
+  void send(wire::RunCommandKind kind, const std::string& target, double value, const std::string& arg = {}) {
+    wire::RunControl rc;
+    rc.id = ++command_id_;
+    rc.command = kind;
+    rc.target = target;
+    rc.value = value;
+    rc.argument = arg;
+    control_writer_->write(rc);
+  }
+
+  void swap_to(const std::string& name, bool requested) {
+    int top = 0;
+    for (const auto& [n, s] : strengths_) top = std::max(top, s);
+    strengths_[name] = top + 10;
+    send(wire::RunCommandKind::swap, name, strengths_[name]);
+    SwapRecord r;
+    r.time = sim_time_;
+    r.from = owner_;
+    r.to = name;
+    r.requested = requested;
+    swaps_.push_back(r);
+    events_.push_back({sim_time_, "swap to " + name + " (strength " + std::to_string(strengths_[name]) + ")"});
+    spdlog::info("t={:.3f} s: swap {} -> {}", sim_time_, owner_, name);
+  }
+
+  bool supervise() {
+    std::size_t next_swap = 0;
+    auto last_progress = Clock::now();
+    auto last_truth = Clock::now();
+    for (;;) {
+      poll_status();
+      poll_trajectory();
+      poll_commands();
+      poll_requests();
+      const bool got = poll_truth();
+      if (got) last_truth = Clock::now();
+      while (next_swap < scenario_.swaps.size() && sim_time_ >= scenario_.swaps[next_swap].at_s) {
+        swap_to(scenario_.swaps[next_swap].to, false);
+        ++next_swap;
+      }
+      if (truth_samples_ >= expected_steps_) return true;
+      const auto plant = nodes_.find("plant");
+      if (plant != nodes_.end()) {
+        const auto st = plant->second.last.state;
+        if (st == wire::NodeState::failed) {
+          failure_ = "plant failed: " + plant->second.last.message;
+          return false;
+        }
+        // The plant stops publishing once done or braking to rest; wait for the last samples.
+        if ((st == wire::NodeState::done) && Clock::now() - last_truth > 1s) {
+          failure_ = "plant finished after " + std::to_string(truth_samples_) + " of " +
+                     std::to_string(expected_steps_) + " steps";
+          return false;
+        }
+        if (Clock::now() - plant->second.seen > 3s) {
+          failure_ = "plant fell silent (no status for 3 s)";
+          return false;
+        }
+      }
+      for (const auto& [name, rec] : nodes_) {
+        if (rec.last.state == wire::NodeState::failed && !reported_failures_.count(name)) {
+          reported_failures_.insert(name);
+          events_.push_back({sim_time_, name + " failed: " + rec.last.message});
+          spdlog::warn("{} failed: {}", name, rec.last.message);
+        }
+      }
+      if (dds::stop_requested()) {
+        failure_ = "interrupted";
+        return false;
+      }
+      if (Clock::now() - last_progress > 1s) {
+        last_progress = Clock::now();
+        progress();
+      }
+      if (!got) truth_reader_->wait(5ms);
+    }
+  }
+
+  void progress() {
+    const double wall = std::chrono::duration<double>(Clock::now() - started_).count();
+    std::printf("progress t=%.2f/%.2f s sim (%.0f%%), %.1f s wall, owner %s, rmse %.2f um\n", sim_time_, duration_,
+                100.0 * sim_time_ / std::max(duration_, 1e-9), wall, owner_.c_str(), metrics_.rmse_cartesian() * 1e6);
+    std::fflush(stdout);
+  }
+
+  void poll_status() {
+    wire::NodeStatus s;
+    while (status_reader_->take(s)) {
+      auto& rec = nodes_[s.node];
+      if (rec.last.state != s.state && !rec.last.node.empty()) {
+        events_.push_back({sim_time_, s.node + " " + state_name(rec.last.state) + " -> " + state_name(s.state)});
+      }
+      rec.last = s;
+      rec.seen = Clock::now();
+    }
+  }
+
+  void poll_trajectory() {
+    wire::TrajectoryChunk c;
+    while (trajectory_reader_->take(c)) {
+      if (first_chunk_ && !c.samples.empty()) {
+        first_chunk_ = false;
+        // The program starts at its origin (0,0,0), where the first sample is.
+        first_program_point_ = Eigen::Vector3d::Zero();
+      }
+      desired_.add(c);
+      feed_milling(c);
+    }
+  }
+
+  void poll_commands() {
+    wire::TorqueCommand c;
+    while (command_reader_->take(c)) {
+      last_command_ = c;
+      laws_[c.controller_id] = c.law;
+    }
+  }
+
+  // hil swap / hil inject from another terminal.
+  void poll_requests() {
+    wire::RunControl rc;
+    while (node_.next_command(rc)) {
+      if (rc.command == wire::RunCommandKind::swap && rc.target == node_.name()) {
+        std::string to = rc.argument;
+        for (const auto& c : scenario_.controllers) {
+          if (c.law == rc.argument) to = c.name;
+        }
+        if (!strengths_.count(to)) {
+          spdlog::warn("hil swap: no controller named or running law '{}'", rc.argument);
+          continue;
+        }
+        swap_to(to, true);
+      } else if (rc.command == wire::RunCommandKind::shutdown) {
+        failure_ = "shut down by request";
+      }
+    }
+    wire::ContactWrench w;
+    while (injected_reader_->take(w)) {
+      if (w.source == "inject") {
+        injected_.push_back(w);
+        events_.push_back({sim_time_, "wrench injected: id " + std::to_string(w.id)});
+      }
+    }
+  }
+
+  bool poll_truth() {
+    bool any = false;
+    wire::PlantTruth t;
+    while (truth_reader_->take(t)) {
+      any = true;
+      record(t);
+    }
+    return any;
+  }
+
+  void record(const wire::PlantTruth& t) {
+    ++truth_samples_;
+    sim_time_ = t.sim_time;
+    const wire::TrajectorySample* d = desired_.at(t.sequence_number);
+    if (d == nullptr) return;
+    const Eigen::VectorXd pose_err = d->pose - t.pose;
+    const Eigen::VectorXd joint_err = d->q - t.joint_positions;
+    metrics_.add(pose_err, joint_err);
+    const double cart = pose_err.head(3).norm();
+    if (t.applied_owner != owner_) {
+      if (!owner_.empty()) events_.push_back({t.sim_time, "owner " + owner_ + " -> " + t.applied_owner});
+      owner_ = t.applied_owner;
+    }
+    for (auto& sw : swaps_) {
+      if (t.sim_time >= sw.time && t.sim_time <= sw.time + kSwapWindowS) {
+        sw.peak_cartesian_error = std::max(sw.peak_cartesian_error, cart);
+        if (previous_command_.size() == t.applied_command.size()) {
+          sw.peak_command_jump =
+              std::max(sw.peak_command_jump, (t.applied_command - previous_command_).cwiseAbs().maxCoeff());
+        }
+      }
+    }
+    if (t.command_latency_us > 0) latency_us_.push_back(t.command_latency_us);
+    if (t.flags & wire::kFlagSaturated) ++saturation_count_;
+    if ((t.flags & wire::kFlagSafeStop) && !in_safe_stop_) {
+      in_safe_stop_ = true;
+      ++safe_stops_;
+      events_.push_back({t.sim_time, "plant safe stop"});
+      spdlog::warn("t={:.3f} s: plant braked to a safe stop", t.sim_time);
+    } else if (!(t.flags & wire::kFlagSafeStop)) {
+      in_safe_stop_ = false;
+    }
+    previous_command_ = t.applied_command;
+    desired_.drop_before(t.sequence_number);
+    write_csv(t, *d);
+  }
+
+  void write_csv(const wire::PlantTruth& t, const wire::TrajectorySample& d) {
+    const auto every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1e-3 / desired_.step())));
+    if (t.sequence_number % every != 0) return;  // at most 1 kHz in the file; metrics use every sample
+    if (!csv_header_) {
+      csv_header_ = true;
+      csv_ << "t,owner";
+      for (Eigen::Index i = 0; i < d.pose.size(); ++i) csv_ << ",x" << i << "_des,x" << i << "_act";
+      for (Eigen::Index i = 0; i < d.q.size(); ++i) csv_ << ",q" << i << "_des,q" << i << "_act";
+      for (Eigen::Index i = 0; i < t.applied_command.size(); ++i) csv_ << ",u" << i;
+      csv_ << ",fx,fy,fz,mx,my,mz,latency_us,flags";
+      for (int i = 0; i < wire::kMaxDiagnostics; ++i) csv_ << ",diag" << i;
+      csv_ << "\n";
+      csv_.precision(10);
+    }
+    csv_ << t.sim_time << "," << t.applied_owner;
+    for (Eigen::Index i = 0; i < d.pose.size(); ++i) csv_ << "," << d.pose[i] << "," << t.pose[i];
+    for (Eigen::Index i = 0; i < d.q.size(); ++i) csv_ << "," << d.q[i] << "," << t.joint_positions[i];
+    for (Eigen::Index i = 0; i < t.applied_command.size(); ++i) csv_ << "," << t.applied_command[i];
+    for (int i = 0; i < 6; ++i) csv_ << "," << t.contact_wrench[i];
+    csv_ << "," << t.command_latency_us << "," << t.flags;
+    for (int i = 0; i < wire::kMaxDiagnostics; ++i) {
+      csv_ << ",";
+      if (last_command_ && i < last_command_->diagnostics.size()) csv_ << last_command_->diagnostics[i];
+    }
+    csv_ << "\n";
+  }
+
+  // ---------------------------------------------------------------- results
+  int finish(bool completed) {
+    send(wire::RunCommandKind::shutdown, "", 0);
+    node_.status().state = completed ? wire::NodeState::done : wire::NodeState::failed;
+    node_.status().message = failure_;
+    node_.publish_status(true);
+    csv_.close();
+
+    json summary;
+    summary["scenario"] = scenario_.file;
+    summary["robot"] = scenario_.robot;
+    summary["program"] = scenario_.program;
+    summary["feed_mm_min"] = scenario_.feed_mm_min ? json(*scenario_.feed_mm_min) : json(nullptr);
+    summary["timing"] = scenario_.timing;
+    summary["seed"] = scenario_.seed;
+    json controllers = json::array();
+    for (const auto& c : scenario_.controllers) {
+      controllers.push_back({{"name", c.name}, {"law", c.law}, {"strength", c.strength}, {"dds", c.dds}});
+    }
+    summary["controllers"] = controllers;
+    summary["vendors"] = {{"plant", scenario_.plant_dds},
+                          {"planner", scenario_.planner_dds},
+                          {"supervisor", scenario_.supervisor_dds}};
+    summary["samples"] = truth_samples_;
+    summary["expected_samples"] = expected_steps_;
+    summary["duration_s"] = sim_time_;
+    summary["wall_time_s"] = std::chrono::duration<double>(Clock::now() - started_).count();
+    summary["rmse_cartesian_m"] = metrics_.rmse_cartesian();
+    summary["mse_cartesian_m"] = metrics_.mse_cartesian();
+    summary["rmse_joint"] = metrics_.rmse_joint();
+    summary["mse_joint"] = metrics_.mse_joint();
+    if (scenario_.robot == "arrow") {
+      summary["rmse_rotational_deg"] = metrics_.rmse_rotational() * 180.0 / std::numbers::pi;
+      summary["rmse_turntable_joint_rad"] = metrics_.rmse_secondary_joint();
+    }
+    summary["max_cartesian_error_m"] = metrics_.max_cartesian();
+    std::uint64_t deadline_misses = 0, rejected = 0, late = 0;
+    json nodes = json::object();
+    for (const auto& [name, rec] : nodes_) {
+      deadline_misses += rec.last.offered_deadline_missed + rec.last.requested_deadline_missed;
+      if (rec.last.role == wire::NodeRole::plant) {
+        rejected += rec.last.rejected_commands;
+        late += rec.last.late_commands;
+      }
+      nodes[name] = {{"state", state_name(rec.last.state)},
+                     {"vendor", rec.last.vendor},
+                     {"offered_deadline_missed", rec.last.offered_deadline_missed},
+                     {"requested_deadline_missed", rec.last.requested_deadline_missed},
+                     {"rejected_commands", rec.last.rejected_commands},
+                     {"late_commands", rec.last.late_commands},
+                     {"saturated_commands", rec.last.saturated_commands},
+                     {"message", rec.last.message}};
+    }
+    summary["nodes"] = nodes;
+    summary["deadline_misses"] = deadline_misses;
+    summary["rejected_commands"] = rejected;
+    summary["late_commands"] = late;
+    summary["safe_stops"] = safe_stops_;
+    json swaps = json::array();
+    for (const auto& s : swaps_) {
+      swaps.push_back({{"time_s", s.time},
+                       {"from", s.from},
+                       {"to", s.to},
+                       {"requested", s.requested},
+                       {"peak_cartesian_error_m", s.peak_cartesian_error},
+                       {"peak_command_jump", s.peak_command_jump}});
+    }
+    summary["swaps"] = swaps;
+    const auto lat = supervisor::percentiles(latency_us_);
+    summary["latency_us"] = {{"p50", lat.p50}, {"p99", lat.p99}, {"p999", lat.p999}, {"max", lat.max},
+                             {"samples", lat.count}};
+    summary["saturation_count"] = saturation_count_;
+    summary["milling_segments"] = milling_segments_;
+    summary["injected_wrenches"] = injected_.size();
+    json events = json::array();
+    for (const auto& e : events_) events.push_back({{"time_s", e.time}, {"event", e.what}});
+    summary["events"] = events;
+    const bool finite = std::isfinite(metrics_.rmse_cartesian()) && std::isfinite(metrics_.rmse_joint());
+    const bool ok = completed && finite && safe_stops_ == 0 && failure_.empty() && metrics_.samples() > 0;
+    summary["ok"] = ok;
+    summary["failure"] = failure_;
+    std::ofstream(fs::path(options_.out) / "summary.json") << summary.dump(2) << "\n";
+
+    std::printf("\n%s: %s\n", scenario_.name.c_str(), ok ? "ok" : ("FAILED: " + failure_).c_str());
+    std::printf("  robot %s, law %s, %s, %llu samples, %.3f s simulated\n", scenario_.robot.c_str(),
+                scenario_.controllers.front().law.c_str(), scenario_.timing.c_str(),
+                static_cast<unsigned long long>(truth_samples_), sim_time_);
+    std::printf("  RMSE Cartesian %.3f um (eq. 55/57), joint %.6g (eq. 57/58), max Cartesian %.3f um\n",
+                metrics_.rmse_cartesian() * 1e6, metrics_.rmse_joint(), metrics_.max_cartesian() * 1e6);
+    std::printf("  deadline misses %llu, rejected %llu, late %llu, safe stops %d, saturations %llu\n",
+                static_cast<unsigned long long>(deadline_misses), static_cast<unsigned long long>(rejected),
+                static_cast<unsigned long long>(late), safe_stops_, static_cast<unsigned long long>(saturation_count_));
+    std::printf("  command round trip p50 %.1f us, p99 %.1f us, max %.1f us\n", lat.p50, lat.p99, lat.max);
+    std::printf("  results in %s\n", options_.out.c_str());
+    std::fflush(stdout);
+    return ok ? 0 : 1;
+  }
+
+  Options options_;
+  supervisor::Scenario scenario_;
+  dds::Node node_;
+  std::unique_ptr<dds::Reader<wire::NodeStatus>> status_reader_;
+  std::unique_ptr<dds::Reader<wire::PlantTruth>> truth_reader_;
+  std::unique_ptr<dds::Reader<wire::TrajectoryChunk>> trajectory_reader_;
+  std::unique_ptr<dds::Reader<wire::TorqueCommand>> command_reader_;
+  std::unique_ptr<dds::Reader<wire::ContactWrench>> injected_reader_;
+  std::unique_ptr<dds::Writer<wire::RunControl>> control_writer_;
+  std::unique_ptr<dds::Writer<wire::ContactWrench>> wrench_writer_;
+  std::map<std::string, NodeRecord> nodes_;
+  std::map<std::string, int> strengths_;
+  std::map<std::string, std::string> laws_;
+  std::set<std::string> reported_failures_;
+  std::optional<std::string> owner_candidate_;
+  DesiredBuffer desired_;
+  supervisor::TrackingMetrics metrics_;
+  std::optional<supervisor::MillingModel> milling_;
+  std::optional<supervisor::MillingSchedule> milling_schedule_;
+  std::vector<supervisor::PathSample> path_;
+  std::vector<supervisor::WrenchSegment> segments_;
+  std::size_t milling_segments_ = 0;
+  std::map<int, std::pair<double, supervisor::SpindleDirection>> spindle_by_line_;
+  std::optional<Eigen::Vector3d> program_origin_;
+  Eigen::Vector3d first_program_point_ = Eigen::Vector3d::Zero();
+  bool first_chunk_ = true;
+  std::vector<wire::ContactWrench> injected_;
+  std::vector<SwapRecord> swaps_;
+  std::vector<EventRecord> events_;
+  std::vector<double> latency_us_;
+  std::optional<wire::TorqueCommand> last_command_;
+  wire::ActuatorValues previous_command_;
+  std::ofstream csv_;
+  bool csv_header_ = false;
+  std::string owner_;
+  std::string failure_;
+  double sim_time_ = 0.0;
+  double duration_ = 0.0;
+  std::uint64_t expected_steps_ = 0;
+  std::uint64_t truth_samples_ = 0;
+  std::uint64_t saturation_count_ = 0;
+  int safe_stops_ = 0;
+  bool in_safe_stop_ = false;
+  std::uint64_t wrench_id_ = 0;
+  std::uint64_t command_id_ = 0;
+  Clock::time_point started_ = Clock::now();
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"hil-supervisor: drives a HIL run, injects disturbances, records and reports"};
+  Options options;
+  dds::add_node_options(app, options.node, "supervisor");
+  app.add_option("--scenario", options.scenario, "scenario YAML")->required();
+  app.add_option("--out", options.out, "results folder")->capture_default_str();
+  app.add_option("--discovery-timeout", options.discovery_timeout_s, "seconds to wait for every node")
+      ->capture_default_str();
+  app.add_option("--expect", options.expect, "nodes that must be ready (default: plant, planner, controllers)");
+  CLI11_PARSE(app, argc, argv);
+  dds::setup_logging(options.node);
+  dds::install_stop_handlers();
+  try {
+    auto scenario = supervisor::load_scenario(options.scenario);
+    if (options.expect.empty()) {
+      options.expect = {"plant", "planner"};
+      for (const auto& c : scenario.controllers) options.expect.push_back(c.name);
+    }
+    Supervisor sup(options, std::move(scenario));
+    return sup.run();
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+}
