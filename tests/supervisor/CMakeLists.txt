@@ -8,3 +8,4 @@ if(NOT TARGET hil_milling)
 endif()
 
 hil_add_gtest(test_milling SOURCES test_milling.cpp LIBS hil_milling LABELS unit)
+hil_add_gtest(test_milling_no_alloc SOURCES test_milling_no_alloc.cpp LIBS hil_milling LABELS unit)
