@@ -158,7 +158,7 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
   stop_all(SIGKILL, 2s);
 
   // Plots and report (python3 with matplotlib, from Debian).
-  const std::string report_cmd = "python3 '" + supervisor::project_root() + "/supervisor/report.py' '" + out + "'";
+  const std::string report_cmd = "/usr/bin/python3 '" + supervisor::project_root() + "/supervisor/report.py' '" + out + "'";
   if (std::system(report_cmd.c_str()) != 0) std::fprintf(stderr, "hil run: the report could not be made\n");
   const int status = sup_status.value_or(1);
   if (status != 0) std::fprintf(stderr, "hil run: the run FAILED (supervisor status %d); logs in %s/logs\n", status, out.c_str());

@@ -1,0 +1,199 @@
+#!/usr/bin/python3
+"""Plots and report.md for one HIL run folder (summary.json + signals.csv).
+
+Usage: report.py RUN_DIR
+Uses Debian's python3-matplotlib and python3-numpy only.
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def load_signals(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if len(rows) < 2:
+        return None, None
+    header = rows[0]
+    owners = [r[1] for r in rows[1:]]
+    data = {}
+    for j, name in enumerate(header):
+        if j == 1:
+            continue
+        col = []
+        for r in rows[1:]:
+            v = r[j] if j < len(r) else ""
+            col.append(float(v) if v not in ("", "nan") else math.nan)
+        data[name] = np.array(col)
+    data["owner"] = owners
+    return header, data
+
+
+def columns(header, prefix, suffix=""):
+    out = []
+    i = 0
+    while f"{prefix}{i}{suffix}" in header:
+        out.append(f"{prefix}{i}{suffix}")
+        i += 1
+    return out
+
+
+def main(run_dir):
+    with open(os.path.join(run_dir, "summary.json")) as f:
+        s = json.load(f)
+    header, d = load_signals(os.path.join(run_dir, "signals.csv"))
+    plots = []
+    robot = s.get("robot", "?")
+    if d is not None:
+        t = d["t"]
+        joints = 6 if robot == "arrow" else 4
+        angle = robot != "arrow"  # SPIDER4 actuators are rotary (rad); ARROW's linear (m)
+
+        fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+        for i, name in zip(range(3), "xyz"):
+            e = d[f"x{i}_des"] - d[f"x{i}_act"]
+            ax[0].plot(t, e * 1e6, lw=0.6, label=f"e_{name}")
+        ax[0].set_ylabel("Cartesian error (µm)")
+        ax[0].legend(loc="upper right", ncol=3)
+        ax[0].grid(alpha=0.3)
+        for i in range(joints):
+            e = d[f"q{i}_des"] - d[f"q{i}_act"]
+            ax[1].plot(t, e * (180 / math.pi if angle else 1e6), lw=0.6, label=f"q{i + 1}")
+        ax[1].set_ylabel("joint error (deg)" if angle else "joint error (µm)")
+        ax[1].set_xlabel("time (s)")
+        ax[1].legend(loc="upper right", ncol=joints)
+        ax[1].grid(alpha=0.3)
+        for sw in s.get("swaps", []):
+            for a in ax:
+                a.axvline(sw["time_s"], color="k", ls="--", lw=0.8)
+        fig.suptitle(f"Tracking errors — {robot}, {s['controllers'][0]['law']}")
+        fig.tight_layout()
+        fig.savefig(os.path.join(run_dir, "tracking_errors.png"), dpi=110)
+        plots.append(("Tracking errors in Cartesian and joint space", "tracking_errors.png"))
+        plt.close(fig)
+
+        fig, ax = plt.subplots(figsize=(10, 4))
+        for c in columns(header, "u"):
+            ax.plot(t, d[c], lw=0.6, label=c)
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("command (N·m)" if angle else "command (N, N·m)")
+        ax.legend(loc="upper right", ncol=4)
+        ax.grid(alpha=0.3)
+        ax.set_title("Commands applied by the plant")
+        fig.tight_layout()
+        fig.savefig(os.path.join(run_dir, "commands.png"), dpi=110)
+        plots.append(("Commands applied", "commands.png"))
+        plt.close(fig)
+
+        fig, ax = plt.subplots(figsize=(10, 4))
+        for c in ["fx", "fy", "fz"]:
+            ax.plot(t, d[c], lw=0.6, label=c)
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("contact force (N)")
+        ax.legend(loc="upper right")
+        ax.grid(alpha=0.3)
+        ax.set_title("Contact forces at the tool")
+        fig.tight_layout()
+        fig.savefig(os.path.join(run_dir, "contact_forces.png"), dpi=110)
+        plots.append(("Contact forces", "contact_forces.png"))
+        plt.close(fig)
+
+        diag = [c for c in columns(header, "diag") if np.isfinite(d[c]).any()]
+        if diag:
+            fig, ax = plt.subplots(figsize=(10, 4))
+            for c in diag:
+                ax.plot(t, d[c], lw=0.8, label=c)
+            ax.set_xlabel("time (s)")
+            ax.set_ylabel("law internals")
+            ax.legend(loc="upper right", ncol=4)
+            ax.grid(alpha=0.3)
+            ax.set_title("Controller diagnostics (for RISE FF AG: adaptive gains Ks, Λ2)")
+            fig.tight_layout()
+            fig.savefig(os.path.join(run_dir, "adaptive_gains.png"), dpi=110)
+            plots.append(("Controller diagnostics / adaptive gains", "adaptive_gains.png"))
+            plt.close(fig)
+
+        lat = d["latency_us"]
+        lat = lat[np.isfinite(lat) & (lat > 0)]
+        if lat.size:
+            fig, ax = plt.subplots(figsize=(8, 4))
+            ax.hist(lat, bins=100, log=True)
+            ax.set_xlabel("command round trip (µs)")
+            ax.set_ylabel("samples")
+            ax.set_title("Round trip: joint state out, torque command applied")
+            fig.tight_layout()
+            fig.savefig(os.path.join(run_dir, "latency_histogram.png"), dpi=110)
+            plots.append(("Round-trip latency histogram", "latency_histogram.png"))
+            plt.close(fig)
+
+    lat = s.get("latency_us", {})
+    lines = [
+        f"# HIL run: {os.path.basename(os.path.abspath(run_dir))}",
+        "",
+        f"- Result: **{'ok' if s.get('ok') else 'FAILED'}** {s.get('failure', '')}",
+        f"- Robot: {robot}; program: `{s.get('program')}`; feed: {s.get('feed_mm_min') or 'as programmed'} mm/min",
+        f"- Timing: {s.get('timing')}; seed {s.get('seed')}; vendors: {json.dumps(s.get('vendors'))}",
+        "- Controllers: " + ", ".join(f"{c['name']} ({c['law']}, strength {c['strength']}, {c['dds']})"
+                                      for c in s.get("controllers", [])),
+        f"- Samples: {s.get('samples')} of {s.get('expected_samples')}; simulated {s.get('duration_s', 0):.3f} s "
+        f"in {s.get('wall_time_s', 0):.1f} s wall",
+        "",
+        "## Tracking (papers' criteria over every sample)",
+        "",
+        "| criterion | value |",
+        "|---|---|",
+        f"| RMSE Cartesian (ARROW eq. 55, SPIDER4 eq. 57) | {s.get('rmse_cartesian_m', 0) * 1e6:.3f} µm |",
+        f"| MSE Cartesian (SPIDER4 eq. 59) | {s.get('mse_cartesian_m', 0) * 1e6:.3f} µm |",
+        f"| RMSE joint (ARROW eq. 57, SPIDER4 eq. 58) | {s.get('rmse_joint', 0):.6g} {'m' if robot == 'arrow' else 'rad'} |",
+        f"| MSE joint (SPIDER4 eq. 60) | {s.get('mse_joint', 0):.6g} {'m' if robot == 'arrow' else 'rad'} |",
+    ]
+    if robot == "arrow":
+        lines.append(f"| RMSE rotational (eq. 56) | {s.get('rmse_rotational_deg', 0):.5f} deg |")
+        lines.append(f"| RMSE turntable joints (eq. 58) | {s.get('rmse_turntable_joint_rad', 0):.6g} rad |")
+    lines += [
+        f"| max Cartesian error | {s.get('max_cartesian_error_m', 0) * 1e6:.3f} µm |",
+        "",
+        "## Timing and faults",
+        "",
+        "| item | value |",
+        "|---|---|",
+        f"| command round trip p50 / p99 / p99.9 / max | {lat.get('p50', 0):.1f} / {lat.get('p99', 0):.1f} / "
+        f"{lat.get('p999', 0):.1f} / {lat.get('max', 0):.1f} µs |",
+        f"| deadline misses (all nodes) | {s.get('deadline_misses')} |",
+        f"| late commands | {s.get('late_commands')} |",
+        f"| rejected commands | {s.get('rejected_commands')} |",
+        f"| saturated steps | {s.get('saturation_count')} |",
+        f"| safe stops | {s.get('safe_stops')} |",
+        f"| milling wrench segments | {s.get('milling_segments')} |",
+        "",
+    ]
+    if s.get("swaps"):
+        lines += ["## Controller swaps", "", "| time (s) | from | to | peak Cartesian error after (µm) | largest command step |",
+                  "|---|---|---|---|---|"]
+        for sw in s["swaps"]:
+            lines.append(f"| {sw['time_s']:.3f} | {sw['from']} | {sw['to']} | {sw['peak_cartesian_error_m'] * 1e6:.2f} | "
+                         f"{sw['peak_command_jump']:.3g} |")
+        lines.append("")
+    if s.get("events"):
+        lines += ["## Events", ""]
+        for e in s["events"][:200]:
+            lines.append(f"- t = {e['time_s']:.4f} s: {e['event']}")
+        lines.append("")
+    for title, png in plots:
+        lines += [f"## {title}", "", f"![{title}]({png})", ""]
+    with open(os.path.join(run_dir, "report.md"), "w") as f:
+        f.write("\n".join(lines))
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit("usage: report.py RUN_DIR")
+    main(sys.argv[1])

@@ -1,0 +1,14 @@
+# SPIDER4 case study 1 (Table III): free motion, pid_ff.
+name: spider4-cs1-pid_ff
+robot: spider4
+program: planner/programs/spider4-free-motion.gcode
+timing: lockstep
+seed: 1
+controllers:
+  - {name: ctl-pid-ff, law: pid_ff, strength: 20}
+plant:
+  dds: fastdds
+  mass_scale: 1.05
+  inertia_scale: 1.05
+  geometry_offset_m: 0.0002
+  encoder_noise_counts: 0.5

@@ -1,0 +1,24 @@
+# SPIDER4 case study 2 (Tables IV-V): milling styrofoam at 1200 mm/min, rise.
+name: spider4-cs2-rise-1200
+robot: spider4
+program: planner/programs/spider4-milling.gcode
+feed_mm_min: 1200
+timing: lockstep
+seed: 1
+controllers:
+  - {name: ctl-rise, law: rise, strength: 20}
+plant:
+  dds: fastdds
+  mass_scale: 1.05
+  inertia_scale: 1.05
+  geometry_offset_m: 0.0002
+  encoder_noise_counts: 0.5
+disturbances:
+  milling:
+    enabled: true
+    material: styrofoam
+    teeth: 2
+    tool_diameter_mm: 6
+    max_axial_depth_mm: 20
+    stock_min_mm: [-110, -70, -25.4]
+    stock_max_mm: [110, 70, 0]
