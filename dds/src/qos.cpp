@@ -40,15 +40,23 @@ QosProfile trajectory() {
   QosProfile p;
   p.reliability = Reliability::reliable;
   p.durability = Durability::transient_local;
-  p.history = History::keep_all;
+  // KEEP_LAST bounds the writer's memory. The planner publishes at most its horizon ahead of the
+  // plant (planner/src/planner_node.hpp): 2 s by default = 10,000 samples = 100 chunks of 100 at
+  // ARROW's 0.2 ms (50 at SPIDER4's 0.4 ms), plus the chunk the plant is in: 101 chunks. 128 keeps
+  // those and 27 more (0.54 s of ARROW behind the plant), so a controller that joins late (a live
+  // swap) still gets every chunk from the plant's current time on. At most 128 × ~36 KB ≈ 4.7 MB
+  // per writer. The planner refuses a horizon that needs more (ARROW 2.54 s, SPIDER4 5.08 s).
+  p.history = History::keep_last;
+  p.depth = 128;
   return p;
 }
 
 QosProfile contact_wrench() {
+  // Milling segments come in bursts (one per tooth pass and quarter, for the whole horizon the
+  // planner has published): none may be dropped, or lockstep runs stop being deterministic.
   QosProfile p;
   p.reliability = Reliability::reliable;
-  p.history = History::keep_last;
-  p.depth = 64;
+  p.history = History::keep_all;
   return p;
 }
 

@@ -64,3 +64,12 @@ set_tests_properties(planner_fuzz_gcode PROPERTIES LABELS "fuzz;planner" TIMEOUT
 add_executable(bench_planner bench_planner.cpp)
 target_link_libraries(bench_planner PRIVATE hil_planner benchmark::benchmark)
 target_compile_options(bench_planner PRIVATE ${HIL_WARNINGS})
+
+# The planner process across vendors: chunks against the core stream, late joiner, streaming
+# bound, refusals (domains 140-147).
+if(TARGET hil-planner)
+  hil_add_gtest(test_planner_node SOURCES test_planner_node.cpp LIBS hil_planner hil_dds hil_subprocess
+                LABELS planner dds integration)
+  target_compile_definitions(test_planner_node PRIVATE HIL_PLANNER_EXE="$<TARGET_FILE:hil-planner>")
+  add_dependencies(test_planner_node hil-planner)
+endif()
