@@ -2,6 +2,42 @@
 
 #include "hil/dds/qos.hpp"
 
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace hil::dds {
+
+namespace {
+Duration seconds_to_duration(double s) { return Duration(static_cast<std::int64_t>(std::llround(s * 1e9))); }
+}  // namespace
+
+LoopTiming loop_timing(std::string_view timing, double period_s, double step_timeout_s) {
+  if (!std::isfinite(period_s) || period_s <= 0.0) {
+    throw std::invalid_argument("loop timing: period " + std::to_string(period_s) + " s must be positive");
+  }
+  LoopTiming t;
+  if (timing == "realtime") {
+    t.period = seconds_to_duration(period_s);
+    t.deadline_slack = t.period;
+    t.liveliness_lease = std::chrono::milliseconds(50);
+  } else if (timing == "lockstep") {
+    if (!std::isfinite(step_timeout_s) || step_timeout_s <= 0.0) {
+      throw std::invalid_argument("loop timing: --step-timeout " + std::to_string(step_timeout_s) +
+                                  " s must be positive");
+    }
+    t.period = seconds_to_duration(step_timeout_s);
+    t.deadline_slack = t.period;
+    t.liveliness_lease = std::chrono::milliseconds(200);
+  } else {
+    throw std::invalid_argument("loop timing: --timing '" + std::string(timing) +
+                                "' is not one of: lockstep, realtime");
+  }
+  return t;
+}
+
+}  // namespace hil::dds
+
 namespace hil::dds::profiles {
 
 QosProfile joint_state(const LoopTiming& timing) {

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdint>
 #include <optional>
+#include <string_view>
 
 namespace hil::dds {
 
@@ -36,6 +37,15 @@ struct LoopTiming {
   Duration deadline_slack{200'000};            // stated slack on top of one period
   Duration liveliness_lease{50'000'000};       // a silent controller loses ownership after this
 };
+
+// The one LoopTiming plant and controllers both use (the contract of the nodes' brief):
+//   "realtime": period = the robot's period, deadline slack = one period, lease 50 ms.
+//   "lockstep": wall-clock deadlines mean nothing, so period = step timeout (deadline = twice the
+//               step timeout) and lease 200 ms; a waiting controller asserts liveliness at least
+//               every 50 ms, so its ownership never lapses while it is alive.
+// Throws std::invalid_argument naming the bad value (timing not realtime/lockstep, or a period
+// or step timeout that is not a positive finite number of seconds).
+LoopTiming loop_timing(std::string_view timing, double period_s, double step_timeout_s);
 
 namespace profiles {
 
