@@ -146,7 +146,34 @@ double MillingModel::tooth_passing_hz(double spindle_rpm, SpindleDirection spind
   return spindle_omega(spindle_rpm, spindle) / kTwoPi * params_.tool.teeth;
 }
 
+namespace {
+
+// Material top of the raw box: its top face over the footprint, nothing elsewhere.
+struct BoxTop {
+  const MillingStock& stock;
+  double operator()(double x, double y) const noexcept {
+    const bool inside = x >= stock.min_m.x() && x <= stock.max_m.x() && y >= stock.min_m.y() && y <= stock.max_m.y();
+    return inside ? stock.max_m.z() : -std::numeric_limits<double>::infinity();
+  }
+};
+
+struct RemainingTop {
+  const StockMaterial& material;
+  double operator()(double x, double y) const noexcept { return material.top_at(x, y); }
+};
+
+}  // namespace
+
 MillingResult MillingModel::evaluate(const MillingInput& in) const noexcept {
+  return evaluate_with(in, BoxTop{params_.stock});
+}
+
+MillingResult MillingModel::evaluate(const MillingInput& in, const StockMaterial& material) const noexcept {
+  return evaluate_with(in, RemainingTop{material});
+}
+
+template <class MaterialTop>
+MillingResult MillingModel::evaluate_with(const MillingInput& in, const MaterialTop& top) const noexcept {
   MillingResult out;
   if (!in.tip_position_m.allFinite() || !in.velocity_m_s.allFinite() || !std::isfinite(in.spindle_rpm) ||
       !std::isfinite(in.spindle_angle_rad)) {
@@ -156,13 +183,12 @@ MillingResult MillingModel::evaluate(const MillingInput& in) const noexcept {
   if (omega <= 0.0) return out;
 
   const MillingTool& tool = params_.tool;
-  const MillingStock& stock = params_.stock;
   const double z_tip = in.tip_position_m.z();
-  const double z_low = std::max(z_tip, stock.min_m.z());
-  const double z_high = std::min(z_tip + tool.flute_length_m, stock.max_m.z());
-  const double depth = z_high - z_low;
-  if (!(depth > 0.0)) return out;
-  out.axial_depth_m = depth;
+  const double z_low = std::max(z_tip, params_.stock.min_m.z());
+  const double flute_top = z_tip + tool.flute_length_m;
+  out.axial_depth_m =
+      std::max(0.0, std::min(top(in.tip_position_m.x(), in.tip_position_m.y()), flute_top) - z_low);
+  if (!(flute_top > params_.stock.min_m.z() && z_tip < params_.stock.max_m.z())) return out;
 
   const Eigen::Vector2d feed_xy = in.velocity_m_s.head<2>();
   const double feed_speed = feed_xy.norm();
@@ -173,12 +199,10 @@ MillingResult MillingModel::evaluate(const MillingInput& in) const noexcept {
 
   const Eigen::Vector2d feed_dir = feed_xy / feed_speed;  // x_f
   const double radius = 0.5 * tool.diameter_m;
-  const double depth_mm = depth * kMmPerM;
   const double feed_per_tooth_mm = feed_per_tooth * kMmPerM;
   // Clockwise (M3) seen from above is a negative rotation about +z.
   const double sense = in.spindle == SpindleDirection::clockwise ? -1.0 : 1.0;
   const double pitch = kTwoPi / teeth;
-  const double load_height = 0.5 * (z_low + z_high) - z_tip;  // where each tooth's uniform load acts
   const CuttingCoefficients& k = params_.coefficients;
 
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
@@ -190,12 +214,12 @@ MillingResult MillingModel::evaluate(const MillingInput& in) const noexcept {
     const double sin_immersion = radial.dot(feed_dir);               // sin φ_j
     if (!(sin_immersion > 0.0)) continue;                            // behind the axis: in the kerf
     const Eigen::Vector2d edge = in.tip_position_m.head<2>() + radius * radial;
-    if (edge.x() < stock.min_m.x() || edge.x() > stock.max_m.x() || edge.y() < stock.min_m.y() ||
-        edge.y() > stock.max_m.y()) {
-      continue;  // the tooth is in air
-    }
+    const double z_high = std::min(top(edge.x(), edge.y()), flute_top);
+    const double depth = z_high - z_low;
+    if (!(depth > kMinDepth)) continue;  // the tooth is in air (or in what was cut before)
     ++out.engaged_teeth;
     out.engaged_mask |= std::uint64_t{1} << j;
+    const double depth_mm = depth * kMmPerM;
     const double chip_mm = feed_per_tooth_mm * sin_immersion;         // h = f_z sin φ
     const double f_t = depth_mm * (k.k_tc_n_per_mm2 * chip_mm + k.k_te_n_per_mm);  // eq. 2.38
     const double f_r = depth_mm * (k.k_rc_n_per_mm2 * chip_mm + k.k_re_n_per_mm);
@@ -204,6 +228,7 @@ MillingResult MillingModel::evaluate(const MillingInput& in) const noexcept {
     const Eigen::Vector2d f_xy = -f_t * cutting_dir - f_r * radial;  // eq. 2.40 in frame-free form
     const Eigen::Vector3d f(f_xy.x(), f_xy.y(), f_a);
     force += f;
+    const double load_height = 0.5 * (z_low + z_high) - z_tip;  // the tooth's uniform load acts here
     moment += Eigen::Vector3d(radius * radial.x(), radius * radial.y(), load_height).cross(f);
     torque += f_t * radius;
   }
@@ -212,6 +237,60 @@ MillingResult MillingModel::evaluate(const MillingInput& in) const noexcept {
   out.spindle_torque_nm = torque;
   out.spindle_power_w = torque * omega;
   return out;
+}
+
+// ---------------------------------------------------------------------------------- material
+
+StockMaterial::StockMaterial(const MillingModel& model, double cell_m)
+    : stock_(model.parameters().stock), radius_(0.5 * model.parameters().tool.diameter_m), cell_(cell_m) {
+  require_positive("stock material", "material_cell_m", cell_m, "(m)");
+  const double cells_x = std::ceil((stock_.max_m.x() - stock_.min_m.x()) / cell_m);
+  const double cells_y = std::ceil((stock_.max_m.y() - stock_.min_m.y()) / cell_m);
+  if (cells_x * cells_y > static_cast<double>(kMaxCells)) {
+    fail("stock material", "material_cell_m", cell_m,
+         "a cell giving at most 2^24 cells over the stock footprint (" + std::to_string(cells_x) + " x " +
+             std::to_string(cells_y) + " asked)");
+  }
+  nx_ = std::max(1L, static_cast<long>(cells_x));
+  ny_ = std::max(1L, static_cast<long>(cells_y));
+  top_.assign(static_cast<std::size_t>(nx_ * ny_), stock_.max_m.z());
+}
+
+double StockMaterial::top_at(double x, double y) const noexcept {
+  if (!(x >= stock_.min_m.x() && x <= stock_.max_m.x() && y >= stock_.min_m.y() && y <= stock_.max_m.y())) {
+    return -std::numeric_limits<double>::infinity();
+  }
+  const long i = std::min(nx_ - 1, static_cast<long>((x - stock_.min_m.x()) / cell_));
+  const long j = std::min(ny_ - 1, static_cast<long>((y - stock_.min_m.y()) / cell_));
+  return top_[static_cast<std::size_t>(j * nx_ + i)];
+}
+
+void StockMaterial::remove_tool_at(const Eigen::Vector3d& tip) noexcept {
+  if (!tip.allFinite() || tip.z() >= stock_.max_m.z()) return;
+  const double clear = radius_ - 0.5 * std::numbers::sqrt2 * cell_;
+  if (clear <= 0.0) return;
+  const double x0 = stock_.min_m.x(), y0 = stock_.min_m.y();
+  const long j_lo = std::max(0L, static_cast<long>(std::floor((tip.y() - clear - y0) / cell_ - 0.5)));
+  const long j_hi = std::min(ny_ - 1, static_cast<long>(std::ceil((tip.y() + clear - y0) / cell_ - 0.5)));
+  const long i_lo = std::max(0L, static_cast<long>(std::floor((tip.x() - clear - x0) / cell_ - 0.5)));
+  const long i_hi = std::min(nx_ - 1, static_cast<long>(std::ceil((tip.x() + clear - x0) / cell_ - 0.5)));
+  const double clear2 = clear * clear;
+  for (long j = j_lo; j <= j_hi; ++j) {
+    const double dy = y0 + (j + 0.5) * cell_ - tip.y();
+    for (long i = i_lo; i <= i_hi; ++i) {
+      const double dx = x0 + (i + 0.5) * cell_ - tip.x();
+      if (dx * dx + dy * dy < clear2) {
+        double& h = top_[static_cast<std::size_t>(j * nx_ + i)];
+        h = std::min(h, tip.z());
+      }
+    }
+  }
+}
+
+double StockMaterial::removed_volume_m3() const noexcept {
+  double depth_sum = 0.0;
+  for (double h : top_) depth_sum += stock_.max_m.z() - std::max(h, stock_.min_m.z());
+  return depth_sum * cell_ * cell_;
 }
 
 // ---------------------------------------------------------------------------------- schedule
@@ -228,6 +307,7 @@ MillingSchedule::MillingSchedule(const MillingModel& model, MillingScheduleOptio
   require_positive(origin, "max_segment_s", options_.max_segment_s, "(s)");
   require_finite(origin, "initial_spindle_angle_rad", options_.initial_spindle_angle_rad);
   angle_step_rad_ = kTwoPi / (model_.parameters().tool.teeth * options_.segments_per_tooth_pass);
+  if (options_.track_material) material_.emplace(model_, options_.material_cell_m);
   gauss_legendre(options_.quadrature_points, nodes_, weights_);
 }
 
@@ -257,6 +337,7 @@ void MillingSchedule::feed(std::span<const PathSample> samples, std::vector<Wren
     if (knots_.empty()) {
       knot.spindle_angle_rad = options_.initial_spindle_angle_rad;
       segment_start_ = s.time_s;
+      if (material_) material_->remove_tool_at(s.position_m);
     } else {
       const Knot& prev = knots_.back();
       knot.spindle_angle_rad = prev.spindle_angle_rad + prev.omega_rad_s * (s.time_s - prev.sample.time_s);
@@ -330,8 +411,21 @@ double MillingSchedule::segment_end(bool at_end, bool& reached_boundary) const {
   return at_end ? knots_.back().sample.time_s : -1.0;
 }
 
+MillingResult MillingSchedule::evaluate_at(double t) const {
+  return material_ ? model_.evaluate(input_at(t), *material_) : model_.evaluate(input_at(t));
+}
+
+void MillingSchedule::sweep_material(double t0, double t1) {
+  if (!material_) return;
+  const double travel = (input_at(t1).tip_position_m - input_at(t0).tip_position_m).norm();
+  const int steps = std::max(1, static_cast<int>(std::ceil(travel / (0.5 * material_->cell_m()))));
+  for (int i = 1; i <= steps; ++i) {
+    material_->remove_tool_at(input_at(i == steps ? t1 : t0 + (t1 - t0) * i / steps).tip_position_m);
+  }
+}
+
 MillingWrench MillingSchedule::average(double t0, double t1) const {
-  auto mask_at = [this](double t) { return model_.evaluate(input_at(t)).engaged_mask; };
+  auto mask_at = [this](double t) { return evaluate_at(t).engaged_mask; };
   // Pieces of constant engagement: at most one break per probe gap.
   std::array<double, kEngagementProbes + 1> breaks{};
   std::size_t break_count = 0;
@@ -358,7 +452,7 @@ MillingWrench MillingSchedule::average(double t0, double t1) const {
   for (std::size_t b = 0; b < break_count; ++b) {
     const double piece = breaks[b] - piece_start;
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
-      integral += (weights_[i] * piece) * model_.wrench(input_at(piece_start + nodes_[i] * piece));
+      integral += (weights_[i] * piece) * evaluate_at(piece_start + nodes_[i] * piece).wrench;
     }
     piece_start = breaks[b];
   }
@@ -373,6 +467,7 @@ void MillingSchedule::emit_ready(bool at_end, std::vector<WrenchSegment>& out) {
     if (end < segment_start_) break;  // not covered yet (or −1)
     if (end > segment_start_) {
       out.push_back(WrenchSegment{segment_start_, end - segment_start_, average(segment_start_, end)});
+      sweep_material(segment_start_, end);
       segment_start_ = end;
     }
     if (reached) {

@@ -597,3 +597,170 @@ TEST(MillingSchedule, RefusesBadSamples) {
   EXPECT_NEAR(out.back().start_time_s + out.back().duration_s, samples.back().time_s, 1e-15);
   EXPECT_THROW(schedule.feed(samples, out), std::logic_error);
 }
+
+// ------------------------------------------------------------------------ material memory
+
+namespace {
+
+hs::MillingParameters small_block(int teeth) {
+  hs::MillingParameters p = aluminium(teeth);
+  p.stock.min_m = Eigen::Vector3d(-0.03, -0.02, -0.02);
+  p.stock.max_m = Eigen::Vector3d(0.03, 0.02, 0.0);
+  return p;
+}
+
+// Clears a straight pass along x at height y, depth z, in steps of half a cell (as the schedule).
+void cut_pass(hs::StockMaterial& material, double y, double z) {
+  const double step = 0.5 * material.cell_m();
+  for (int i = 0; -0.04 + i * step <= 0.04; ++i) material.remove_tool_at({-0.04 + i * step, y, z});
+}
+
+}  // namespace
+
+TEST(MillingMaterial, FreshStockMatchesTheBoxAndASlotRemovesItsVolume) {
+  const hs::MillingModel model(small_block(2));
+  hs::StockMaterial material(model, 0.05e-3);
+  EXPECT_EQ(material.removed_volume_m3(), 0.0);
+  EXPECT_EQ(material.top_at(0.0, 0.0), 0.0);
+  EXPECT_EQ(material.top_at(0.031, 0.0), -INFINITY);
+  for (int i = 0; i < 40; ++i) {
+    const hs::MillingInput in = cut({0.001, -0.002, -4e-3}, {0.03, 0.02, 0.0}, 9000, SpindleDirection::clockwise, 0.1 * i);
+    EXPECT_EQ(model.wrench(in, material), model.wrench(in));
+  }
+  // A 4 mm deep slot across the 60 mm block: 60 × (D − 2 half-diagonals) × 4 mm, to a cell.
+  cut_pass(material, 0.0, -4e-3);
+  const double width = 10e-3 - std::numbers::sqrt2 * 0.05e-3;
+  EXPECT_NEAR(material.removed_volume_m3(), 0.06 * width * 4e-3, 0.06 * 0.05e-3 * 4e-3);
+  EXPECT_EQ(material.top_at(0.0, 0.0), -4e-3);
+  EXPECT_EQ(material.top_at(0.0, 0.006), 0.0);
+}
+
+// A pass 8 mm beside an earlier one at the same depth: the teeth cut only from
+// φ_st = arccos(s/R − 1) = arccos(0.6) to π (Altintas eq. 2.44-2.45), not the full slot.
+TEST(MillingMaterial, StepOverPassSeesItsRadialImmersion) {
+  const hs::MillingParameters p = small_block(3);
+  const hs::MillingModel model(p);
+  hs::StockMaterial material(model, 0.05e-3);
+  cut_pass(material, 8e-3, -3e-3);
+  const double rpm = 10000.0, feed = 0.05;
+  hs::MillingInput in = cut({0.0, 0.0, -3e-3}, {feed, 0.0, 0.0}, rpm, SpindleDirection::clockwise, 0.0);
+  Averages avg;
+  constexpr int kSteps = 36000;
+  for (int i = 0; i < kSteps; ++i) {
+    in.spindle_angle_rad = 2 * kPi * (i + 0.5) / kSteps;
+    avg.wrench += model.wrench(in, material) / kSteps;
+  }
+  const double c = feed / (3 * rpm / 60.0) * 1e3;
+  const Eigen::Vector3d expected = altintas_average(p.coefficients, 3, 3.0, c, std::acos(0.6), kPi);
+  const Eigen::Vector3d slot = altintas_average(p.coefficients, 3, 3.0, c, 0.0, kPi);
+  std::printf("step-over pass: %.2f %% from Altintas' partial immersion, slot is %.1f %% away\n",
+              100 * (avg.wrench.head<3>() - expected).norm() / expected.norm(), 100 * (slot - expected).norm() / expected.norm());
+  // The wall is resolved to a cell half-diagonal (0.035 mm): φ_st to ≈ 0.01 rad.
+  EXPECT_LT((avg.wrench.head<3>() - expected).norm(), 0.01 * expected.norm())
+      << avg.wrench.head<3>().transpose() << " vs " << expected.transpose();
+  EXPECT_GT((slot - expected).norm(), 0.2 * expected.norm());  // the two are far apart
+}
+
+// A second layer along the first one's path cuts only what is left under it: every tooth away
+// from the wall (φ in [0.3, π − 0.3]) meets exactly the box model's force at the layer depth.
+TEST(MillingMaterial, SecondLayerCutsOnlyTheRemainingDepth) {
+  const hs::MillingModel model(small_block(1));
+  hs::StockMaterial material(model, 0.05e-3);
+  cut_pass(material, 0.0, -5e-3);
+  int compared = 0;
+  for (int i = 0; i < 360; ++i) {
+    const double alpha = 2 * kPi * (i + 0.5) / 360;
+    const double phi = std::remainder(alpha + kPi / 2, 2 * kPi);  // M3, feed +x
+    if (phi < 0.3 || phi > kPi - 0.3) continue;
+    const hs::MillingInput deep = cut({0.0, 0.0, -10e-3}, {0.03, 0.0, 0.0}, 8000, SpindleDirection::clockwise, alpha);
+    const hs::MillingInput shallow = cut({0.0, 0.0, -5e-3}, {0.03, 0.0, 0.0}, 8000, SpindleDirection::clockwise, alpha);
+    const Eigen::Vector3d f = model.wrench(deep, material).head<3>();
+    EXPECT_LT((f - model.wrench(shallow).head<3>()).norm(), 1e-9 * f.norm()) << alpha;
+    EXPECT_GT(f.norm(), 10.0);
+    ++compared;
+  }
+  EXPECT_GT(compared, 140);  // 40 % of the revolution
+}
+
+// Retracing a pass at its own depth finds only the grid's sliver at the walls: teeth within
+// about arccos(1 − 2h/R) of the feed normal (h the cell half-diagonal) still see material.
+TEST(MillingMaterial, RetracingAPassFindsOnlyTheWallSliver) {
+  const hs::MillingParameters p = small_block(2);
+  const hs::MillingModel model(p);
+  for (double cell : {0.25e-3, 0.05e-3}) {
+    hs::StockMaterial material(model, cell);
+    cut_pass(material, 0.0, -5e-3);
+    const hs::MillingInput in = cut({0.0, 0.0, -5e-3}, {0.04, 0.0, 0.0}, 12000, SpindleDirection::clockwise, 0.0);
+    hs::MillingWrench retrace = hs::MillingWrench::Zero();
+    for (int i = 0; i < 7200; ++i) {
+      hs::MillingInput at = in;
+      at.spindle_angle_rad = 2 * kPi * (i + 0.5) / 7200;
+      retrace += model.wrench(at, material) / 7200;
+    }
+    const Eigen::Vector3d slot = revolution_average(model, in, 7200).wrench.head<3>();
+    const double ratio = retrace.head<3>().norm() / slot.norm();
+    std::printf("retrace at cell %.2f mm: %.1f %% of the slot force\n", cell * 1e3, 100 * ratio);
+    EXPECT_LT(ratio, cell > 0.1e-3 ? 0.06 : 0.015);
+  }
+}
+
+// Streamed through the schedule: two parallel passes 8 mm apart; the second one's mean force is
+// the partial immersion with material tracking and the full slot without.
+TEST(MillingMaterial, ScheduleRemembersThePreviousPass) {
+  const hs::MillingParameters p = small_block(3);
+  const hs::MillingModel model(p);
+  const double feed = 0.08, rpm = 12000.0, depth = -3e-3;
+  // Pass 1 at y = 8 mm, up and over, pass 2 at y = 0, both fed along +x from x = −40 mm.
+  const std::vector<Eigen::Vector3d> corners{{-0.04, 8e-3, depth}, {0.04, 8e-3, depth}, {0.04, 8e-3, 5e-3},
+                                             {-0.04, 0.0, 5e-3},  {-0.04, 0.0, depth}, {0.04, 0.0, depth}};
+  std::vector<hs::PathSample> samples;
+  double t = 0.0;
+  for (std::size_t leg = 0; leg + 1 < corners.size(); ++leg) {
+    const Eigen::Vector3d d = corners[leg + 1] - corners[leg];
+    const double duration = d.norm() / feed;
+    const int n = static_cast<int>(std::ceil(duration / kStep));
+    for (int i = 0; i < n; ++i) {
+      hs::PathSample s;
+      s.time_s = t + duration * i / n;
+      s.position_m = corners[leg] + d * (static_cast<double>(i) / n);
+      s.velocity_m_s = d / duration;
+      s.spindle_rpm = rpm;
+      s.spindle = SpindleDirection::clockwise;
+      samples.push_back(s);
+    }
+    t += duration;
+  }
+  const double pass2_start = t - 0.08 / feed;
+  const double c = feed / (3 * rpm / 60.0) * 1e3;
+  for (bool track : {true, false}) {
+    hs::MillingScheduleOptions options;
+    options.track_material = track;
+    options.material_cell_m = 0.1e-3;
+    hs::MillingSchedule schedule(model, options);
+    std::vector<hs::WrenchSegment> segments;
+    schedule.feed(samples, segments);
+    schedule.finish(segments);
+    // Mean over the middle of pass 2 (x in [−10, 10] mm).
+    Eigen::Vector3d impulse = Eigen::Vector3d::Zero();
+    double span = 0.0;
+    for (const hs::WrenchSegment& s : segments) {
+      if (s.start_time_s >= pass2_start + 0.03 / feed && s.start_time_s < pass2_start + 0.05 / feed) {
+        impulse += s.wrench.head<3>() * s.duration_s;
+        span += s.duration_s;
+      }
+    }
+    const Eigen::Vector3d mean = impulse / span;
+    const Eigen::Vector3d expected = altintas_average(p.coefficients, 3, 3.0, c, track ? std::acos(0.6) : 0.0, kPi);
+    std::printf("schedule, second pass, material %s: mean force %.2f %% from the expected immersion\n",
+                track ? "tracked" : "not tracked", 100 * (mean - expected).norm() / expected.norm());
+    EXPECT_LT((mean - expected).norm(), (track ? 0.03 : 0.002) * expected.norm())
+        << "track " << track << ": " << mean.transpose() << " vs " << expected.transpose();
+    if (track) {
+      // Pass 1 (a slot, 80 mm of it over the 60 mm block) and pass 2 (the remaining 2 mm) are gone.
+      const double removed = schedule.material()->removed_volume_m3();
+      EXPECT_NEAR(removed, 0.06 * (10e-3 + 8e-3) * 3e-3, 0.06 * 0.5e-3 * 3e-3);
+    } else {
+      EXPECT_EQ(schedule.material(), nullptr);
+    }
+  }
+}

@@ -1,5 +1,5 @@
-// MillingModel::evaluate() runs wherever a wrench is needed at the control rate: it must not
-// touch the heap. Global operator new is replaced by a counting one for this executable.
+// MillingModel::evaluate() and StockMaterial::remove_tool_at() may run wherever a wrench is
+// needed at the control rate: they must not touch the heap. Global operator new is replaced by a counting one for this executable.
 #include "hil/supervisor/milling.hpp"
 
 #include <gtest/gtest.h>
@@ -31,7 +31,7 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace hs = hil::supervisor;
 
-TEST(MillingNoAllocation, EvaluateDoesNotAllocate) {
+TEST(MillingNoAllocation, EvaluateAndMaterialRemovalDoNotAllocate) {
   hs::MillingParameters p;
   p.coefficients = hs::CuttingCoefficients::aluminium_7075();
   p.tool.teeth = 4;
@@ -45,6 +45,7 @@ TEST(MillingNoAllocation, EvaluateDoesNotAllocate) {
   delete allocated;
   ASSERT_EQ(g_allocations.load(), probe + 1);
 
+  hs::StockMaterial material(model, 0.25e-3);  // built before counting: it owns its grid
   hs::MillingInput in;
   in.spindle = hs::SpindleDirection::clockwise;
   in.spindle_rpm = 12000.0;
@@ -58,10 +59,13 @@ TEST(MillingNoAllocation, EvaluateDoesNotAllocate) {
     in.velocity_m_s = Eigen::Vector3d(0.077 * std::cos(0.7 * t), -0.055 * std::sin(0.5 * t), 0.003 * std::cos(t));
     in.spindle_angle_rad = 2 * 3.141592653589793 * 200.0 * t;
     const hs::MillingResult r = model.evaluate(in);
-    checksum += r.wrench.norm();
+    const hs::MillingResult remaining = model.evaluate(in, material);
+    material.remove_tool_at(in.tip_position_m);
+    checksum += r.wrench.norm() + remaining.wrench.norm();
     engaged += r.engaged_teeth;
   }
   EXPECT_EQ(g_allocations.load(), before);
   EXPECT_GT(engaged, 1000);  // the loop did cut
   EXPECT_TRUE(std::isfinite(checksum));
+  EXPECT_GT(material.removed_volume_m3(), 0.0);
 }

@@ -20,16 +20,22 @@
 //  - Helix angle ignored (straight flutes): each tooth's load is uniform over the engaged flute.
 //    The per-revolution average force does not depend on the helix (Altintas sec. 2.4); the
 //    instantaneous force of a helical cutter is smoother than this one.
-//  - The stock is the raw, uncut axis-aligned box. Its memory of earlier passes is not kept:
-//    material a previous pass removed is still "there", so a step-over pass is seen as a slot.
-//    Within one pass the tool's own kerf is accounted for: only the half of the cutter ahead of
-//    the feed (sin φ > 0, where the chip thickness is positive) can cut.
+//  - The stock starts as an axis-aligned box. What earlier passes removed is remembered, when
+//    asked for, by StockMaterial: the top of the remaining material over the footprint on a
+//    square grid (a 2.5D height field, as CAM verification uses), lowered under the tool as it
+//    moves. Each tooth then takes its own axial depth, from the material top at its cutting
+//    point, so a step-over pass sees its true radial immersion and a second layer its true
+//    depth. Without it (evaluate(in) alone) the stock is the raw box: every pass inside it is a
+//    slot as deep as the flute reaches. In both cases the tool's own kerf is accounted for: only
+//    the half of the cutter ahead of the feed (sin φ > 0, where the chip is positive) can cut.
+//    The height field cannot hold overhangs (a 3-axis vertical tool makes none).
 //  - Radial immersion at the stock's edges is exact for this geometry: a tooth cuts when its
 //    cutting point (on the tool circle) lies inside the stock footprint and in the front half.
 //    Entry and exit angles therefore follow from the overlap of the tool disc with the footprint,
 //    including partial immersion along an edge and at a corner.
-//  - Axial depth a_p: the overlap of the flute [z_tip, z_tip + flute length] with the stock's
-//    z extent. The shank above the flute does not touch the material.
+//  - Axial depth a_p of a tooth: the overlap of the flute [z_tip, z_tip + flute length] with the
+//    material under its cutting point, [stock bottom, material top]. The shank above the flute
+//    does not touch the material. Depths below kMinDepth (0.1 µm) are no cut.
 //  - No horizontal feed (|v_xy| below kMinFeedSpeed): the cutter spins in the pocket it has cut,
 //    no chip forms and no edge rubs: zero wrench. Vertical motion (plunging) is not modelled.
 //    With any horizontal feed the edge forces K_te a_p, K_re a_p act in full on each tooth in
@@ -50,6 +56,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -128,7 +135,7 @@ struct MillingInput {
 // What the model found at that instant (for the record and for tests).
 struct MillingResult {
   MillingWrench wrench = MillingWrench::Zero();  // on the tool, at the tip, base frame
-  double axial_depth_m = 0.0;       // a_p (0 when the flute is out of the stock)
+  double axial_depth_m = 0.0;       // a_p at the tool axis (0 when the flute is out of the material)
   double feed_per_tooth_m = 0.0;    // f_z
   int engaged_teeth = 0;            // teeth in cut
   std::uint64_t engaged_mask = 0;   // bit j set: tooth j in cut (the model is smooth while it holds)
@@ -136,10 +143,13 @@ struct MillingResult {
   double spindle_power_w = 0.0;     // spindle torque × ω
 };
 
+class StockMaterial;
+
 class MillingModel {
  public:
   // Horizontal feed speeds below this are "no feed" (see the header comment).
   static constexpr double kMinFeedSpeed = 1e-9;  // m/s
+  static constexpr double kMinDepth = 1e-7;      // m
 
   // Throws MillingError (see validate()).
   explicit MillingModel(MillingParameters params, std::string_view origin = "milling parameters");
@@ -148,12 +158,47 @@ class MillingModel {
   // Tooth-passing frequency N_t S / 60 (Hz); 0 when the spindle is off.
   [[nodiscard]] double tooth_passing_hz(double spindle_rpm, SpindleDirection spindle) const noexcept;
 
-  // Does not allocate. Non-finite input gives a zero result.
+  // Against the raw stock box. Does not allocate. Non-finite input gives a zero result.
   [[nodiscard]] MillingResult evaluate(const MillingInput& in) const noexcept;
   [[nodiscard]] MillingWrench wrench(const MillingInput& in) const noexcept { return evaluate(in).wrench; }
+  // Against what is left of the stock (`material` must have been made for this model's stock).
+  [[nodiscard]] MillingResult evaluate(const MillingInput& in, const StockMaterial& material) const noexcept;
+  [[nodiscard]] MillingWrench wrench(const MillingInput& in, const StockMaterial& material) const noexcept {
+    return evaluate(in, material).wrench;
+  }
 
  private:
+  template <class MaterialTop>
+  [[nodiscard]] MillingResult evaluate_with(const MillingInput& in, const MaterialTop& top) const noexcept;
+
   MillingParameters params_;
+};
+
+// The material left of the stock box: its top height on a square grid over the footprint.
+// Explicit state, kept outside the model (the model stays immutable and shareable).
+class StockMaterial {
+ public:
+  // Throws MillingError if the cell is not > 0 or the grid would exceed kMaxCells.
+  static constexpr std::size_t kMaxCells = std::size_t{1} << 24;
+  StockMaterial(const MillingModel& model, double cell_m);
+
+  // Top of the material at (x, y): the box top where nothing was cut, -inf off the footprint.
+  [[nodiscard]] double top_at(double x, double y) const noexcept;
+  // The tool with its tip at `tip` has passed: no material is left inside its cylinder. Cells
+  // whose centres lie within R − (cell half-diagonal) of the axis are lowered to the tip, so the
+  // cell under any of the tool's own cutting points is never cleared by the tool standing there.
+  // Does not allocate.
+  void remove_tool_at(const Eigen::Vector3d& tip) noexcept;
+  // Volume cut away so far, m³ (for the record).
+  [[nodiscard]] double removed_volume_m3() const noexcept;
+  [[nodiscard]] double cell_m() const noexcept { return cell_; }
+
+ private:
+  MillingStock stock_;
+  double radius_ = 0.0;
+  double cell_ = 0.0;
+  long nx_ = 0, ny_ = 0;
+  std::vector<double> top_;  // row-major, y rows
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -174,7 +219,9 @@ class MillingModel {
 // of it. So the segment is first probed at kEngagementProbes + 1 equally spaced instants; where
 // the set of teeth in cut changes between two probes, the change is located by bisection, and
 // the rule is applied on each piece of constant engagement. (A change and its reversal within
-// one probe gap, a tooth grazing a corner, goes unseen.)
+// one probe gap, a tooth grazing a corner, goes unseen.) With track_material, a segment is
+// evaluated against the material left at its start, then the tool's path over it is cleared:
+// the tool advances by one feed per tooth over K segments, far less than a cell.
 //
 // Segments are contiguous and cover [first sample time, last sample time] exactly once finish()
 // is called; before that, feed() emits only the segments whose interval the samples fed so far
@@ -195,6 +242,8 @@ struct WrenchSegment {
 };
 
 struct MillingScheduleOptions {
+  bool track_material = true;         // remember what the cut removed (StockMaterial)
+  double material_cell_m = 0.25e-3;   // its grid; the radial immersion is resolved to ~ this
   int segments_per_tooth_pass = 8;    // K >= 4
   int quadrature_points = 3;          // Gauss-Legendre nodes per segment, 1..8
   double max_segment_s = 5e-3;        // longest segment (spindle off or slow); > 0
@@ -220,6 +269,8 @@ class MillingSchedule {
   // End of the last emitted segment (the first sample's time before any).
   [[nodiscard]] double emitted_until() const noexcept { return segment_start_; }
   [[nodiscard]] std::size_t samples_fed() const noexcept { return samples_fed_; }
+  // The material left after the emitted segments (null unless track_material).
+  [[nodiscard]] const StockMaterial* material() const noexcept { return material_ ? &*material_ : nullptr; }
 
  private:
   struct Knot {
@@ -234,11 +285,15 @@ class MillingSchedule {
   // End time of the segment starting at segment_start_, or a negative value if the samples fed
   // so far do not reach it. `at_end`: the stream is over, end at the last sample.
   [[nodiscard]] double segment_end(bool at_end, bool& reached_boundary) const;
+  [[nodiscard]] MillingResult evaluate_at(double t) const;
   [[nodiscard]] MillingWrench average(double t0, double t1) const;
   void emit_ready(bool at_end, std::vector<WrenchSegment>& out);
+  // Clears the material along the path over (t0, t1], in steps of at most half a cell.
+  void sweep_material(double t0, double t1);
 
   MillingModel model_;
   MillingScheduleOptions options_;
+  std::optional<StockMaterial> material_;
   double angle_step_rad_ = 0.0;        // 2π / (N_t K)
   std::vector<double> nodes_, weights_;  // Gauss-Legendre on [0, 1]
   std::vector<Knot> knots_;            // from the one at or before segment_start_ on
