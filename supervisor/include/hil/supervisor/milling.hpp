@@ -28,7 +28,9 @@
 //    depth. Without it (evaluate(in) alone) the stock is the raw box: every pass inside it is a
 //    slot as deep as the flute reaches. In both cases the tool's own kerf is accounted for: only
 //    the half of the cutter ahead of the feed (sin φ > 0, where the chip is positive) can cut.
-//    The height field cannot hold overhangs (a 3-axis vertical tool makes none).
+//    The height field cannot hold overhangs (a 3-axis vertical tool makes none). Its walls are
+//    resolved to a cell half-diagonal h: a pass that retraces an earlier pass's wall finds a
+//    sliver there (measured: 2.8 % of the slot force at 0.25 mm cells, 0.5 % at 0.05 mm).
 //  - Radial immersion at the stock's edges is exact for this geometry: a tooth cuts when its
 //    cutting point (on the tool circle) lies inside the stock footprint and in the front half.
 //    Entry and exit angles therefore follow from the overlap of the tool disc with the footprint,
@@ -48,7 +50,7 @@
 //    integrates it from the spindle speed).
 //
 // Real-time safety: MillingModel's constructor validates and may throw; evaluate() is noexcept
-// and does not allocate. MillingSchedule allocates (it keeps the samples it still needs and
+// and does not allocate, nor does StockMaterial::remove_tool_at() (its grid is allocated once). MillingSchedule allocates (it keeps the samples it still needs and
 // appends segments to a vector) and is meant for the supervisor's chunk handling, not for a
 // control loop.
 
