@@ -6,7 +6,11 @@ function(hil_add_gtest name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main GTest::gmock)
   target_compile_options(${name} PRIVATE ${HIL_WARNINGS})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  # gtest_discover_tests writes the LABELS value unquoted, so a list would split into extra
+  # properties: join the labels into one ("dds_integration"); ctest -L takes a regex, so
+  # -L dds and -L integration both select it.
+  string(REPLACE ";" "_" labels "${ARG_LABELS}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
 endfunction()
 
 foreach(piece dds robots plant controller planner supervisor deploy)

@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <yaml-cpp/yaml.h>
 
 #include <signal.h>
 
@@ -120,6 +121,7 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
   // Relay the supervisor's progress and summary; notice processes that die on their own.
   std::optional<int> sup_status;
   std::vector<std::string> died;
+  bool interrupted = false;
   for (;;) {
     if (auto line = sup->read_line(200ms)) {
       std::printf("%s\n", line->c_str());
@@ -138,7 +140,8 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
                      out.c_str(), c.name.c_str());
       }
     }
-    if (dds::stop_requested()) {
+    if (dds::stop_requested() && !interrupted) {
+      interrupted = true;
       std::fprintf(stderr, "hil run: interrupted, stopping every process\n");
       sup->signal(SIGTERM);
     }
@@ -237,6 +240,62 @@ int compare(const std::vector<std::string>& dirs) {
   return 0;
 }
 
+// Runs one of the papers' experiment sets and prints our figures beside the paper's.
+int reproduce(const std::string& set_name, const std::string& out_root, int domain, const std::string& log_level) {
+  const fs::path sets_file = fs::path(supervisor::project_root()) / "supervisor" / "scenarios" / "papers" / "sets.yaml";
+  YAML::Node sets = YAML::LoadFile(sets_file.string());
+  if (!sets[set_name]) {
+    std::string names;
+    for (const auto& kv : sets) names += (names.empty() ? "" : ", ") + kv.first.as<std::string>();
+    std::fprintf(stderr, "hil reproduce: no set '%s' in %s (sets: %s)\n", set_name.c_str(), sets_file.c_str(),
+                 names.c_str());
+    return 2;
+  }
+  const YAML::Node set = sets[set_name];
+  const std::string root = out_root.empty()
+                               ? (fs::path(supervisor::project_root()) / "results" / (set_name + "-" + timestamp())).string()
+                               : out_root;
+  struct Row {
+    std::string scenario;
+    nlohmann::json ours;
+    YAML::Node paper;
+    int status;
+  };
+  std::vector<Row> rows;
+  for (const auto& run_node : set["runs"]) {
+    const std::string scenario = (sets_file.parent_path() / run_node["scenario"].as<std::string>()).string();
+    const std::string out = (fs::path(root) / fs::path(scenario).stem()).string();
+    const int status = run(scenario, out, domain, log_level);
+    nlohmann::json ours;
+    if (std::ifstream in(fs::path(out) / "summary.json"); in) in >> ours;
+    rows.push_back({fs::path(scenario).stem().string(), ours, run_node["paper"], status});
+  }
+  const double rad2deg = 180.0 / 3.14159265358979323846;
+  std::printf("\n%s\n", set["title"].as<std::string>().c_str());
+  std::printf("%-30s | %-34s | %-34s\n", "run", "simulated here", "paper (measured on the machine)");
+  for (const auto& r : rows) {
+    const auto v = [&](const char* k) { return r.ours.value(k, 0.0); };
+    char ours[128], paper[128];
+    if (r.ours.value("robot", "") == "arrow") {
+      std::snprintf(ours, sizeof ours, "C %.3g m, R %.3g deg, J %.3g m", v("rmse_cartesian_m"), v("rmse_rotational_deg"),
+                    v("rmse_joint"));
+      std::snprintf(paper, sizeof paper, "C %.3g m, R %.3g deg, J %.3g m", r.paper["rmse_cartesian_m"].as<double>(0),
+                    r.paper["rmse_rotational_deg"].as<double>(0), r.paper["rmse_joint_m"].as<double>(0));
+    } else {
+      std::snprintf(ours, sizeof ours, "J %.4f deg, C %.4f cm", v("rmse_joint") * rad2deg, v("rmse_cartesian_m") * 100);
+      if (r.paper["rmse_cartesian_cm"]) {
+        std::snprintf(paper, sizeof paper, "J %.4f deg, C %.4f cm", r.paper["rmse_joint_deg"].as<double>(0),
+                      r.paper["rmse_cartesian_cm"].as<double>(0));
+      } else {
+        std::snprintf(paper, sizeof paper, "J %.4f deg", r.paper["rmse_joint_deg"].as<double>(0));
+      }
+    }
+    std::printf("%-30s | %-34s | %-34s%s\n", r.scenario.c_str(), ours, paper, r.status == 0 ? "" : "  (run FAILED)");
+  }
+  std::printf("results in %s\n", root.c_str());
+  return std::all_of(rows.begin(), rows.end(), [](const Row& r) { return r.status == 0; }) ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -270,6 +329,11 @@ int main(int argc, char** argv) {
   auto* compare_cmd = app.add_subcommand("compare", "papers'-style table of several runs");
   compare_cmd->add_option("dirs", dirs, "results folders")->required();
 
+  std::string set_name, set_out;
+  auto* reproduce_cmd = app.add_subcommand("reproduce", "rerun one of the papers' experiment sets");
+  reproduce_cmd->add_option("set", set_name, "arrow-table3, spider4-case1 or spider4-case2")->required();
+  reproduce_cmd->add_option("--out", set_out, "results folder");
+
   CLI11_PARSE(app, argc, argv);
   dds::install_stop_handlers();
   try {
@@ -284,6 +348,7 @@ int main(int argc, char** argv) {
     }
     if (*inject_cmd) return inject(vendor, domain, force, torque, duration);
     if (*compare_cmd) return compare(dirs);
+    if (*reproduce_cmd) return reproduce(set_name, set_out, domain, log_level);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil: %s\n", e.what());
     return 2;
