@@ -1,5 +1,6 @@
 #include "hil/controller/arrow_pid.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <sstream>
@@ -140,17 +141,39 @@ Command ArrowPidLaw::step(LawState& state, const Measurement& m, const Reference
 // part, which moves nothing). Γ_I stays regularised (in range(R)), filters and previous errors
 // have advanced on the same samples, so the next step differs from Γ_applied only by one
 // sample's change in reference and measurement.
-void ArrowPidLaw::track(LawState& state, const Measurement& m, const Reference& r,
-                        const ActuatorVector& applied) const noexcept {
+Command ArrowPidLaw::track(LawState& state, const Measurement& m, const Reference& r,
+                           const ActuatorVector& applied) const noexcept {
   assert(state.owner == this);
   auto& s = static_cast<State&>(state);
   compute(s, m, r);
   const ActuatorVector correction = applied - s.unsaturated;
   s.integral.noalias() += s.projector * correction;
   s.unsaturated.noalias() += s.projector * correction;
-  ActuatorVector saturated;
-  saturate(s.unsaturated, nominal_.info().force_limit, saturated);
-  s.saturation_excess = saturated - s.unsaturated;
+  Command c;
+  c.saturated_actuators = saturate(s.unsaturated, nominal_.info().force_limit, c.force);
+  s.saturation_excess = c.force - s.unsaturated;
+  return c;
+}
+
+// Γ_I^Reg per actuator (N), then ‖ΔΓ‖∞ (how far the last output was beyond the limits) and
+// ‖Γ_ff‖∞ (size of the feedforward).
+void ArrowPidLaw::diagnostics(const LawState& state, Diagnostics& out) const noexcept {
+  assert(state.owner == this);
+  const auto& s = static_cast<const State&>(state);
+  const Eigen::Index n = std::min<Eigen::Index>(s.integral.size(), kMaxDiagnostics - 2);
+  out.resize(n + 2);
+  out.head(n) = s.integral.head(n);
+  out[n] = s.saturation_excess.size() > 0 ? s.saturation_excess.cwiseAbs().maxCoeff() : 0.0;
+  out[n + 1] = s.feedforward.size() > 0 ? s.feedforward.cwiseAbs().maxCoeff() : 0.0;
+}
+
+std::vector<std::string> ArrowPidLaw::diagnostic_names() const {
+  std::vector<std::string> names;
+  const int n = std::min(nominal_.info().actuators, kMaxDiagnostics - 2);
+  for (int i = 0; i < n; ++i) names.push_back("GammaI" + std::to_string(i + 1));
+  names.emplace_back("excess_max");
+  names.emplace_back("feedforward_max");
+  return names;
 }
 
 }  // namespace hil::controller

@@ -2,6 +2,7 @@
 
 #include "hil/robots/spider4.hpp"
 
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <sstream>
@@ -183,8 +184,8 @@ Command Spider4Law::step(LawState& state, const Measurement& m, const Reference&
 // command, less its antagonistic part. η, K_s, Λ2, e2(0), the velocity filter and e2 of the
 // previous sample advance exactly as when owning, so nothing else jumps at take-over; the wrist
 // offset then fades with transfer_time_constant_s.
-void Spider4Law::track(LawState& state, const Measurement& m, const Reference& r,
-                       const ActuatorVector& applied) const noexcept {
+Command Spider4Law::track(LawState& state, const Measurement& m, const Reference& r,
+                          const ActuatorVector& applied) const noexcept {
   assert(state.owner == this);
   auto& s = static_cast<State&>(state);
   compute(s, m, r);
@@ -198,6 +199,49 @@ void Spider4Law::track(LawState& state, const Measurement& m, const Reference& r
     }
   }
   s.unsaturated.noalias() = s.projector * applied;
+  Command c;
+  c.saturated_actuators = saturate(s.unsaturated, nominal_.info().force_limit, c.force);
+  return c;
+}
+
+// Positioning motors only (the paper's four), in motor order:
+//   RISE family: K_s(1..4), Λ2(1..4) (eq. 17-18; constant for RISE / RISE FF), η(1..4) (eq. 19),
+//                ν(1..4) (the integral of eq. 16, N·m).
+//   PID family:  K_I ∫e1 (1..4) (N·m), Γ_FF(1..4) (eq. 15, zero for PID), e1(1..4) (rad).
+void Spider4Law::diagnostics(const LawState& state, Diagnostics& out) const noexcept {
+  assert(state.owner == this);
+  const auto& s = static_cast<const State&>(state);
+  const bool rise = gains_.feedback == Spider4Feedback::rise;
+  const std::array<const ActuatorVector*, 4> groups =
+      rise ? std::array<const ActuatorVector*, 4>{&s.ks, &s.lambda2, &s.eta, &s.integral}
+           : std::array<const ActuatorVector*, 4>{&s.integral, &s.feedforward, &s.e1, nullptr};
+  std::array<double, kMaxDiagnostics> values{};
+  Eigen::Index count = 0;
+  for (const ActuatorVector* group : groups) {
+    if (group == nullptr) continue;
+    for (Eigen::Index i = 0; i < group->size(); ++i) {
+      if (!gains_.positioning[static_cast<std::size_t>(i)] || count >= kMaxDiagnostics) continue;
+      values[static_cast<std::size_t>(count++)] = (*group)[i];
+    }
+  }
+  out.resize(count);
+  for (Eigen::Index i = 0; i < count; ++i) out[i] = values[static_cast<std::size_t>(i)];
+}
+
+std::vector<std::string> Spider4Law::diagnostic_names() const {
+  const bool rise = gains_.feedback == Spider4Feedback::rise;
+  const std::vector<std::string> groups =
+      rise ? std::vector<std::string>{"Ks", "Lambda2_", "eta", "nu"} : std::vector<std::string>{"KIint", "FF", "e1_"};
+  std::vector<std::string> names;
+  for (const auto& g : groups) {
+    int motor = 0;
+    for (int i = 0; i < nominal_.info().actuators; ++i) {
+      if (!gains_.positioning[static_cast<std::size_t>(i)]) continue;
+      ++motor;
+      if (names.size() < static_cast<std::size_t>(kMaxDiagnostics)) names.push_back(g + std::to_string(motor));
+    }
+  }
+  return names;
 }
 
 }  // namespace hil::controller

@@ -43,6 +43,7 @@ void validate(const ArrowPidGains& gains, const robots::RobotInfo& info, const s
 // subtracts the excess, so ΔΓ enters with a plus sign here. ΔΓ is the previous sample's
 // (the current one is known only once the output is), which makes the back-calculation loop
 // contract only if K_I T_s K_AWP < 2 per actuator; the loader enforces it.
+// Diagnostics (TorqueCommand.diagnostics): Γ_I^Reg(1..n) in N, then max|ΔΓ| and max|Γ_ff|.
 class ArrowPidLaw final : public ControlLaw {
  public:
   struct State : LawState {
@@ -67,8 +68,10 @@ class ArrowPidLaw final : public ControlLaw {
   [[nodiscard]] std::unique_ptr<LawState> make_state() const override;
   void reset(LawState& state) const noexcept override;
   [[nodiscard]] Command step(LawState& state, const Measurement& m, const Reference& r) const noexcept override;
-  void track(LawState& state, const Measurement& m, const Reference& r,
-             const ActuatorVector& applied) const noexcept override;
+  Command track(LawState& state, const Measurement& m, const Reference& r,
+                const ActuatorVector& applied) const noexcept override;
+  void diagnostics(const LawState& state, Diagnostics& out) const noexcept override;
+  [[nodiscard]] std::vector<std::string> diagnostic_names() const override;
 
  private:
   void compute(State& s, const Measurement& m, const Reference& r) const noexcept;

@@ -39,6 +39,11 @@ struct Command {
   int saturated_actuators = 0;   // how many components the saturation clipped
 };
 
+// A law's internals for the record (TorqueCommand.diagnostics on the wire, whose bound is 16):
+// the order is given by ControlLaw::diagnostic_names().
+inline constexpr int kMaxDiagnostics = 16;
+using Diagnostics = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDiagnostics, 1>;
+
 // Base of every law's state. A state must only be used with the law that made it.
 struct LawState {
   virtual ~LawState() = default;
@@ -75,8 +80,17 @@ class ControlLaw {
   // continues from the applied command, differing from it only by one sample's change of the
   // reference and measurement. Components of `applied` that the law's output projection
   // removes (antagonistic, null-space forces that move nothing) cannot be reproduced.
-  virtual void track(LawState& state, const Measurement& m, const Reference& r,
-                     const ActuatorVector& applied) const noexcept = 0;
+  // Returns the command the law now stands for at this sample: `applied` projected by the law's
+  // output projection and saturated (what a hot standby publishes while it is not the owner).
+  virtual Command track(LawState& state, const Measurement& m, const Reference& r,
+                        const ActuatorVector& applied) const noexcept = 0;
+
+  // Real-time safe. The law's internals after the last step() or track(), in the order of
+  // diagnostic_names() (at most kMaxDiagnostics values).
+  virtual void diagnostics(const LawState& state, Diagnostics& out) const noexcept = 0;
+  // Not real-time safe. Names of the diagnostics, e.g. "Ks1" or "Lambda2_3" (1-based actuator
+  // numbers, as in the papers).
+  [[nodiscard]] virtual std::vector<std::string> diagnostic_names() const = 0;
 };
 
 // Law names a robot supports, in the papers' order.

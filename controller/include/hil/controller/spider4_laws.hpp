@@ -63,6 +63,9 @@ void validate(const Spider4Gains& gains, const robots::RobotInfo& info, const st
 // Γ_FF is eq. 15 evaluated along the desired motion with the nominal model (its minimum-norm
 // inverse dynamics; after R_H every force distribution of the same wrench is the same).
 // e2(0) is e2 at the first sample after make_state() / reset().
+// Diagnostics (TorqueCommand.diagnostics), positioning motors 1..4 only:
+//   RISE, RISE FF, RISE FF AG: K_s(1..4), Λ2(1..4), η(1..4), ν(1..4)
+//   PID, PID FF:               K_I Σ T_s e1 (1..4), Γ_FF(1..4), e1(1..4)
 class Spider4Law final : public ControlLaw {
  public:
   struct State : LawState {
@@ -89,8 +92,10 @@ class Spider4Law final : public ControlLaw {
   [[nodiscard]] std::unique_ptr<LawState> make_state() const override;
   void reset(LawState& state) const noexcept override;
   [[nodiscard]] Command step(LawState& state, const Measurement& m, const Reference& r) const noexcept override;
-  void track(LawState& state, const Measurement& m, const Reference& r,
-             const ActuatorVector& applied) const noexcept override;
+  Command track(LawState& state, const Measurement& m, const Reference& r,
+                const ActuatorVector& applied) const noexcept override;
+  void diagnostics(const LawState& state, Diagnostics& out) const noexcept override;
+  [[nodiscard]] std::vector<std::string> diagnostic_names() const override;
 
  private:
   void compute(State& s, const Measurement& m, const Reference& r) const noexcept;

@@ -1,0 +1,465 @@
+#include "controller_node.hpp"
+
+#include "hil/dds/qos.hpp"
+#include "hil/dds/topics.hpp"
+#include "hil/robots/robot.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace hil::controller {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+// While waiting (for a joint state or a trajectory sample) the writer asserts its liveliness at
+// least this often: the lockstep lease is 200 ms, the real-time one 50 ms.
+constexpr auto kLivelinessInterval = 20ms;
+constexpr auto kHousekeepingInterval = 10ms;
+constexpr auto kStatusInterval = 100ms;
+
+const char* state_name(wire::NodeState s) {
+  switch (s) {
+    case wire::NodeState::starting: return "STARTING";
+    case wire::NodeState::ready: return "READY";
+    case wire::NodeState::running: return "RUNNING";
+    case wire::NodeState::standby: return "STANDBY";
+    case wire::NodeState::safe_stop: return "SAFE_STOP";
+    case wire::NodeState::done: return "DONE";
+    case wire::NodeState::failed: return "FAILED";
+  }
+  return "?";
+}
+
+double microseconds_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::micro>(b - a).count();
+}
+
+}  // namespace
+
+void add_controller_options(CLI::App& app, ControllerOptions& o) {
+  app.add_option("--robot", o.robot, "robot the law drives")->required()->check(CLI::IsMember({"arrow", "spider4"}));
+  app.add_option("--law", o.law,
+                 "control law: arrow: pid, pidff; spider4: pid, pid_ff, rise, rise_ff, rise_ff_ag")
+      ->required()
+      ->check(CLI::IsMember({"pid", "pidff", "pid_ff", "rise", "rise_ff", "rise_ff_ag"}));
+  app.add_option("--gains", o.gains, "gains YAML (default: the shipped controller/gains/<robot>/<law>.yaml)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--robot-parameters", o.robot_parameters,
+                 "nominal robot parameter YAML (default: the shipped robots/<robot>/<robot>.yaml)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--strength", o.strength,
+                 "exclusive-ownership strength: the plant applies the strongest live controller")
+      ->check(CLI::Range(0, std::numeric_limits<std::int32_t>::max()))
+      ->capture_default_str();
+  app.add_option("--timing", o.timing, "lockstep (the plant waits for every answer) or realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
+  app.add_option("--step-timeout", o.step_timeout_s,
+                 "lockstep: seconds the plant waits for an answer; must equal the plant's (deadlines derive "
+                 "from it), and bounds how long a missing trajectory sample is waited for")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--rt-policy", o.realtime.policy, "scheduling policy of the control thread: fifo, rr or other")
+      ->check(CLI::IsMember({"fifo", "rr", "other"}))
+      ->capture_default_str();
+  app.add_option("--rt-priority", o.realtime.priority, "priority for --rt-policy fifo or rr")
+      ->check(CLI::Range(1, 99))
+      ->capture_default_str();
+  app.add_flag("--lock-memory", o.realtime.lock_memory, "lock all current and future pages in RAM (mlockall)");
+  app.add_option("--cpu", o.realtime.cpu, "pin the control thread to this CPU")->check(CLI::NonNegativeNumber);
+  app.add_flag("--rt-insist", o.realtime.insist,
+               "refuse to start (exit 3) if any requested real-time setting is refused; otherwise each refusal "
+               "is reported and the controller carries on without it");
+}
+
+void to_reference(const wire::TrajectorySample& s, Reference& out) noexcept {
+  out.q = s.q;
+  out.qd = s.qd;
+  out.qdd = s.qdd;
+  out.x = s.pose;
+  out.xd = s.pose_velocity;
+  out.xdd = s.pose_acceleration;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+ReferenceBuffer::ReferenceBuffer(std::size_t capacity, int actuators, int pose) {
+  const std::size_t size = std::bit_ceil(std::max<std::size_t>(capacity, 1));
+  slots_.resize(size);
+  tags_.assign(size, kNone);
+  mask_ = size - 1;
+  for (Reference& r : slots_) {
+    for (ActuatorVector* v : {&r.q, &r.qd, &r.qdd}) v->setZero(actuators);
+    for (PoseVector* v : {&r.x, &r.xd, &r.xdd}) v->setZero(pose);
+  }
+}
+
+std::size_t ReferenceBuffer::insert(const wire::TrajectoryChunk& chunk) noexcept {
+  std::size_t stored = 0;
+  const std::size_t n = chunk.samples.size();
+  if (chunk.last && n > 0) {
+    end_ = chunk.first_sample + n;
+    to_reference(chunk.samples[n - 1], final_);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint64_t k = chunk.first_sample + i;
+    if (k < floor_) {
+      ++dropped_old_;
+      continue;
+    }
+    if (k - floor_ >= slots_.size()) {
+      ++overflowed_;
+      continue;
+    }
+    const std::size_t slot = static_cast<std::size_t>(k & mask_);
+    to_reference(chunk.samples[i], slots_[slot]);
+    tags_[slot] = k;
+    ++stored;
+  }
+  received_ += n;
+  return stored;
+}
+
+const Reference* ReferenceBuffer::find(std::uint64_t k) const noexcept {
+  if (end_ != kNone && k + 1 >= end_) return &final_;
+  const std::size_t slot = static_cast<std::size_t>(k & mask_);
+  return tags_[slot] == k && k >= floor_ ? &slots_[slot] : nullptr;
+}
+
+void ReferenceBuffer::advance_to(std::uint64_t k) noexcept {
+  if (k <= floor_) return;
+  // Invalidate the slots passed over (at most the whole ring once).
+  const std::uint64_t count = std::min<std::uint64_t>(k - floor_, slots_.size());
+  for (std::uint64_t j = 0; j < count; ++j) {
+    const std::size_t slot = static_cast<std::size_t>((floor_ + j) & mask_);
+    if (tags_[slot] != kNone && tags_[slot] < k) tags_[slot] = kNone;
+  }
+  floor_ = k;
+}
+
+std::size_t ReferenceBuffer::held() const noexcept {
+  return static_cast<std::size_t>(std::count_if(tags_.begin(), tags_.end(), [this](std::uint64_t t) {
+    return t != kNone && t >= floor_;
+  }));
+}
+
+// ---------------------------------------------------------------------------------------------
+
+ControlLoop::ControlLoop(const ControlLaw& law, const std::string& controller_id, std::uint32_t strength)
+    : law_(law), state_(law.make_state()) {
+  command_.controller_id = controller_id;
+  command_.law = std::string(law.name());
+  command_.strength = strength;
+  const int n = law.robot_info().actuators;
+  command_.forces.setZero(n);
+  command_.diagnostics.setZero(0);
+  measurement_.q.setZero(n);
+}
+
+bool ControlLoop::answer(const wire::JointState& js, const Reference& reference) noexcept {
+  const Clock::time_point start = Clock::now();
+  const Eigen::Index n = law_.robot_info().actuators;
+  if (js.positions.size() != n || reference.q.size() != n) return false;
+  measurement_.time_s = js.sim_time;
+  measurement_.q = js.positions;
+  // Hot standby when the plant applied another controller's command over the last step.
+  standby_ = !js.applied_owner.empty() && js.applied_owner != command_.controller_id &&
+             js.applied_command.size() == n;
+  const Command c = standby_ ? law_.track(*state_, measurement_, reference, js.applied_command)
+                             : law_.step(*state_, measurement_, reference);
+  saturated_ = c.saturated_actuators > 0;
+  command_.answers_sequence = js.sequence_number;
+  command_.forces = c.force;
+  law_.diagnostics(*state_, diagnostics_);
+  command_.diagnostics = diagnostics_;
+  command_.compute_time_us = microseconds_between(start, Clock::now());
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+std::unique_ptr<robots::Robot> build_nominal(const ControllerOptions& o) {
+  return robots::make_robot(o.robot, {}, o.robot_parameters);
+}
+
+std::size_t ring_capacity() {
+  // Every chunk the trajectory QoS can hold at once fits: a late joiner's history included.
+  return static_cast<std::size_t>(dds::profiles::trajectory().depth) * wire::kMaxChunkSamples;
+}
+
+}  // namespace
+
+ControllerNode::ControllerNode(const dds::NodeOptions& node_options, const ControllerOptions& options)
+    : options_(options),
+      node_(node_options, wire::NodeRole::controller),
+      nominal_(build_nominal(options)),
+      law_(make_law(options.robot, options.law, options.gains, *nominal_)),
+      loop_(std::make_unique<ControlLoop>(*law_, node_options.name, static_cast<std::uint32_t>(options.strength))),
+      timing_(dds::loop_timing(options.timing, nominal_->info().period_s, options.step_timeout_s)),
+      lockstep_(options.timing == "lockstep"),
+      references_(ring_capacity(), nominal_->info().actuators, nominal_->info().dof) {
+  node_.status().state = wire::NodeState::starting;
+  node_.status().message = "law " + options.law + " (" +
+                           (options.gains.empty() ? default_gains_file(options.robot, options.law) : options.gains) +
+                           ")";
+  node_.publish_status(true);
+
+  auto& p = node_.participant();
+  joint_states_ = p.create_reader(dds::topics::joint_state, dds::profiles::joint_state(timing_));
+  trajectory_ = p.create_reader(dds::topics::trajectory, dds::profiles::trajectory());
+  commands_ = p.create_writer(dds::topics::torque_command, dds::profiles::torque_command(timing_, options.strength),
+                              [](const dds::Event& e) {
+                                // Middleware thread; rare events only.
+                                if (e.kind == dds::EventKind::offered_incompatible_qos) {
+                                  spdlog::error("torque command writer: incompatible QoS with a plant ({} total)",
+                                                e.total);
+                                }
+                              });
+
+  const int n = nominal_->info().actuators;
+  const int m = nominal_->info().dof;
+  joint_state_.positions.setZero(n);
+  joint_state_.applied_command.setZero(n);
+  joint_state_.applied_owner.reserve(wire::kNameLength);
+  chunk_.samples.reserve(wire::kMaxChunkSamples);
+  chunk_.plan_id.reserve(wire::kPlanIdLength);
+  plan_id_.reserve(wire::kPlanIdLength);
+  for (ActuatorVector* v : {&held_.q, &held_.qd, &held_.qdd}) v->setZero(n);
+  for (PoseVector* v : {&held_.x, &held_.xd, &held_.xdd}) v->setZero(m);
+
+  std::string names;
+  for (const auto& d : law_->diagnostic_names()) names += (names.empty() ? "" : " ") + d;
+  spdlog::info("{} law '{}' on {} ({}), strength {}, {} timing (deadline {} ms, lease {} ms); diagnostics: {}",
+               node_.name(), law_->name(), options.robot, nominal_->info().name, options.strength, options.timing,
+               std::chrono::duration<double, std::milli>(timing_.period + timing_.deadline_slack).count(),
+               std::chrono::duration<double, std::milli>(timing_.liveliness_lease).count(), names);
+}
+
+ControllerNode::~ControllerNode() = default;
+
+std::size_t ControllerNode::intake_trajectory() noexcept {
+  std::size_t chunks = 0;
+  while (trajectory_->take(chunk_)) {
+    ++chunks;
+    const int n = nominal_->info().actuators;
+    const bool fits = std::all_of(chunk_.samples.begin(), chunk_.samples.end(), [&](const wire::TrajectorySample& s) {
+      return s.q.size() == n && s.qd.size() == n && s.qdd.size() == n && s.pose.size() == nominal_->info().dof &&
+             s.pose_velocity.size() == s.pose.size() && s.pose_acceleration.size() == s.pose.size();
+    });
+    if (!fits || std::abs(chunk_.step - nominal_->info().period_s) > 1e-12) {
+      ++bad_chunks_;
+      continue;
+    }
+    if (plan_id_ != chunk_.plan_id) {
+      plan_id_changed_ = !plan_id_.empty();
+      plan_id_ = chunk_.plan_id;  // within the reserved capacity: no allocation
+    }
+    references_.insert(chunk_);
+  }
+  return chunks;
+}
+
+const Reference* ControllerNode::reference_for(std::uint64_t k) noexcept {
+  intake_trajectory();
+  const Reference* r = references_.find(k);
+  if (r == nullptr && lockstep_) {
+    // The plant waits for this answer: wait for the sample, at most the step timeout.
+    const Clock::time_point end =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.step_timeout_s));
+    while (r == nullptr && Clock::now() < end && !dds::stop_requested()) {
+      trajectory_->wait(kLivelinessInterval);
+      commands_->assert_liveliness();
+      intake_trajectory();
+      r = references_.find(k);
+    }
+  }
+  if (r == nullptr) {
+    ++reference_gaps_;
+    return have_held_ ? &held_ : nullptr;
+  }
+  return r;
+}
+
+std::size_t ControllerNode::serve_pending() noexcept {
+  std::size_t served = 0;
+  while (joint_states_->take(joint_state_)) {
+    seen_joint_state_ = true;
+    const std::uint64_t k = joint_state_.sequence_number;
+    const Reference* reference = reference_for(k);
+    if (reference == nullptr) {
+      ++unanswered_;
+      continue;
+    }
+    if (!loop_->answer(joint_state_, *reference)) {
+      ++bad_samples_;
+      continue;
+    }
+    if (!commands_->write(loop_->command())) ++refused_writes_;
+    if (reference != &held_) {
+      held_ = *reference;
+      have_held_ = true;
+    }
+    references_.advance_to(k);
+    ++answered_;
+    ++served;
+    loop_->standby() ? ++tracked_ : ++owned_;
+    if (loop_->last_saturated()) ++saturated_;
+    last_standby_ = loop_->standby();
+    last_sim_time_ = joint_state_.sim_time;
+  }
+  // In real time only the newest of several waiting joint states was answered in time.
+  if (!lockstep_ && served > 1) late_ += served - 1;
+  return served;
+}
+
+void ControllerNode::update_status() {
+  wire::NodeStatus& st = node_.status();
+  const bool ready = references_.any_received();
+  if (st.state != wire::NodeState::failed) {
+    if (!ready) {
+      st.state = wire::NodeState::starting;
+    } else if (!seen_joint_state_ || answered_ == 0 || joint_state_.applied_owner.empty()) {
+      st.state = wire::NodeState::ready;
+    } else {
+      st.state = last_standby_ ? wire::NodeState::standby : wire::NodeState::running;
+    }
+  }
+  st.sim_time = last_sim_time_;
+  st.samples = answered_;
+  st.offered_deadline_missed = static_cast<std::uint32_t>(commands_->status().offered_deadline_missed);
+  st.requested_deadline_missed = static_cast<std::uint32_t>(joint_states_->status().requested_deadline_missed);
+  st.late_commands = static_cast<std::uint32_t>(late_);
+  st.saturated_commands = static_cast<std::uint32_t>(saturated_);
+  st.rejected_commands = static_cast<std::uint32_t>(refused_writes_);
+  st.matched_writers = static_cast<std::uint32_t>(std::max(joint_states_->status().matched_writers, 0));
+  if (st.state != wire::NodeState::failed) {
+    std::ostringstream msg;
+    msg.precision(4);
+    msg << law_->name() << " strength " << loop_->command().strength << " owner "
+        << (joint_state_.applied_owner.empty() ? "-" : joint_state_.applied_owner) << " owned " << owned_
+        << " tracked " << tracked_ << " gaps " << reference_gaps_ << " unanswered " << unanswered_;
+    if (references_.overflowed() > 0 || bad_chunks_ > 0) {
+      msg << " trajectory overflow " << references_.overflowed() << " bad chunks " << bad_chunks_;
+    }
+    msg << " diag";
+    const auto& d = loop_->command().diagnostics;
+    for (Eigen::Index i = 0; i < d.size(); ++i) msg << ' ' << d[i];
+    st.message = msg.str();
+  }
+}
+
+bool ControllerNode::housekeeping() {
+  const Clock::time_point now = Clock::now();
+  if (now - last_housekeeping_ < kHousekeepingInterval) return true;
+  last_housekeeping_ = now;
+
+  bool keep_running = true;
+  wire::RunControl command;
+  while (node_.next_command(command)) {
+    switch (command.command) {
+      case wire::RunCommandKind::swap:
+      case wire::RunCommandKind::set_strength: {
+        if (command.target != node_.name()) break;  // a swap names the controller it raises
+        const double v = std::round(command.value);
+        if (!(v >= 0.0 && v <= static_cast<double>(std::numeric_limits<std::int32_t>::max()))) {
+          spdlog::error("run control {}: strength {} is not in 0..{}; kept {}", command.id, command.value,
+                        std::numeric_limits<std::int32_t>::max(), loop_->command().strength);
+          break;
+        }
+        try {
+          const auto previous = loop_->command().strength;
+          commands_->set_strength(static_cast<std::int32_t>(v));
+          loop_->set_strength(static_cast<std::uint32_t>(v));
+          spdlog::info("ownership strength {} -> {} ({})", previous, static_cast<std::int64_t>(v),
+                       command.command == wire::RunCommandKind::swap ? "RUN_SWAP" : "RUN_SET_STRENGTH");
+        } catch (const std::exception& e) {
+          spdlog::error("run control {}: {}", command.id, e.what());
+        }
+        break;
+      }
+      case wire::RunCommandKind::shutdown:
+        spdlog::info("shutdown requested");
+        keep_running = false;
+        break;
+      default:
+        break;  // start/stop/rearm/configure concern the plant and the supervisor
+    }
+  }
+
+  if (plan_id_changed_) {
+    spdlog::warn("trajectory plan id changed to '{}'", plan_id_);
+    plan_id_changed_ = false;
+  }
+  if (seen_joint_state_ && answered_ > 0 &&
+      (!reported_owner_state_ || reported_standby_ != last_standby_)) {
+    if (last_standby_) {
+      spdlog::info("hot standby: the plant applies '{}' (sample {})", joint_state_.applied_owner,
+                   joint_state_.sequence_number);
+    } else {
+      spdlog::info("owner: the plant applies this controller's commands (sample {})", joint_state_.sequence_number);
+    }
+    reported_owner_state_ = true;
+    reported_standby_ = last_standby_;
+  }
+
+  const wire::NodeState before = node_.status().state;
+  if (now - last_status_ >= kStatusInterval || before == wire::NodeState::starting) {
+    update_status();
+    last_status_ = now;
+    if (before != node_.status().state) {
+      spdlog::info("state {} -> {}", state_name(before), state_name(node_.status().state));
+    }
+    node_.publish_status(false);
+  }
+  return keep_running;
+}
+
+int ControllerNode::run() {
+  const auto outcomes = apply_realtime(options_.realtime);
+  for (const auto& o : outcomes) {
+    if (o.granted) {
+      spdlog::info("real-time {}: {}", o.setting, o.detail);
+    } else {
+      spdlog::warn("real-time {}: {}{}", o.setting, o.detail,
+                   options_.realtime.insist ? "" : "; carrying on without it");
+    }
+  }
+  if (options_.realtime.insist && !all_granted(outcomes)) {
+    std::string refused;
+    for (const auto& o : outcomes) {
+      if (!o.granted) refused += (refused.empty() ? "" : "; ") + o.detail;
+    }
+    spdlog::error("--rt-insist: refusing to start: {}", refused);
+    node_.status().state = wire::NodeState::failed;
+    node_.status().message = "real-time settings refused: " + refused;
+    node_.publish_status(true);
+    return 3;
+  }
+
+  while (!dds::stop_requested()) {
+    if (!housekeeping()) break;
+    intake_trajectory();
+    if (serve_pending() == 0) {
+      // Nothing to answer: wait for the next joint state, keeping ownership alive meanwhile.
+      if (!joint_states_->wait(kLivelinessInterval)) commands_->assert_liveliness();
+    }
+  }
+  update_status();
+  node_.publish_status(true);
+  spdlog::info("answered {} joint states ({} as owner, {} as standby), {} reference gaps, {} unanswered", answered_,
+               owned_, tracked_, reference_gaps_, unanswered_);
+  return 0;
+}
+
+}  // namespace hil::controller

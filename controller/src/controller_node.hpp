@@ -1,0 +1,200 @@
+#pragma once
+// The controller process (hil-controller): one control law of the papers on DDS.
+//
+// Endpoints
+//   JointState reader       profiles::joint_state(loop_timing(timing, period, step timeout))
+//   TrajectoryChunk reader  profiles::trajectory(): reliable, transient-local, so a controller
+//                           started late (a swap) gets the plan from the plant's time on
+//   TorqueCommand writer    profiles::torque_command(timing, strength): exclusive ownership
+//   NodeStatus + RunControl through dds::Node (the run protocol of hil/dds/node.hpp)
+//
+// One sample (the per-sample path; no allocation, no logging, no exceptions):
+//   JointState k arrives → the reference is trajectory sample k (chunk.first_sample + i; after
+//   the plan's last sample, the last one is held). In lockstep, a sample that has not arrived
+//   yet is waited for, at most the step timeout, asserting liveliness meanwhile; if it still has
+//   not come (and always in real time) the previous reference is held and the gap counted.
+//   If JointState.applied_owner names another controller this one is a HOT STANDBY: it runs
+//   law.track(applied_command), which advances every filter and adaptive gain as if owning and
+//   back-calculates the integral state so that its output equals the command the plant applied
+//   (see ControlLaw::track): when ownership passes to it, its first command continues from the
+//   applied one. Otherwise (its own command was applied, or none yet) it runs law.step. Either
+//   way it publishes a TorqueCommand answering k: DDS exclusive ownership discards a standby's
+//   samples until it is the strongest live writer, and the writes keep its liveliness.
+//
+// Between samples (housekeeping, at most every 10 ms): run control (RUN_SWAP / RUN_SET_STRENGTH
+// addressed to this node change the writer's ownership strength live; RUN_SHUTDOWN ends the
+// process with code 0), status (about every 100 ms) and the log lines of owner changes.
+//
+// Status: STARTING until the endpoints exist and the first trajectory chunk arrived, then READY;
+// RUNNING while the plant applies this controller's commands, STANDBY while it applies another's;
+// FAILED (exit code 3) when --rt-insist and a real-time setting was refused.
+//   sim_time  = time of the last joint state answered; samples = joint states answered
+//   offered/requested_deadline_missed = the torque writer's / joint-state reader's counts
+//   late_commands = answers given while a newer joint state was already waiting (real time)
+//   saturated_commands = commands with at least one actuator at its limit
+//   matched_writers = joint-state writers (plants) matched
+//   message = law, strength, owner, trajectory gaps and the law's diagnostics
+//
+// Trajectory memory: a ring of fixed capacity (profiles::trajectory().depth chunks of
+// kMaxChunkSamples samples, rounded up to a power of two), filled from each chunk; samples older
+// than the current step are dropped (their slots are reused).
+
+#include "realtime.hpp"
+
+#include "hil/controller/law.hpp"
+#include "hil/dds/node.hpp"
+#include "hil/dds/participant.hpp"
+#include "hil/dds/wire.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hil::controller {
+
+struct ControllerOptions {
+  std::string robot;               // "arrow" or "spider4"
+  std::string law;                 // one of law_names(robot)
+  std::string gains;               // empty: the shipped controller/gains/<robot>/<law>.yaml
+  std::string robot_parameters;    // nominal model; empty: the shipped robots/<robot>/<robot>.yaml
+  int strength = 10;               // exclusive-ownership strength
+  std::string timing = "lockstep";
+  double step_timeout_s = 1.0;     // as the plant's --step-timeout: the lockstep deadline derives from it
+  RealtimeOptions realtime;
+};
+
+// Adds the controller's own options (not the node options) to a command line.
+void add_controller_options(CLI::App& app, ControllerOptions& options);
+
+// One wire trajectory sample as the laws' Reference. Real-time safe.
+void to_reference(const wire::TrajectorySample& sample, Reference& out) noexcept;
+
+// The trajectory as far as it has arrived, from the current step on.
+class ReferenceBuffer {
+ public:
+  // Allocates the ring (capacity rounded up to a power of two) for `actuators` and `pose` sizes.
+  ReferenceBuffer(std::size_t capacity, int actuators, int pose);
+
+  // Real-time safe. Stores the chunk's samples with index >= the current step; returns how many.
+  // Samples beyond the ring's reach (current step + capacity) are counted as overflowed.
+  std::size_t insert(const wire::TrajectoryChunk& chunk) noexcept;
+  // Real-time safe. Sample k, or the plan's last sample once k is past the end; nullptr if
+  // sample k has not arrived (or was dropped).
+  [[nodiscard]] const Reference* find(std::uint64_t k) const noexcept;
+  // Real-time safe. Drops every sample before k.
+  void advance_to(std::uint64_t k) noexcept;
+
+  [[nodiscard]] std::size_t capacity() const noexcept { return slots_.size(); }
+  [[nodiscard]] bool any_received() const noexcept { return received_ > 0; }
+  [[nodiscard]] std::uint64_t received() const noexcept { return received_; }
+  [[nodiscard]] std::uint64_t dropped_old() const noexcept { return dropped_old_; }
+  [[nodiscard]] std::uint64_t overflowed() const noexcept { return overflowed_; }
+  [[nodiscard]] bool plan_complete() const noexcept { return end_ != kNone; }
+  [[nodiscard]] std::uint64_t plan_end() const noexcept { return end_; }  // samples in the plan
+  [[nodiscard]] std::uint64_t current() const noexcept { return floor_; }
+  // Number of samples held, from the current step on.
+  [[nodiscard]] std::size_t held() const noexcept;
+
+ private:
+  static constexpr std::uint64_t kNone = ~std::uint64_t{0};
+  std::vector<Reference> slots_;
+  std::vector<std::uint64_t> tags_;  // global index stored in each slot, kNone if empty
+  std::uint64_t mask_ = 0;
+  std::uint64_t floor_ = 0;          // current step: nothing older is kept
+  std::uint64_t end_ = kNone;        // one past the plan's last sample, once known
+  Reference final_;                  // the plan's last sample, held after the end
+  std::uint64_t received_ = 0, dropped_old_ = 0, overflowed_ = 0;
+};
+
+// The law applied to one joint state: THE per-sample function of the process, transport-free.
+class ControlLoop {
+ public:
+  ControlLoop(const ControlLaw& law, const std::string& controller_id, std::uint32_t strength);
+
+  // Real-time safe. Fills command() answering `joint_state` against `reference`; false (and no
+  // command) if the joint state does not fit the robot. Standby (track) when applied_owner names
+  // another controller, owner (step) otherwise.
+  bool answer(const wire::JointState& joint_state, const Reference& reference) noexcept;
+
+  [[nodiscard]] const wire::TorqueCommand& command() const noexcept { return command_; }
+  [[nodiscard]] bool standby() const noexcept { return standby_; }
+  [[nodiscard]] bool last_saturated() const noexcept { return saturated_; }
+  void set_strength(std::uint32_t strength) noexcept { command_.strength = strength; }
+  [[nodiscard]] const ControlLaw& law() const noexcept { return law_; }
+
+ private:
+  const ControlLaw& law_;
+  std::unique_ptr<LawState> state_;
+  wire::TorqueCommand command_;
+  Measurement measurement_;
+  Diagnostics diagnostics_;
+  bool standby_ = false;
+  bool saturated_ = false;
+};
+
+class ControllerNode {
+ public:
+  // Builds the nominal model, the law (gains validated) and the endpoints. Throws
+  // std::invalid_argument / GainsError / std::runtime_error with a message naming the problem.
+  ControllerNode(const dds::NodeOptions& node_options, const ControllerOptions& options);
+  ~ControllerNode();
+
+  // Applies the real-time settings, then serves joint states until RUN_SHUTDOWN or a signal.
+  // Returns the exit code: 0, or 3 when --rt-insist and a setting was refused.
+  int run();
+
+  // The pieces of run(), public so that tests can drive the node in-process.
+  // Takes every trajectory chunk available into the reference memory. Real-time safe after the
+  // first chunk (the ring never grows).
+  std::size_t intake_trajectory() noexcept;
+  // The per-sample path: takes every joint state available and answers each. Real-time safe
+  // once the first sample of each type has been through the middleware.
+  std::size_t serve_pending() noexcept;
+  // Run control and status; returns false once RUN_SHUTDOWN was received.
+  bool housekeeping();
+
+  [[nodiscard]] const ReferenceBuffer& references() const noexcept { return references_; }
+  [[nodiscard]] const ControlLoop& loop() const noexcept { return *loop_; }
+  [[nodiscard]] const std::string& name() const { return node_.name(); }
+
+ private:
+  const Reference* reference_for(std::uint64_t k) noexcept;
+  void update_status();
+
+  ControllerOptions options_;
+  dds::Node node_;
+  std::unique_ptr<robots::Robot> nominal_;
+  std::unique_ptr<ControlLaw> law_;
+  std::unique_ptr<ControlLoop> loop_;
+  dds::LoopTiming timing_;
+  bool lockstep_ = true;
+  std::unique_ptr<dds::Reader<wire::JointState>> joint_states_;
+  std::unique_ptr<dds::Reader<wire::TrajectoryChunk>> trajectory_;
+  std::unique_ptr<dds::Writer<wire::TorqueCommand>> commands_;
+  ReferenceBuffer references_;
+
+  // Per-sample scratch, allocated once.
+  wire::JointState joint_state_;
+  wire::TrajectoryChunk chunk_;
+  Reference held_;                  // the reference of the last answer (held over a gap)
+  bool have_held_ = false;
+
+  // Counters of the per-sample path (read by housekeeping).
+  std::uint64_t answered_ = 0, owned_ = 0, tracked_ = 0, saturated_ = 0, late_ = 0;
+  std::uint64_t reference_gaps_ = 0, unanswered_ = 0, refused_writes_ = 0, bad_samples_ = 0;
+  std::uint64_t bad_chunks_ = 0;
+  double last_sim_time_ = 0.0;
+  bool seen_joint_state_ = false;
+  bool last_standby_ = false;
+  bool reported_standby_ = false, reported_owner_state_ = false;
+  std::string plan_id_;
+  bool plan_id_changed_ = false;
+
+  std::chrono::steady_clock::time_point last_housekeeping_{}, last_status_{};
+};
+
+}  // namespace hil::controller

@@ -1,0 +1,38 @@
+#pragma once
+// Real-time settings of the controller process: scheduling policy and priority, memory locking
+// and CPU affinity. Each is requested separately and its outcome reported, because a developer
+// machine or a container usually refuses some of them (SCHED_FIFO needs CAP_SYS_NICE or an
+// RLIMIT_RTPRIO, mlockall needs CAP_IPC_LOCK or a large RLIMIT_MEMLOCK) while a real-time target
+// grants them. With `insist` the process refuses to run with any of them refused.
+//
+// Scope: policy, priority and affinity apply to the calling thread (the control loop); the
+// middleware's own threads keep the settings they were created with. The memory lock is
+// process-wide (MCL_CURRENT | MCL_FUTURE), followed by pre-faulting the loop thread's stack.
+
+#include <string>
+#include <vector>
+
+namespace hil::controller {
+
+struct RealtimeOptions {
+  std::string policy = "other";  // "fifo", "rr" or "other" (SCHED_OTHER: nothing requested)
+  int priority = 50;             // SCHED_FIFO / SCHED_RR priority; ignored with "other"
+  bool lock_memory = false;
+  int cpu = -1;                  // pin the loop thread to this CPU; -1: no affinity requested
+  bool insist = false;
+};
+
+struct RealtimeOutcome {
+  std::string setting;  // "scheduling", "memory lock", "cpu affinity"
+  bool granted = false;
+  std::string detail;   // what was asked and what the system said
+};
+
+// Applies every requested setting (nothing is requested by the defaults) and reports each.
+// Never throws for a refusal: the caller decides (see RealtimeOptions::insist).
+[[nodiscard]] std::vector<RealtimeOutcome> apply_realtime(const RealtimeOptions& options);
+
+// True if no outcome was refused.
+[[nodiscard]] bool all_granted(const std::vector<RealtimeOutcome>& outcomes);
+
+}  // namespace hil::controller
