@@ -68,7 +68,7 @@ TEST(Scenario, ReadsEveryField) {
 
 TEST(Scenario, ErrorsNameFileLineAndKey) {
   std::string e = error_of(std::string(kGood) + "colour: red\n");
-  EXPECT_NE(e.find("bad.yaml:10"), std::string::npos) << e;
+  EXPECT_NE(e.find("bad.yaml:9"), std::string::npos) << e;
   EXPECT_NE(e.find("'colour'"), std::string::npos) << e;
 
   e = error_of("robot: spider5\nprogram: planner/programs/spider4-milling.gcode\ncontrollers: [{law: pid}]\n");

@@ -1,0 +1,145 @@
+// End to end: `hil run` starts plant, planner, controller(s) and supervisor as separate
+// processes on real DDS (loopback), and the run's summary holds what a user would check.
+
+#include "hil/supervisor/subprocess.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <csignal>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+namespace hil::test {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using nlohmann::json;
+
+const fs::path kScenarios = fs::path(HIL_TEST_SOURCE_DIR) / "scenarios";
+
+struct RunResult {
+  int status = -1;
+  json summary;
+  std::string output;
+};
+
+// Each run gets its own DDS domain so that tests running side by side never meet.
+RunResult hil_run(const std::string& scenario, int domain, const std::string& tag,
+            const std::function<void(supervisor::Subprocess&)>& during = {}) {
+  const fs::path out = fs::temp_directory_path() / ("hil-e2e-" + tag + "-" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  supervisor::Subprocess launcher({HIL_LAUNCH, "--domain", std::to_string(domain), "run",
+                                   (kScenarios / scenario).string(), "--out", out.string(), "--log-level", "warn"});
+  if (during) during(launcher);
+  RunResult r;
+  r.status = launcher.wait(240s).value_or(-1);
+  r.output = launcher.transcript();
+  std::ifstream in(out / "summary.json");
+  if (in) in >> r.summary;
+  return r;
+}
+
+void expect_sane(const RunResult& r, double max_rmse_m) {
+  ASSERT_FALSE(r.summary.is_null()) << r.output;
+  EXPECT_TRUE(r.summary.value("ok", false)) << r.output;
+  EXPECT_EQ(r.summary["samples"], r.summary["expected_samples"]);
+  for (const char* k : {"rmse_cartesian_m", "mse_cartesian_m", "rmse_joint", "mse_joint", "max_cartesian_error_m"}) {
+    ASSERT_TRUE(r.summary.contains(k)) << k;
+    const double v = r.summary[k].get<double>();
+    EXPECT_TRUE(std::isfinite(v)) << k;
+    EXPECT_GE(v, 0.0) << k;
+  }
+  EXPECT_GT(r.summary["rmse_cartesian_m"].get<double>(), 0.0);
+  EXPECT_LT(r.summary["rmse_cartesian_m"].get<double>(), max_rmse_m);
+  EXPECT_EQ(r.summary["safe_stops"], 0);
+  EXPECT_EQ(r.summary["rejected_commands"], 0);
+  EXPECT_GT(r.summary["latency_us"]["samples"].get<double>(), 0.0);
+}
+
+TEST(HilRun, Spider4ShortLockstepRun) {
+  const RunResult r = hil_run("spider4-short.yaml", 200, "spider4");
+  EXPECT_EQ(r.status, 0) << r.output;
+  expect_sane(r, 1e-3);
+  EXPECT_GT(r.summary["milling_segments"].get<int>(), 0);
+}
+
+TEST(HilRun, ArrowShortLockstepRun) {
+  const RunResult r = hil_run("arrow-short.yaml", 201, "arrow");
+  EXPECT_EQ(r.status, 0) << r.output;
+  expect_sane(r, 1e-3);
+  EXPECT_TRUE(r.summary.contains("rmse_rotational_deg"));
+}
+
+// Lockstep numbers do not depend on which vendor each process runs.
+TEST(HilRun, MixedVendorsGiveTheSameNumbers) {
+  const RunResult same = hil_run("spider4-short.yaml", 202, "same");
+  const RunResult mixed = hil_run("spider4-short-mixed.yaml", 203, "mixed");
+  ASSERT_EQ(same.status, 0) << same.output;
+  ASSERT_EQ(mixed.status, 0) << mixed.output;
+  for (const char* k : {"rmse_cartesian_m", "mse_cartesian_m", "rmse_joint", "mse_joint", "max_cartesian_error_m"}) {
+    EXPECT_EQ(same.summary[k].get<double>(), mixed.summary[k].get<double>()) << k;
+  }
+  EXPECT_EQ(same.summary["samples"], mixed.summary["samples"]);
+}
+
+TEST(HilRun, ScheduledSwapHandsOverWithABoundedTransient) {
+  const RunResult r = hil_run("spider4-swap.yaml", 204, "swap");
+  EXPECT_EQ(r.status, 0) << r.output;
+  ASSERT_EQ(r.summary["swaps"].size(), 1U) << r.output;
+  const json& sw = r.summary["swaps"][0];
+  EXPECT_EQ(sw["from"], "ctl-pid");
+  EXPECT_EQ(sw["to"], "ctl-rise");
+  // The hot standby was tracking: the hand-over stays within a tenth of a millimetre.
+  EXPECT_LT(sw["peak_cartesian_error_m"].get<double>(), 1e-4);
+  bool owner_changed = false;
+  for (const auto& e : r.summary["events"]) {
+    if (e["event"].get<std::string>().find("owner ctl-pid -> ctl-rise") != std::string::npos) owner_changed = true;
+  }
+  EXPECT_TRUE(owner_changed) << r.summary["events"].dump(1);
+}
+
+TEST(HilRun, InjectedWrenchRaisesTheTrackingError) {
+  const RunResult calm = hil_run("spider4-short.yaml", 205, "calm");
+  const RunResult pushed = hil_run("spider4-wrench.yaml", 206, "pushed");
+  ASSERT_EQ(calm.status, 0) << calm.output;
+  ASSERT_EQ(pushed.status, 0) << pushed.output;
+  EXPECT_GT(pushed.summary["max_cartesian_error_m"].get<double>(),
+            1.5 * calm.summary["max_cartesian_error_m"].get<double>());
+  EXPECT_GT(pushed.summary["rmse_cartesian_m"].get<double>(), calm.summary["rmse_cartesian_m"].get<double>());
+}
+
+TEST(HilRun, KilledControllerMakesThePlantBrakeToASafeStop) {
+  const int domain = 207;
+  const RunResult r = hil_run("spider4-long.yaml", domain, "kill", [&](supervisor::Subprocess& launcher) {
+    ASSERT_TRUE(launcher.wait_for_line("progress", 120s)) << launcher.transcript();
+    // The controller of this run is the one started with this domain.
+    const std::string cmd = "pkill -KILL -f 'hil-controller.*--domain " + std::to_string(domain) + " '";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+  });
+  EXPECT_NE(r.status, 0) << r.output;
+  ASSERT_FALSE(r.summary.is_null()) << r.output;
+  EXPECT_FALSE(r.summary["ok"].get<bool>());
+  EXPECT_GE(r.summary["safe_stops"].get<int>(), 1) << r.output;
+}
+
+TEST(HilRun, ScenarioErrorNamesTheKey) {
+  const fs::path bad = fs::temp_directory_path() / "hil-bad-scenario.yaml";
+  std::ofstream(bad) << "robot: spider4\nprogram: " << (kScenarios.parent_path() / "programs/spider4-short.gcode").string()
+                     << "\ncontrollers: [{law: rise, strenght: 3}]\n";
+  supervisor::Subprocess launcher({HIL_LAUNCH, "run", bad.string()});
+  const int status = launcher.wait(30s).value_or(-1);
+  EXPECT_EQ(status, 2);
+  // The message goes to stderr, which the launcher inherits; check it through a second run
+  // with stderr captured into the transcript.
+  supervisor::Subprocess sh({"/bin/sh", "-c", std::string(HIL_LAUNCH) + " run " + bad.string() + " 2>&1"});
+  sh.wait(30s);
+  EXPECT_NE(sh.transcript().find("controllers[0].strenght"), std::string::npos) << sh.transcript();
+}
+
+}  // namespace
+}  // namespace hil::test
