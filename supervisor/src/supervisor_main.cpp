@@ -214,7 +214,11 @@ class Supervisor {
       spindle_by_line_[move.line] = {move.spindle_rpm, dir};
     }
     supervisor::MillingParameters params;
-    params.coefficients = supervisor::CuttingCoefficients::by_name(scenario_.milling.material);
+    try {
+      params.coefficients = supervisor::CuttingCoefficients::by_name(scenario_.milling.material);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(scenario_.file + ": 'disturbances.milling.material': " + e.what());
+    }
     params.tool.teeth = scenario_.milling.teeth;
     params.tool.diameter_m = scenario_.milling.tool_diameter_mm * 1e-3;
     params.tool.flute_length_m = scenario_.milling.max_axial_depth_mm * 1e-3;
