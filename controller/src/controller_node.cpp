@@ -291,8 +291,7 @@ const Reference* ControllerNode::reference_for(std::uint64_t k) noexcept {
   return r;
 }
 
-std::size_t ControllerNode::serve_pending() noexcept {
-  std::size_t served = 0;
+bool ControllerNode::take_and_answer() noexcept {
   while (joint_states_->take(joint_state_)) {
     seen_joint_state_ = true;
     const std::uint64_t k = joint_state_.sequence_number;
@@ -305,18 +304,30 @@ std::size_t ControllerNode::serve_pending() noexcept {
       ++bad_samples_;
       continue;
     }
-    if (!commands_->write(loop_->command())) ++refused_writes_;
     if (reference != &held_) {
       held_ = *reference;
       have_held_ = true;
     }
     references_.advance_to(k);
-    ++answered_;
+    return true;
+  }
+  return false;
+}
+
+void ControllerNode::publish_answer() noexcept {
+  if (!commands_->write(loop_->command())) ++refused_writes_;
+  ++answered_;
+  loop_->standby() ? ++tracked_ : ++owned_;
+  if (loop_->last_saturated()) ++saturated_;
+  last_standby_ = loop_->standby();
+  last_sim_time_ = joint_state_.sim_time;
+}
+
+std::size_t ControllerNode::serve_pending() noexcept {
+  std::size_t served = 0;
+  while (take_and_answer()) {
+    publish_answer();
     ++served;
-    loop_->standby() ? ++tracked_ : ++owned_;
-    if (loop_->last_saturated()) ++saturated_;
-    last_standby_ = loop_->standby();
-    last_sim_time_ = joint_state_.sim_time;
   }
   // In real time only the newest of several waiting joint states was answered in time.
   if (!lockstep_ && served > 1) late_ += served - 1;

@@ -151,9 +151,16 @@ class ControllerNode {
   // Takes every trajectory chunk available into the reference memory. Real-time safe after the
   // first chunk (the ring never grows).
   std::size_t intake_trajectory() noexcept;
-  // The per-sample path: takes every joint state available and answers each. Real-time safe
-  // once the first sample of each type has been through the middleware.
+  // The per-sample path: takes every joint state available and answers each; returns how many.
+  // It is take_and_answer() then publish_answer(), as long as joint states are waiting.
   std::size_t serve_pending() noexcept;
+  // Takes the next joint state and computes its answer (reference lookup, law); false if none
+  // is waiting. No allocation once the first sample has been through the middleware.
+  bool take_and_answer() noexcept;
+  // Writes the answer just computed. No allocation in this code; the middleware's write is
+  // allocation-free with Cyclone DDS 0.10 and allocates with Fast DDS 2.9 in its default
+  // configuration (measured by test_node_no_alloc).
+  void publish_answer() noexcept;
   // Run control and status; returns false once RUN_SHUTDOWN was received.
   bool housekeeping();
 
