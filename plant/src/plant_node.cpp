@@ -528,11 +528,23 @@ PlantNode::Answer PlantNode::wait_for_answer(std::uint64_t k, std::int64_t publi
     }
     const dds::ReaderStatus rs = command_reader_->status();
     if (rs.alive_writers > 0) seen_alive_writer_ = true;
-    // Nobody can answer: no controller, or every one has lost its liveliness.
-    if (rs.matched_writers == 0 || (rs.alive_writers == 0 && seen_alive_writer_)) return a;
+    if (rs.matched_writers == 0) return a;  // nobody can answer
+    // Every controller has lost its liveliness: wait one lease, not the whole step timeout. Not
+    // zero: a standby whose samples were dropped while it was not the owner is reported alive
+    // again only once its next sample is delivered (Cyclone DDS readers), so it needs a step to
+    // show up; rushing past would trip the watchdog during a hand-over.
+    std::int64_t until = deadline;
+    if (rs.alive_writers == 0 && seen_alive_writer_) {
+      until = std::min(deadline, published_ns + static_cast<std::int64_t>(timing_.liveliness_lease.count()));
+    }
     const std::int64_t now = now_ns();
-    if (now >= deadline) return a;
-    command_reader_->wait(std::min<std::chrono::nanoseconds>(std::chrono::nanoseconds(deadline - now), kPollSlice));
+    if (now >= until) {
+      if (until < deadline) {
+        spdlog::debug("step {}: no live command writer ({} matched): waited one lease", k, rs.matched_writers);
+      }
+      return a;
+    }
+    command_reader_->wait(std::min<std::chrono::nanoseconds>(std::chrono::nanoseconds(until - now), kPollSlice));
   }
 }
 

@@ -11,8 +11,9 @@
 // PlantSimulator::apply_command (validated, saturated, held) and steps to k+1.
 //   lockstep: waits for the first answer == k (older answers are discarded) up to --step-timeout;
 //             without one it holds the previous command and counts it late. No wait when no
-//             command writer is matched, or when every matched writer has lost its liveliness
-//             after one had been alive (a dead controller must not cost a timeout per step).
+//             command writer is matched; at most one liveliness lease when every matched writer
+//             has lost its liveliness after one had been alive (a dead controller must not cost
+//             a full timeout per step, but a standby needs a step to be seen alive).
 //   realtime: steps on CLOCK_MONOTONIC ticks (clock_nanosleep, TIMER_ABSTIME) at the robot's
 //             period and applies the newest answer to the last published state present at the
 //             tick; none → held and counted late. Overruns and wake-up jitter are measured.

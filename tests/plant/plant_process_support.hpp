@@ -18,6 +18,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -53,9 +54,10 @@ struct PlantProcess {
 
   PlantProcess(Vendor vendor, int domain, const std::vector<std::string>& args, const std::string& tag) {
     log_file = ::testing::TempDir() + "hil_plant_" + tag + "_" + std::to_string(domain) + ".log";
-    std::vector<std::string> argv{HIL_PLANT_BINARY, "--dds",  vendor_name(vendor), "--domain", std::to_string(domain),
-                                  "--name",         "plant",  "--log-level",       "info"};
+    std::vector<std::string> argv{HIL_PLANT_BINARY, "--dds", vendor_name(vendor), "--domain", std::to_string(domain),
+                                  "--name", "plant"};
     argv.insert(argv.end(), args.begin(), args.end());
+    if (std::find(args.begin(), args.end(), "--log-level") == args.end()) argv.insert(argv.end(), {"--log-level", "info"});
     supervisor::Subprocess::Options options;
     options.env = {"HIL_DOMAIN_ID=" + std::to_string(domain)};
     options.stderr_file = log_file;
