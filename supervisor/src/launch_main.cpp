@@ -95,7 +95,8 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
   }
   for (const auto& ctl : s.controllers) {
     std::vector<std::string> a{exe("controller", "hil-controller"), "--robot", s.robot, "--law", ctl.law,
-                               "--strength", std::to_string(ctl.strength), "--timing", s.timing};
+                               "--strength", std::to_string(ctl.strength), "--timing", s.timing,
+                               "--step-timeout", fmt_double(s.step_timeout_s)};
     if (!ctl.gains.empty()) a.insert(a.end(), {"--gains", ctl.gains});
     auto c = common(ctl.dds, ctl.name);
     a.insert(a.end(), c.begin(), c.end());

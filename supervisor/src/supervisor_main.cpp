@@ -126,8 +126,12 @@ class Supervisor {
     truth_reader_ = p.create_reader(dds::topics::plant_truth, dds::profiles::plant_truth());
     trajectory_reader_ = p.create_reader(dds::topics::trajectory, dds::profiles::trajectory());
     // The owner's commands only (exclusive ownership): the law and its diagnostics for the record.
+    // Requests no deadline and a lease no writer exceeds: compatible with every controller's
+    // offer (requested deadline and lease must not be shorter than offered). The plant is the
+    // one that counts deadlines and liveliness; the supervisor only logs.
     dds::LoopTiming timing;
-    timing.deadline_slack = std::chrono::seconds(3600);  // the plant counts deadlines; we only log
+    timing.deadline_slack = std::chrono::seconds(3600);
+    timing.liveliness_lease = std::chrono::seconds(3600);
     command_reader_ = p.create_reader(dds::topics::torque_command, dds::profiles::torque_command(timing, 0));
     injected_reader_ = p.create_reader(dds::topics::contact_wrench, dds::profiles::contact_wrench());
     control_writer_ = p.create_writer(dds::topics::run_control, dds::profiles::run_control());
