@@ -9,6 +9,9 @@
 #include <cmath>
 #include <cstring>
 #include <ctime>
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
 #include <limits>
 #include <stdexcept>
 #include <thread>
@@ -149,6 +152,10 @@ void add_plant_options(CLI::App& app, PlantOptions& o) {
                "lockstep: before stepping at t, wait until the contact-wrench schedule is complete past t");
   app.add_option("--start-pose", o.start_pose, "start pose, comma-separated operational coordinates (m, rad)")
       ->delimiter(',');
+  app.add_option("--rt-priority", o.rt_priority,
+                 "realtime: SCHED_FIFO priority 1-99 of the stepping thread, memory locked (0: normal scheduling)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
   app.add_option("--watchdog-periods", o.watchdog_periods, "safe stop after this many periods without a command")
       ->check(CLI::Range(1, 1'000'000))
       ->capture_default_str();
@@ -208,7 +215,7 @@ bool WrenchSchedule::add(std::uint64_t id, double apply_time, double duration, c
 }
 
 void WrenchSchedule::extend_horizon(double horizon_s) {
-  if (std::isfinite(horizon_s) || horizon_s > 0) horizon_ = std::max(horizon_, horizon_s);
+  if (!std::isnan(horizon_s)) horizon_ = std::max(horizon_, horizon_s);
 }
 
 bool WrenchSchedule::active(const Segment& s, double t) const noexcept {
@@ -663,8 +670,22 @@ void PlantNode::run_lockstep(std::uint64_t steps) {
 }
 
 void PlantNode::run_realtime(std::uint64_t steps) {
+  if (options_.rt_priority > 0) {
+    // Best effort: without CAP_SYS_NICE the loop runs on normal scheduling and says so.
+    sched_param param{};
+    param.sched_priority = options_.rt_priority;
+    if (const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); err != 0) {
+      spdlog::warn("--rt-priority {}: SCHED_FIFO refused ({}); stepping on normal scheduling", options_.rt_priority,
+                   std::strerror(err));
+    } else {
+      spdlog::info("stepping thread on SCHED_FIFO priority {}", options_.rt_priority);
+    }
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) spdlog::warn("mlockall refused ({})", std::strerror(errno));
+  }
   lateness_us_.clear();
   lateness_us_.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(steps, 50'000'000)));
+  work_us_.clear();
+  work_us_.reserve(lateness_us_.capacity());
   const auto period_ns = static_cast<std::int64_t>(std::llround(sim_.period_s() * 1e9));
   // Behind by more than this, the loop gives up catching up and re-anchors its ticks.
   const std::int64_t max_backlog_ns = std::max<std::int64_t>(20 * period_ns, 5'000'000);
@@ -709,6 +730,7 @@ void PlantNode::run_realtime(std::uint64_t steps) {
     update_status();
     tick += period_ns;
     const std::int64_t now = now_ns();
+    if (work_us_.size() < work_us_.capacity()) work_us_.push_back(static_cast<double>(now - woke) * 1e-3);
     if (now > tick) {
       ++overruns_;
       if (now - tick > max_backlog_ns) {
@@ -758,6 +780,9 @@ void PlantNode::finish_run(std::uint64_t steps) {
     jitter_ = summarize_jitter(lateness_us_);
     text += fmt::format(", overruns {}, jitter p50 {:.1f} us p99 {:.1f} us max {:.1f} us", overruns_, jitter_.p50_us,
                         jitter_.p99_us, jitter_.max_us);
+    const JitterSummary work = summarize_jitter(work_us_);
+    spdlog::info("realtime loop work per period (step + publish): p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us "
+                 "(period {:.1f} us)", work.p50_us, work.p99_us, work.max_us, sim_.period_s() * 1e6);
   }
   if (write_failures_ > 0) text += fmt::format(", {} writes refused", write_failures_);
   spdlog::info("{}", text);

@@ -51,6 +51,7 @@ struct PlantOptions {
   bool wait_wrench_horizon = false;
   std::vector<double> start_pose;  // operational coordinates (m, rad); empty: home
   int watchdog_periods = 5;
+  int rt_priority = 0;  // realtime: SCHED_FIFO priority of the stepping thread (0: normal scheduling)
 };
 
 void add_plant_options(CLI::App& app, PlantOptions& options);
@@ -193,6 +194,7 @@ class PlantNode {
   std::uint64_t offered_deadline_base_ = 0;
   std::uint64_t requested_deadline_base_ = 0;
   std::vector<double> lateness_us_;
+  std::vector<double> work_us_;  // realtime: wake-up to ready-to-sleep, per period
   JitterSummary jitter_;
   bool ran_ = false;
   bool running_ = false;

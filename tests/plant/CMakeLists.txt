@@ -16,7 +16,7 @@ if(HIL_WITH_DDS)
   endif()
 
   # The plant process over real DDS: each test in its own domain (160-179), so ctest -j is safe.
-  foreach(name test_plant_process_lockstep test_plant_process_safety test_plant_process_realtime)
+  foreach(name test_plant_process_lockstep test_plant_process_safety test_plant_process_modes)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
       hil_add_gtest(${name} SOURCES ${name}.cpp LIBS hil_plant_node hil_subprocess LABELS "plant;dds;integration")
       target_compile_definitions(${name} PRIVATE HIL_PLANT_BINARY="$<TARGET_FILE:hil-plant>")
@@ -27,7 +27,7 @@ if(HIL_WITH_DDS)
   # Real-time factor of the plant process in lockstep with a constant command (not a test).
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_plant_process.cpp)
   add_executable(bench_plant_process bench_plant_process.cpp)
-  target_link_libraries(bench_plant_process PRIVATE hil_plant_node hil_subprocess CLI11::CLI11)
+  target_link_libraries(bench_plant_process PRIVATE hil_plant_node hil_subprocess CLI11::CLI11 GTest::gtest)
   target_compile_options(bench_plant_process PRIVATE ${HIL_WARNINGS})
   target_compile_definitions(bench_plant_process PRIVATE HIL_PLANT_BINARY="$<TARGET_FILE:hil-plant>")
   add_dependencies(bench_plant_process hil-plant)
