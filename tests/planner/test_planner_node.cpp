@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -340,11 +341,16 @@ TEST_P(PlannerAcrossVendors, ChunksArriveInOrderAndEqualTheCoreStream) {
   EXPECT_FALSE(bench.trajectory().take(extra)) << "chunk " << extra.index << " after the last";
   EXPECT_EQ(bench.trajectory().status().requested_incompatible_qos, 0u);
 
-  const std::vector<wire::NodeState> order{wire::NodeState::starting, wire::NodeState::ready,
-                                           wire::NodeState::running, wire::NodeState::done};
-  std::vector<wire::NodeState> seen = bench.states();
-  if (!seen.empty() && seen.front() != wire::NodeState::starting) seen.insert(seen.begin(), wire::NodeState::starting);
-  EXPECT_EQ(seen, order);
+  // STARTING → READY → RUNNING → DONE in that order; STARTING may precede discovery and RUNNING
+  // may be skipped when one top-up reaches the end.
+  const std::vector<wire::NodeState>& seen = bench.states();
+  for (std::size_t i = 1; i < seen.size(); ++i) {
+    EXPECT_LT(static_cast<int>(seen[i - 1]), static_cast<int>(seen[i])) << "state went back at " << i;
+    EXPECT_NE(seen[i], wire::NodeState::failed);
+  }
+  EXPECT_NE(std::find(seen.begin(), seen.end(), wire::NodeState::ready), seen.end());
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(seen.back(), wire::NodeState::done);
 
   const auto code = bench.shut_down(*planner.process);
   ASSERT_TRUE(code.has_value()) << "planner did not exit on RUN_SHUTDOWN";
@@ -447,21 +453,23 @@ struct BoundCase {
 
 class PlannerStreamingBound : public ::testing::TestWithParam<BoundCase> {};
 
-// Counts what arrives until `expected` chunks did, then that nothing more comes for a second.
+// Counts what arrives until `expected` chunks did, then that nothing more comes for 0.6 s (the
+// planner looks at the plant every 2 ms).
 std::size_t receive_until_quiet(dds::Reader<wire::TrajectoryChunk>& reader, std::size_t expected,
-                                std::size_t& count, bool& saw_last) {
+                                std::size_t& count, bool& saw_last, std::string* plan_id = nullptr) {
   const auto end = Clock::now() + 15s;
   while (count < expected && Clock::now() < end) {
     wire::TrajectoryChunk got;
     if (reader.take(got)) {
       EXPECT_EQ(got.index, count);
+      if (plan_id != nullptr) *plan_id = got.plan_id;
       saw_last |= got.last;
       ++count;
     } else {
       reader.wait(100ms);
     }
   }
-  const auto quiet_end = Clock::now() + 1s;
+  const auto quiet_end = Clock::now() + 600ms;
   while (Clock::now() < quiet_end) {
     wire::TrajectoryChunk got;
     if (reader.take(got)) {
@@ -494,8 +502,14 @@ TEST_P(PlannerStreamingBound, PublishesNoMoreThanItsHorizon) {
   ASSERT_LT(at_start, total);
   std::size_t count = 0;
   bool saw_last = false;
-  EXPECT_EQ(receive_until_quiet(bench.trajectory(), at_start / kChunk, count, saw_last), at_start / kChunk);
+  std::string plan_id;
+  EXPECT_EQ(receive_until_quiet(bench.trajectory(), at_start / kChunk, count, saw_last, &plan_id), at_start / kChunk);
   EXPECT_FALSE(saw_last);
+  // Default id: <program stem>-<robot>-<16 hex digits of the program and options' hash>.
+  const std::string stem = std::filesystem::path(program).stem().string() + "-" + c.robot + "-";
+  EXPECT_EQ(plan_id.rfind(stem, 0), 0u) << plan_id;
+  EXPECT_EQ(plan_id.size(), stem.size() + 16) << plan_id;
+  EXPECT_NE(bench.latest()->message.find(plan_id), std::string::npos) << bench.latest()->message;
   bench.poll_status();
   EXPECT_EQ(bench.latest()->samples, at_start);
   EXPECT_EQ(bench.latest()->state, wire::NodeState::ready);
@@ -547,14 +561,16 @@ TEST_P(PlannerRefusal, PublishesFailedNamingTheLineAndExitsWithTwo) {
 
   Bench bench(other(c.planner), domain, 0.4e-3);
   bench.open_trajectory_reader();
+  // A long linger, so that slow discovery on a loaded machine cannot hide FAILED; the supervisor's
+  // RUN_SHUTDOWN ends it early.
   Planner planner = start_planner(c.planner, domain,
-                                  {"--robot", "spider4", "--program", program, "--failure-linger", "1.5"});
-  ASSERT_TRUE(bench.wait_status([](const auto& s) { return is_state(s, wire::NodeState::failed); }, 20s))
+                                  {"--robot", "spider4", "--program", program, "--failure-linger", "15"});
+  ASSERT_TRUE(bench.wait_status([](const auto& s) { return is_state(s, wire::NodeState::failed); }, 14s))
       << planner.log();
   const std::string needle = file + c.expected;
   EXPECT_NE(bench.latest()->message.find(needle), std::string::npos) << bench.latest()->message;
 
-  const auto code = planner.process->wait(20s);
+  const auto code = bench.shut_down(*planner.process);
   ASSERT_TRUE(code.has_value()) << "the planner did not exit";
   EXPECT_EQ(*code, 2);
   EXPECT_NE(planner.log().find(needle), std::string::npos) << planner.log();
