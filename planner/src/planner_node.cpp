@@ -192,26 +192,27 @@ int run_planner_node(const hil::dds::NodeOptions& node_options, const PlannerNod
       throw std::invalid_argument("--plan-id '" + plan_id + "' is longer than " +
                                   std::to_string(wire::kPlanIdLength) + " characters");
     std::shared_ptr<const hil::robots::Robot> robot = hil::robots::make_robot(options.robot, {}, options.robot_parameters);
-    PlanParameters params;
-    params.limits = limits_for(robot->info().name);
-    params.period_s = robot->info().period_s;
-    params.path.feed_override = options.feed_override;
-    const auto plan = plan_program(read_gcode_file(options.program), params);
-    StreamOptions stream_options;
-    stream_options.force_margin = options.force_margin;
-    stream = std::make_unique<TrajectoryStream>(plan, robot, make_placement(*robot, options), stream_options);
-
-    horizon = horizon_samples(options.horizon_s, stream->step());
+    const double period_s = robot->info().period_s;
+    horizon = horizon_samples(options.horizon_s, period_s);
     // The QoS depth must hold every chunk from the plant's one to the horizon's end.
     const std::size_t chunks_ahead = div_ceil(horizon, kChunkSamples) + 1;
     const auto depth = static_cast<std::size_t>(hil::dds::profiles::trajectory().depth);
     if (chunks_ahead > depth) {
       std::ostringstream os;
       os << "--horizon " << options.horizon_s << " s needs " << chunks_ahead << " chunks of " << kChunkSamples
-         << " samples at " << stream->step() * 1e3 << " ms, the trajectory QoS keeps " << depth
-         << ": expected at most " << static_cast<double>((depth - 1) * kChunkSamples) * stream->step() << " s";
+         << " samples at " << period_s * 1e3 << " ms, the trajectory QoS keeps " << depth << ": expected at most "
+         << static_cast<double>((depth - 1) * kChunkSamples) * period_s << " s";
       throw std::invalid_argument(os.str());
     }
+    PlanParameters params;
+    params.limits = limits_for(robot->info().name);
+    params.period_s = period_s;
+    params.path.feed_override = options.feed_override;
+    const auto plan = plan_program(read_gcode_file(options.program), params);
+    StreamOptions stream_options;
+    stream_options.force_margin = options.force_margin;
+    stream = std::make_unique<TrajectoryStream>(plan, robot, make_placement(*robot, options), stream_options);
+
   } catch (const std::exception& e) {
     return fail(node, e.what(), options.failure_linger_s);
   }
