@@ -414,7 +414,9 @@ TEST_P(PlannerLateJoiner, GetsEveryChunkFromThePlantsTimeOn) {
       first_index = got.index;
       next_index = got.index;
       // The chunk the plant is in must be among those it gets.
-      ASSERT_LE(got.first_sample, plant_k) << "the late joiner missed the plant's current chunk";
+      ASSERT_LE(got.first_sample, plant_k)
+          << "the late joiner missed the plant's current chunk (first chunk " << got.index
+          << "); a Cyclone writer serves late joiners from its durability-service history, not its history";
     }
     ASSERT_EQ(got.index, next_index) << "gap after the late join";
     ASSERT_EQ(diff_chunk(got, *ref, "late"), "");
@@ -457,7 +459,7 @@ class PlannerStreamingBound : public ::testing::TestWithParam<BoundCase> {};
 // planner looks at the plant every 2 ms).
 std::size_t receive_until_quiet(dds::Reader<wire::TrajectoryChunk>& reader, std::size_t expected,
                                 std::size_t& count, bool& saw_last, std::string* plan_id = nullptr) {
-  const auto end = Clock::now() + 15s;
+  const auto end = Clock::now() + 8s;
   while (count < expected && Clock::now() < end) {
     wire::TrajectoryChunk got;
     if (reader.take(got)) {
