@@ -311,8 +311,13 @@ PlantNode::PlantNode(const PlantOptions& options, const dds::NodeOptions& node_o
 }
 
 PlantNode::~PlantNode() {
-  std::lock_guard lock(wrench_mutex_);
-  wrench_reader_ready_.store(nullptr);
+  {
+    std::lock_guard lock(wrench_mutex_);
+    wrench_reader_ready_.store(nullptr);
+  }
+  // The readers' callbacks use members declared after them: delete the readers first.
+  wrench_reader_.reset();
+  command_reader_.reset();
 }
 
 void PlantNode::on_wrench_data() {

@@ -15,6 +15,11 @@ struct Case {
   int domain;
 };
 
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.robot << ", plant on " << vendor_name(c.plant) << ", controller on " << vendor_name(c.controller)
+      << ", domain " << c.domain;
+}
+
 class Lockstep : public ::testing::TestWithParam<Case> {};
 
 TEST_P(Lockstep, EveryStepAnsweredAndMotionMatchesTheInProcessSimulator) {

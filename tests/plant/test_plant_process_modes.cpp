@@ -5,6 +5,7 @@
 #include "plant_process_support.hpp"
 
 #include <atomic>
+#include <cstdlib>
 #include <regex>
 
 namespace hil::plant::test {
@@ -22,6 +23,8 @@ TEST(PlantProcess, RealtimeRunAtTheRobotPeriodCompletesAndReportsLateCommandsAnd
   // 25 silent periods (5 ms) before the safe stop: this is about the loop, and a shared
   // two-core machine stalls a process for a millisecond now and then.
   args.insert(args.end(), {"--timing", "realtime", "--watchdog-periods", "25"});
+  // HIL_PLANT_RT_PRIORITY: try the loop on SCHED_FIFO (a measurement aid; the test passes without).
+  if (const char* prio = std::getenv("HIL_PLANT_RT_PRIORITY")) args.insert(args.end(), {"--rt-priority", prio});
   PlantProcess plant(Vendor::fastdds, kDomain, args, "realtime");
   TestSide side(Vendor::fastdds, kDomain, dds::loop_timing("realtime", period, 1.0));
   auto writer = side.command_writer(10);
