@@ -513,7 +513,16 @@ void PlantNode::publish_step(std::uint64_t k) {
   truth_msg_.flags = flags;
 
   // Truth first: the controller's answer to the joint state may not overtake the record of it.
-  if (!truth_writer_->write(truth_msg_)) ++write_failures_;
+  // KEEP_ALL reliable: a write refused because the supervisor's reader is full is lost, so in
+  // lockstep the plant lets itself be flow-controlled and retries (nothing waits on the wall
+  // clock); in realtime it counts the loss and goes on.
+  while (!truth_writer_->write(truth_msg_)) {
+    ++write_failures_;
+    if (!lockstep_ || dds::stop_requested()) break;
+    if (write_failures_ == 1 || write_failures_ % 100 == 0) {
+      spdlog::warn("plant truth {} not accepted by the middleware (a reader is not keeping up); retrying", k);
+    }
+  }
   if (!joint_writer_->write(joint_msg_)) ++write_failures_;
 }
 
@@ -789,7 +798,7 @@ void PlantNode::finish_run(std::uint64_t steps) {
     spdlog::info("realtime loop work per period (step + publish): p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us "
                  "(period {:.1f} us)", work.p50_us, work.p99_us, work.max_us, sim_.period_s() * 1e6);
   }
-  if (write_failures_ > 0) text += fmt::format(", {} writes refused", write_failures_);
+  if (write_failures_ > 0) text += fmt::format(", {} writes refused (lockstep: retried)", write_failures_);
   spdlog::info("{}", text);
   status.state = wire::NodeState::done;
   status.message = text;
