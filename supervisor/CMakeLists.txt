@@ -23,7 +23,7 @@ if(HIL_WITH_DDS)
   target_compile_options(hil-supervisor PRIVATE ${HIL_WARNINGS})
 
   add_executable(hil-launch src/launch_main.cpp)
-  target_link_libraries(hil-launch PRIVATE hil_supervisor_core hil_subprocess hil_dds
+  target_link_libraries(hil-launch PRIVATE hil_supervisor_core hil_subprocess hil_dds hil_planner
                         CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json yaml-cpp)
   target_compile_options(hil-launch PRIVATE ${HIL_WARNINGS})
   target_compile_definitions(hil-launch PRIVATE HIL_BUILD_DIR="${CMAKE_BINARY_DIR}")

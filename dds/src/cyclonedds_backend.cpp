@@ -58,6 +58,14 @@ void apply(const QosProfile& p, dds_qos_t* q) {
   } else {
     dds_qset_history(q, DDS_HISTORY_KEEP_LAST, p.depth);
   }
+  // Cyclone serves late joiners from its durability-service history, KEEP_LAST 1 unless told:
+  // make it the writer's own history, as Fast DDS does.
+  if (p.durability == Durability::transient_local) {
+    const bool all = p.history == History::keep_all;
+    dds_qset_durability_service(q, 0, all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
+                                all ? DDS_LENGTH_UNLIMITED : p.depth, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED,
+                                DDS_LENGTH_UNLIMITED);
+  }
   if (p.deadline) dds_qset_deadline(q, detail::to_ns(*p.deadline));
   dds_qset_ownership(q, p.ownership == Ownership::exclusive ? DDS_OWNERSHIP_EXCLUSIVE : DDS_OWNERSHIP_SHARED);
   const dds_duration_t lease = p.lease ? detail::to_ns(*p.lease) : DDS_INFINITY;

@@ -5,6 +5,7 @@
 //   hil-launch compare DIR...
 
 #include "hil/dds/node.hpp"
+#include "hil/planner/gcode.hpp"
 #include "hil/supervisor/scenario.hpp"
 #include "hil/supervisor/subprocess.hpp"
 
@@ -50,6 +51,16 @@ std::string fmt_double(double v) {
   return os.str();
 }
 
+// feed_mm_min is the forward speed F of the program's cutting moves, as the papers state it:
+// the first programmed feed becomes F and any other feeds of the program scale with it.
+double feed_override(const supervisor::Scenario& s) {
+  const auto program = planner::read_gcode_file(s.program);
+  for (const auto& m : program.moves) {
+    if (m.feed > 0) return *s.feed_mm_min / (m.feed * 60'000.0);
+  }
+  throw supervisor::ScenarioError(s.file + ": 'feed_mm_min': the program " + s.program + " has no feed to scale");
+}
+
 struct Child {
   std::string name;
   std::unique_ptr<supervisor::Subprocess> process;
@@ -59,7 +70,8 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
   supervisor::Scenario s;
   try {
     s = supervisor::load_scenario(scenario_path);
-  } catch (const supervisor::ScenarioError& e) {
+    if (s.feed_mm_min) feed_override(s);  // refuse a program without feeds before starting anything
+  } catch (const std::exception& e) {
     std::fprintf(stderr, "hil run: %s\n", e.what());
     return 2;
   }
@@ -88,7 +100,7 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
   }
   {
     std::vector<std::string> a{exe("planner", "hil-planner"), "--robot", s.robot, "--program", s.program};
-    if (s.feed_mm_min) a.insert(a.end(), {"--feed-mm-min", fmt_double(*s.feed_mm_min)});
+    if (s.feed_mm_min) a.insert(a.end(), {"--feed-override", fmt_double(feed_override(s))});
     auto c = common(s.planner_dds, "planner");
     a.insert(a.end(), c.begin(), c.end());
     commands.emplace_back("planner", a);
