@@ -289,8 +289,12 @@ PlantNode::PlantNode(const PlantOptions& options, const dds::NodeOptions& node_o
         }
       },
       [this] { last_command_arrival_ns_.store(now_ns(), std::memory_order_relaxed); });
-  wrench_reader_ = p.create_reader(dds::topics::contact_wrench, dds::profiles::contact_wrench(), {},
-                                   [this] { on_wrench_data(); });
+  // The middleware thread only signals: it calls this with the reader's own lock held (Fast DDS),
+  // so taking samples there while the main thread holds wrench_mutex_ and takes would deadlock.
+  wrench_reader_ = p.create_reader(dds::topics::contact_wrench, dds::profiles::contact_wrench(), {}, [this] {
+    wrench_pending_.store(true, std::memory_order_release);
+    wrench_cv_.notify_all();
+  });
   {
     std::lock_guard lock(wrench_mutex_);
     wrench_reader_ready_.store(wrench_reader_.get());
@@ -321,6 +325,7 @@ PlantNode::~PlantNode() {
 }
 
 void PlantNode::on_wrench_data() {
+  if (!wrench_pending_.exchange(false, std::memory_order_acq_rel)) return;
   std::lock_guard lock(wrench_mutex_);
   auto* reader = wrench_reader_ready_.load();
   if (reader == nullptr) return;
@@ -457,6 +462,7 @@ PlantNode::Control PlantNode::service_control() {
 
 bool PlantNode::prepare_wrench(std::uint64_t k, Control& control) {
   const double t = sim_time(k);
+  on_wrench_data();
   std::unique_lock lock(wrench_mutex_);
   if (lockstep_ && options_.wait_wrench_horizon) {
     const std::int64_t since = now_ns();
@@ -472,7 +478,10 @@ bool PlantNode::prepare_wrench(std::uint64_t k, Control& control) {
         told = true;
       }
       lock.lock();
-      wrench_cv_.wait_for(lock, kPollSlice);
+      wrench_cv_.wait_for(lock, kPollSlice, [this] { return wrench_pending_.load(std::memory_order_acquire); });
+      lock.unlock();
+      on_wrench_data();
+      lock.lock();
     }
   }
   const Wrench w = wrenches_.at(t);

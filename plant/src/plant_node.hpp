@@ -169,6 +169,8 @@ class PlantNode {
   std::condition_variable wrench_cv_;
   WrenchSchedule wrenches_;
   std::atomic<dds::Reader<wire::ContactWrench>*> wrench_reader_ready_{nullptr};
+  // Set by the middleware thread when contact wrenches arrive; the main thread takes them.
+  std::atomic<bool> wrench_pending_{true};
   std::atomic<std::int64_t> last_command_arrival_ns_{0};
   std::atomic<double> now_sim_s_{0.0};  // for wrenches with apply_time < 0 ("from now")
 
