@@ -176,10 +176,12 @@ def main(run_dir):
         "",
     ]
     if s.get("swaps"):
-        lines += ["## Controller swaps", "", "| time (s) | from | to | peak Cartesian error after (µm) | largest command step |",
+        lines += ["## Controller swaps", "",
+                  "| time (s) | from | to | peak Cartesian error 0.5 s before / after (µm) | largest command step |",
                   "|---|---|---|---|---|"]
         for sw in s["swaps"]:
-            lines.append(f"| {sw['time_s']:.3f} | {sw['from']} | {sw['to']} | {sw['peak_cartesian_error_m'] * 1e6:.2f} | "
+            lines.append(f"| {sw['time_s']:.3f} | {sw['from']} | {sw['to']} | "
+                         f"{sw.get('peak_cartesian_error_before_m', 0) * 1e6:.2f} / {sw['peak_cartesian_error_m'] * 1e6:.2f} | "
                          f"{sw['peak_command_jump']:.3g} |")
         lines.append("")
     if s.get("events"):

@@ -50,6 +50,7 @@ struct SwapRecord {
   double time = 0;
   std::string from, to;
   double peak_cartesian_error = 0;   // over kSwapWindowS after the swap
+  double peak_cartesian_error_before = 0;  // over kSwapWindowS before it, under the old owner
   double peak_command_jump = 0;      // largest one-step change of any actuator command
   bool requested = false;            // by hil swap, not the scenario
 };
@@ -289,9 +290,12 @@ class Supervisor {
 
   // Milling segments for newly received desired samples, then the new horizon.
   void feed_milling(const wire::TrajectoryChunk& chunk) {
-    if (!milling_) return;
+    if (!milling_ || milling_finished_) return;
     path_.clear();
     for (std::size_t i = 0; i < chunk.samples.size(); ++i) {
+      // Only samples not fed before: a chunk may come again (transient-local redelivery).
+      if (chunk.first_sample + i < milling_next_sample_) continue;
+      milling_next_sample_ = chunk.first_sample + i + 1;
       const auto& s = chunk.samples[i];
       supervisor::PathSample ps;
       ps.time_s = chunk.start_time + static_cast<double>(i) * chunk.step;
@@ -305,7 +309,10 @@ class Supervisor {
     }
     segments_.clear();
     milling_schedule_->feed(path_, segments_);
-    if (chunk.last) milling_schedule_->finish(segments_);
+    if (chunk.last) {
+      milling_schedule_->finish(segments_);
+      milling_finished_ = true;
+    }
     for (const auto& seg : segments_) {
       publish_wrench(seg.start_time_s, seg.duration_s, seg.wrench, "milling");
       ++milling_segments_;
@@ -360,6 +367,7 @@ class Supervisor {
     r.from = owner_;
     r.to = name;
     r.requested = requested;
+    for (const auto& [t, e] : recent_errors_) r.peak_cartesian_error_before = std::max(r.peak_cartesian_error_before, e);
     swaps_.push_back(r);
     events_.push_back({sim_time_, "swap to " + name + " (strength " + std::to_string(strengths_[name]) + ")"});
     spdlog::info("t={:.3f} s: swap {} -> {}", sim_time_, owner_, name);
@@ -504,6 +512,8 @@ class Supervisor {
     const Eigen::VectorXd joint_err = d->q - t.joint_positions;
     metrics_.add(pose_err, joint_err);
     const double cart = pose_err.head(3).norm();
+    recent_errors_.emplace_back(t.sim_time, cart);
+    while (!recent_errors_.empty() && recent_errors_.front().first < t.sim_time - kSwapWindowS) recent_errors_.pop_front();
     if (t.applied_owner != owner_) {
       if (!owner_.empty()) events_.push_back({t.sim_time, "owner " + owner_ + " -> " + t.applied_owner});
       owner_ = t.applied_owner;
@@ -624,6 +634,7 @@ class Supervisor {
                        {"to", s.to},
                        {"requested", s.requested},
                        {"peak_cartesian_error_m", s.peak_cartesian_error},
+                       {"peak_cartesian_error_before_m", s.peak_cartesian_error_before},
                        {"peak_command_jump", s.peak_command_jump}});
     }
     summary["swaps"] = swaps;
@@ -679,6 +690,8 @@ class Supervisor {
   std::vector<supervisor::PathSample> path_;
   std::vector<supervisor::WrenchSegment> segments_;
   std::size_t milling_segments_ = 0;
+  std::uint64_t milling_next_sample_ = 0;
+  bool milling_finished_ = false;
   std::map<int, std::pair<double, supervisor::SpindleDirection>> spindle_by_line_;
   std::optional<Eigen::Vector3d> program_origin_;
   Eigen::Vector3d first_program_point_ = Eigen::Vector3d::Zero();
@@ -687,6 +700,7 @@ class Supervisor {
   std::vector<SwapRecord> swaps_;
   std::vector<EventRecord> events_;
   std::vector<double> latency_us_;
+  std::deque<std::pair<double, double>> recent_errors_;  // (time, Cartesian error) of the last swap window
   std::optional<wire::TorqueCommand> last_command_;
   wire::ActuatorValues previous_command_;
   std::ofstream csv_;

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
 #include <thread>
 
@@ -26,7 +27,37 @@ struct RunResult {
   int status = -1;
   json summary;
   std::string output;
+  fs::path out;
 };
+
+// Largest |desired − actual| of one pose coordinate over a time window, from signals.csv.
+double peak_error(const fs::path& out, int coordinate, double from, double to) {
+  std::ifstream in(out / "signals.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+    b = line.find(',', a);
+    if (b == std::string::npos) b = line.size();
+    header.push_back(line.substr(a, b - a));
+  }
+  const auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t cd = col("x" + std::to_string(coordinate) + "_des"), ca = col("x" + std::to_string(coordinate) + "_act");
+  double peak = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+      b = line.find(',', a);
+      if (b == std::string::npos) b = line.size();
+      f.push_back(line.substr(a, b - a));
+    }
+    const double t = std::stod(f[0]);
+    if (t >= from && t <= to) peak = std::max(peak, std::abs(std::stod(f[cd]) - std::stod(f[ca])));
+  }
+  return peak;
+}
 
 // Each run gets its own DDS domain so that tests running side by side never meet.
 RunResult hil_run(const std::string& scenario, int domain, const std::string& tag,
@@ -39,6 +70,7 @@ RunResult hil_run(const std::string& scenario, int domain, const std::string& ta
   RunResult r;
   r.status = launcher.wait(240s).value_or(-1);
   r.output = launcher.transcript();
+  r.out = out;
   std::ifstream in(out / "summary.json");
   if (in) in >> r.summary;
   return r;
@@ -94,8 +126,11 @@ TEST(HilRun, ScheduledSwapHandsOverWithABoundedTransient) {
   const json& sw = r.summary["swaps"][0];
   EXPECT_EQ(sw["from"], "ctl-pid");
   EXPECT_EQ(sw["to"], "ctl-rise");
-  // The hot standby was tracking: the hand-over stays within a tenth of a millimetre.
-  EXPECT_LT(sw["peak_cartesian_error_m"].get<double>(), 1e-4);
+  // The hot standby was tracking, and takes over from a weaker law: the error after the swap
+  // does not exceed the error under the old owner (plus 10 µm), and no command jumps.
+  EXPECT_LT(sw["peak_cartesian_error_m"].get<double>(), sw["peak_cartesian_error_before_m"].get<double>() + 1e-5)
+      << sw.dump();
+  EXPECT_GT(sw["peak_cartesian_error_before_m"].get<double>(), 0.0);
   bool owner_changed = false;
   for (const auto& e : r.summary["events"]) {
     if (e["event"].get<std::string>().find("owner ctl-pid -> ctl-rise") != std::string::npos) owner_changed = true;
@@ -108,9 +143,13 @@ TEST(HilRun, InjectedWrenchRaisesTheTrackingError) {
   const RunResult pushed = hil_run("spider4-wrench.yaml", 206, "pushed");
   ASSERT_EQ(calm.status, 0) << calm.output;
   ASSERT_EQ(pushed.status, 0) << pushed.output;
-  EXPECT_GT(pushed.summary["max_cartesian_error_m"].get<double>(),
-            1.5 * calm.summary["max_cartesian_error_m"].get<double>());
-  EXPECT_GT(pushed.summary["rmse_cartesian_m"].get<double>(), calm.summary["rmse_cartesian_m"].get<double>());
+  // An 800 N push along z from 0.4 s to 0.7 s (spider4-wrench.yaml): the z error in that window
+  // grows several times over the calm run's, and so does the run's largest error.
+  const double calm_z = peak_error(calm.out, 2, 0.4, 0.7);
+  const double pushed_z = peak_error(pushed.out, 2, 0.4, 0.7);
+  std::printf("peak z error 0.4-0.7 s: calm %.2f um, pushed %.2f um\n", calm_z * 1e6, pushed_z * 1e6);
+  EXPECT_GT(pushed_z, 5.0 * calm_z);
+  EXPECT_GT(pushed.summary["max_cartesian_error_m"].get<double>(), calm.summary["max_cartesian_error_m"].get<double>());
 }
 
 TEST(HilRun, KilledControllerMakesThePlantBrakeToASafeStop) {
@@ -118,7 +157,8 @@ TEST(HilRun, KilledControllerMakesThePlantBrakeToASafeStop) {
   const RunResult r = hil_run("spider4-long.yaml", domain, "kill", [&](supervisor::Subprocess& launcher) {
     ASSERT_TRUE(launcher.wait_for_line("progress", 120s)) << launcher.transcript();
     // The controller of this run is the one started with this domain.
-    const std::string cmd = "pkill -KILL -f 'hil-controller.*--domain " + std::to_string(domain) + " '";
+    // "[h]il" keeps the pattern from matching the shell that runs pkill.
+    const std::string cmd = "pkill -KILL -f '[h]il-controller.*--domain " + std::to_string(domain) + " '";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
   });
   EXPECT_NE(r.status, 0) << r.output;

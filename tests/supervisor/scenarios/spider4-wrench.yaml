@@ -16,5 +16,6 @@ disturbances:
     stock_min_mm: [-50, -50, -20]
     stock_max_mm: [50, 50, 0]
   wrenches:
-    - {kind: step, at_s: 0.4, duration_s: 0.3, force_n: [0, 15, 0]}
-    - {kind: sine, at_s: 0.8, duration_s: 0.2, force_n: [10, 0, 0], frequency_hz: 40}
+    # along the spindle axis, so the wrist motors (ψ: 27 N·m at a 1.1 m spindle) are not the limit
+    - {kind: step, at_s: 0.4, duration_s: 0.3, force_n: [0, 0, 800]}
+    - {kind: sine, at_s: 0.8, duration_s: 0.2, force_n: [0, 0, 400], frequency_hz: 40}
