@@ -193,6 +193,21 @@ std::unique_ptr<robots::Robot> build_nominal(const ControllerOptions& o) {
   return robots::make_robot(o.robot, {}, o.robot_parameters);
 }
 
+// In lockstep the plant steps as soon as the OWNER has answered; a hot standby that falls a few
+// samples behind (a loaded machine) must still receive every joint state, or its filters and
+// integrals skip samples and the run is no longer deterministic across a swap. Measured with
+// profiles::joint_state()'s depth of 8: a standby on a two-core machine missed 5 to 139 of 1750
+// joint states. The reader therefore keeps a deeper history in lockstep (history depth is not
+// part of the offered/requested match, so it stays compatible with the plant's writer). In real
+// time a deep queue would only hold stale samples: the profile's depth is kept.
+constexpr std::int32_t kLockstepJointStateDepth = 4096;
+
+dds::QosProfile joint_state_reader_qos(const dds::LoopTiming& timing, bool lockstep) {
+  dds::QosProfile q = dds::profiles::joint_state(timing);
+  if (lockstep) q.depth = std::max(q.depth, kLockstepJointStateDepth);
+  return q;
+}
+
 std::size_t ring_capacity() {
   // Every chunk the trajectory QoS can hold at once fits: a late joiner's history included.
   return static_cast<std::size_t>(dds::profiles::trajectory().depth) * wire::kMaxChunkSamples;
@@ -216,7 +231,7 @@ ControllerNode::ControllerNode(const dds::NodeOptions& node_options, const Contr
   node_.publish_status(true);
 
   auto& p = node_.participant();
-  joint_states_ = p.create_reader(dds::topics::joint_state, dds::profiles::joint_state(timing_));
+  joint_states_ = p.create_reader(dds::topics::joint_state, joint_state_reader_qos(timing_, lockstep_));
   trajectory_ = p.create_reader(dds::topics::trajectory, dds::profiles::trajectory());
   commands_ = p.create_writer(dds::topics::torque_command, dds::profiles::torque_command(timing_, options.strength),
                               [](const dds::Event& e) {
@@ -293,8 +308,12 @@ const Reference* ControllerNode::reference_for(std::uint64_t k) noexcept {
 
 bool ControllerNode::take_and_answer() noexcept {
   while (joint_states_->take(joint_state_)) {
-    seen_joint_state_ = true;
     const std::uint64_t k = joint_state_.sequence_number;
+    // Joint states that never reached this controller (its reader's history overflowed while it
+    // was behind): a standby's filters then skip samples.
+    if (seen_joint_state_ && k > last_sequence_ + 1) skipped_ += k - last_sequence_ - 1;
+    seen_joint_state_ = true;
+    last_sequence_ = k;
     const Reference* reference = reference_for(k);
     if (reference == nullptr) {
       ++unanswered_;
@@ -359,7 +378,8 @@ void ControllerNode::update_status() {
     msg.precision(4);
     msg << law_->name() << " strength " << loop_->command().strength << " owner "
         << (joint_state_.applied_owner.empty() ? "-" : joint_state_.applied_owner) << " owned " << owned_
-        << " tracked " << tracked_ << " gaps " << reference_gaps_ << " unanswered " << unanswered_;
+        << " tracked " << tracked_ << " skipped " << skipped_ << " gaps " << reference_gaps_ << " unanswered "
+        << unanswered_;
     if (references_.overflowed() > 0 || bad_chunks_ > 0) {
       msg << " trajectory overflow " << references_.overflowed() << " bad chunks " << bad_chunks_;
     }
@@ -468,8 +488,9 @@ int ControllerNode::run() {
   }
   update_status();
   node_.publish_status(true);
-  spdlog::info("answered {} joint states ({} as owner, {} as standby), {} reference gaps, {} unanswered", answered_,
-               owned_, tracked_, reference_gaps_, unanswered_);
+  spdlog::info("answered {} joint states ({} as owner, {} as standby), {} never received, {} reference gaps, {} "
+               "unanswered",
+               answered_, owned_, tracked_, skipped_, reference_gaps_, unanswered_);
   return 0;
 }
 

@@ -2,7 +2,9 @@
 // The controller process (hil-controller): one control law of the papers on DDS.
 //
 // Endpoints
-//   JointState reader       profiles::joint_state(loop_timing(timing, period, step timeout))
+//   JointState reader       profiles::joint_state(loop_timing(timing, period, step timeout)),
+//                           in lockstep with a history of 4096 samples so that a standby that
+//                           lags the owner still sees every joint state (controller_node.cpp)
 //   TrajectoryChunk reader  profiles::trajectory(): reliable, transient-local, so a controller
 //                           started late (a swap) gets the plan from the plant's time on
 //   TorqueCommand writer    profiles::torque_command(timing, strength): exclusive ownership
@@ -193,7 +195,7 @@ class ControllerNode {
   // Counters of the per-sample path (read by housekeeping).
   std::uint64_t answered_ = 0, owned_ = 0, tracked_ = 0, saturated_ = 0, late_ = 0;
   std::uint64_t reference_gaps_ = 0, unanswered_ = 0, refused_writes_ = 0, bad_samples_ = 0;
-  std::uint64_t bad_chunks_ = 0;
+  std::uint64_t bad_chunks_ = 0, skipped_ = 0, last_sequence_ = 0;
   double last_sim_time_ = 0.0;
   bool seen_joint_state_ = false;
   bool last_standby_ = false;

@@ -335,16 +335,19 @@ struct ReplayController {
 
 struct ReplayStep {
   robots::ActuatorVector joint_position;   // truth at k
+  robots::ActuatorVector encoder;          // what the controllers saw at k
   robots::ActuatorVector applied;          // what the plant applied over k−1 → k
   std::string applied_owner;
   std::map<std::string, robots::ActuatorVector> answers;  // each controller's answer to k
 };
 
 // Replays `steps` steps. owner_of(k) names the controller whose answer to k the plant applies
-// (over DDS: the strongest live writer at the time; read back from the truths).
+// (over DDS: the strongest live writer at the time; read back from the truths). A controller
+// named in join_at starts (fresh state, nothing tracked) at that step: a cold start.
 template <class OwnerOf>
 std::vector<ReplayStep> replay(const RunSpec& spec, const std::vector<ReplayController>& controllers,
-                               const RecordedPlan& plan, std::uint64_t steps, OwnerOf owner_of) {
+                               const RecordedPlan& plan, std::uint64_t steps, OwnerOf owner_of,
+                               const std::map<std::string, std::uint64_t>& join_at = {}) {
   plant::PlantOptions o = spec.plant;
   o.robot = spec.robot;
   o.timing = "lockstep";
@@ -372,9 +375,12 @@ std::vector<ReplayStep> replay(const RunSpec& spec, const std::vector<ReplayCont
     js.applied_owner = applied_owner;
     ReplayStep step;
     step.joint_position = state.joint_position;
+    step.encoder = state.encoder_position;
     step.applied = state.applied_force;
     step.applied_owner = applied_owner;
     for (auto& loop : loops) {
+      const auto join = join_at.find(loop->command().controller_id);
+      if (join != join_at.end() && k < join->second) continue;
       EXPECT_TRUE(loop->answer(js, plan.at(k)));
       step.answers[loop->command().controller_id] = loop->command().forces;
     }
