@@ -197,9 +197,12 @@ int tool_send(const std::string& vendor, int domain, wire::RunControl rc) {
     std::fprintf(stderr, "hil: no running HIL run found on domain %d\n", domain);
     return 1;
   }
-  std::this_thread::sleep_for(300ms);  // let every reader match, not only the first
-  w->write(rc);
-  std::this_thread::sleep_for(500ms);
+  // Run control is volatile and our writer may reach the supervisor after the first match:
+  // repeat the request (same id; the supervisor acts on it once).
+  for (int i = 0; i < 8; ++i) {
+    w->write(rc);
+    std::this_thread::sleep_for(150ms);
+  }
   return 0;
 }
 

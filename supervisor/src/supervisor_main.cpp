@@ -185,6 +185,13 @@ class Supervisor {
         missing.push_back("plant sees " + std::to_string(plant->second.last.matched_writers) + " of " +
                           std::to_string(scenario_.controllers.size()) + " controllers");
       }
+      // RUN_START is volatile: every node's run-control reader must have matched our writer
+      // (discovery is not symmetric in time), and our own reader is matched too.
+      const int control_readers = control_writer_->status().matched_readers;
+      if (control_readers < static_cast<int>(options_.expect.size()) + 1) {
+        missing.push_back("run control reaches " + std::to_string(control_readers - 1) + " of " +
+                          std::to_string(options_.expect.size()) + " nodes");
+      }
       if (missing.empty() && desired_.step() > 0) return true;
       if (dds::stop_requested()) {
         failure_ = "interrupted before the start";
@@ -470,6 +477,8 @@ class Supervisor {
   void poll_requests() {
     wire::RunControl rc;
     while (node_.next_command(rc)) {
+      // Tools repeat a request (their writer may match us late); act on each id once.
+      if (rc.target == node_.name() && !handled_requests_.insert(rc.id).second) continue;
       if (rc.command == wire::RunCommandKind::swap && rc.target == node_.name()) {
         std::string to = rc.argument;
         for (const auto& c : scenario_.controllers) {
@@ -682,6 +691,7 @@ class Supervisor {
   std::map<std::string, int> strengths_;
   std::map<std::string, std::string> laws_;
   std::set<std::string> reported_failures_;
+  std::set<std::uint64_t> handled_requests_;
   std::optional<std::string> owner_candidate_;
   DesiredBuffer desired_;
   supervisor::TrackingMetrics metrics_;

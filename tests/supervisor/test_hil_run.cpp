@@ -167,6 +167,30 @@ TEST(HilRun, KilledControllerMakesThePlantBrakeToASafeStop) {
   EXPECT_GE(r.summary["safe_stops"].get<int>(), 1) << r.output;
 }
 
+// `hil swap` and `hil inject` act on a running run from another terminal, through DDS.
+TEST(HilRun, SwapAndInjectFromAnotherTerminal) {
+  const int domain = 208;
+  const RunResult r = hil_run("spider4-tools.yaml", domain, "tools", [&](supervisor::Subprocess& launcher) {
+    ASSERT_TRUE(launcher.wait_for_line("progress", 120s)) << launcher.transcript();
+    supervisor::Subprocess swap({HIL_LAUNCH, "--domain", std::to_string(domain), "swap", "--to", "rise_ff_ag"});
+    EXPECT_EQ(swap.wait(30s).value_or(-1), 0) << swap.transcript();
+    supervisor::Subprocess inject({HIL_LAUNCH, "--domain", std::to_string(domain), "inject", "--force", "0", "0",
+                                   "300", "--duration", "0.2", "--dds", "cyclonedds"});
+    EXPECT_EQ(inject.wait(30s).value_or(-1), 0) << inject.transcript();
+  });
+  EXPECT_EQ(r.status, 0) << r.output;
+  ASSERT_FALSE(r.summary.is_null()) << r.output;
+  ASSERT_EQ(r.summary["swaps"].size(), 1U) << r.summary.dump(1);
+  EXPECT_TRUE(r.summary["swaps"][0]["requested"].get<bool>());
+  EXPECT_EQ(r.summary["swaps"][0]["to"], "ctl-rise");
+  EXPECT_EQ(r.summary["injected_wrenches"], 1);
+  bool owner_changed = false;
+  for (const auto& e : r.summary["events"]) {
+    if (e["event"].get<std::string>().find("owner ctl-pid -> ctl-rise") != std::string::npos) owner_changed = true;
+  }
+  EXPECT_TRUE(owner_changed) << r.summary["events"].dump(1);
+}
+
 TEST(HilRun, ScenarioErrorNamesTheKey) {
   const fs::path bad = fs::temp_directory_path() / "hil-bad-scenario.yaml";
   std::ofstream(bad) << "robot: spider4\nprogram: " << (kScenarios.parent_path() / "programs/spider4-short.gcode").string()
