@@ -193,21 +193,6 @@ std::unique_ptr<robots::Robot> build_nominal(const ControllerOptions& o) {
   return robots::make_robot(o.robot, {}, o.robot_parameters);
 }
 
-// In lockstep the plant steps as soon as the OWNER has answered; a hot standby that falls a few
-// samples behind (a loaded machine) must still receive every joint state, or its filters and
-// integrals skip samples and the run is no longer deterministic across a swap. Measured with
-// profiles::joint_state()'s depth of 8: a standby on a two-core machine missed 5 to 139 of 1750
-// joint states. The reader therefore keeps a deeper history in lockstep (history depth is not
-// part of the offered/requested match, so it stays compatible with the plant's writer). In real
-// time a deep queue would only hold stale samples: the profile's depth is kept.
-constexpr std::int32_t kLockstepJointStateDepth = 4096;
-
-dds::QosProfile joint_state_reader_qos(const dds::LoopTiming& timing, bool lockstep) {
-  dds::QosProfile q = dds::profiles::joint_state(timing);
-  if (lockstep) q.depth = std::max(q.depth, kLockstepJointStateDepth);
-  return q;
-}
-
 std::size_t ring_capacity() {
   // Every chunk the trajectory QoS can hold at once fits: a late joiner's history included.
   return static_cast<std::size_t>(dds::profiles::trajectory().depth) * wire::kMaxChunkSamples;
@@ -231,7 +216,7 @@ ControllerNode::ControllerNode(const dds::NodeOptions& node_options, const Contr
   node_.publish_status(true);
 
   auto& p = node_.participant();
-  joint_states_ = p.create_reader(dds::topics::joint_state, joint_state_reader_qos(timing_, lockstep_));
+  joint_states_ = p.create_reader(dds::topics::joint_state, dds::profiles::joint_state(timing_));
   trajectory_ = p.create_reader(dds::topics::trajectory, dds::profiles::trajectory());
   commands_ = p.create_writer(dds::topics::torque_command, dds::profiles::torque_command(timing_, options.strength),
                               [](const dds::Event& e) {

@@ -29,6 +29,7 @@ LoopTiming loop_timing(std::string_view timing, double period_s, double step_tim
     t.period = seconds_to_duration(step_timeout_s);
     t.deadline_slack = t.period;
     t.liveliness_lease = std::chrono::milliseconds(200);
+    t.lockstep = true;
   } else {
     throw std::invalid_argument("loop timing: --timing '" + std::string(timing) +
                                 "' is not one of: lockstep, realtime");
@@ -44,7 +45,12 @@ QosProfile joint_state(const LoopTiming& timing) {
   QosProfile p;
   p.reliability = Reliability::reliable;  // lockstep may not lose a sample
   p.history = History::keep_last;
-  p.depth = 8;
+  // In lockstep the plant steps as soon as the OWNER answers; a hot standby that falls behind on
+  // a loaded machine must still get every joint state, or its filters and integrals skip samples
+  // and a swap is no longer deterministic (measured with depth 8: a standby missed 5 to 139 of
+  // 1750). Writer and reader both keep that much. In real time a deep queue would only hold
+  // stale samples.
+  p.depth = timing.lockstep ? 4096 : 8;
   p.deadline = timing.period + timing.deadline_slack;
   p.liveliness = Liveliness::manual_by_topic;
   p.lease = timing.liveliness_lease;

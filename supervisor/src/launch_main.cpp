@@ -181,7 +181,9 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
   return status == 0 ? 0 : 1;
 }
 
-// A short-lived participant that tells the running supervisor to do something.
+// A short-lived participant that tells the running supervisor to do something, and waits until
+// the supervisor's status says it was done (run control is volatile: it repeats the request
+// until then; the supervisor acts on each id once).
 int tool_send(const std::string& vendor, int domain, wire::RunControl rc) {
   dds::NodeOptions o;
   o.vendor = vendor;
@@ -191,19 +193,28 @@ int tool_send(const std::string& vendor, int domain, wire::RunControl rc) {
   dds::setup_logging(o);
   auto p = dds::Participant::create(dds::parse_vendor(vendor), {domain, "hil-tool"});
   auto w = p->create_writer(dds::topics::run_control, dds::profiles::run_control());
-  const auto end = Clock::now() + 10s;
-  while (w->status().matched_readers == 0 && Clock::now() < end) std::this_thread::sleep_for(20ms);
-  if (w->status().matched_readers == 0) {
-    std::fprintf(stderr, "hil: no running HIL run found on domain %d\n", domain);
-    return 1;
+  auto status = p->create_reader(dds::topics::node_status, dds::profiles::node_status());
+  const std::string done = "request " + std::to_string(rc.id) + " done";
+  bool supervisor_seen = false;
+  const auto end = Clock::now() + 15s;
+  while (Clock::now() < end) {
+    wire::NodeStatus s;
+    while (status->take(s)) {
+      if (s.role != wire::NodeRole::supervisor) continue;
+      supervisor_seen = true;
+      if (s.message.find(done) != std::string::npos) {
+        std::printf("hil: %s\n", s.message.c_str());
+        return 0;
+      }
+    }
+    if (supervisor_seen) w->write(rc);
+    status->wait(200ms);
   }
-  // Run control is volatile and our writer may reach the supervisor after the first match:
-  // repeat the request (same id; the supervisor acts on it once).
-  for (int i = 0; i < 8; ++i) {
-    w->write(rc);
-    std::this_thread::sleep_for(150ms);
-  }
-  return 0;
+  std::fprintf(stderr, "hil: %s on domain %d\n",
+               supervisor_seen ? "the supervisor did not confirm the request within 15 s"
+                               : "no running HIL run (no supervisor) found",
+               domain);
+  return 1;
 }
 
 int inject(const std::string& vendor, int domain, const std::vector<double>& force, const std::vector<double>& torque,

@@ -51,6 +51,7 @@ struct SwapRecord {
   std::string from, to;
   double peak_cartesian_error = 0;   // over kSwapWindowS after the swap
   double peak_cartesian_error_before = 0;  // over kSwapWindowS before it, under the old owner
+  std::optional<double> effective;        // when the plant first applied the new owner's command
   double peak_command_jump = 0;      // largest one-step change of any actuator command
   bool requested = false;            // by hil swap, not the scenario
 };
@@ -162,6 +163,7 @@ class Supervisor {
     for (;;) {
       poll_status();
       poll_trajectory();
+      node_.publish_status();
       std::vector<std::string> missing;
       for (const auto& name : options_.expect) {
         auto it = nodes_.find(name);
@@ -374,7 +376,6 @@ class Supervisor {
     r.from = owner_;
     r.to = name;
     r.requested = requested;
-    for (const auto& [t, e] : recent_errors_) r.peak_cartesian_error_before = std::max(r.peak_cartesian_error_before, e);
     swaps_.push_back(r);
     events_.push_back({sim_time_, "swap to " + name + " (strength " + std::to_string(strengths_[name]) + ")"});
     spdlog::info("t={:.3f} s: swap {} -> {}", sim_time_, owner_, name);
@@ -389,6 +390,10 @@ class Supervisor {
       poll_trajectory();
       poll_commands();
       poll_requests();
+      node_.status().state = wire::NodeState::running;
+      node_.status().sim_time = sim_time_;
+      node_.status().samples = truth_samples_;
+      node_.publish_status();  // throttled to ~10 Hz; tools wait for it
       const bool got = poll_truth();
       if (got) last_truth = Clock::now();
       while (next_swap < scenario_.swaps.size() && sim_time_ >= scenario_.swaps[next_swap].at_s) {
@@ -489,6 +494,8 @@ class Supervisor {
           continue;
         }
         swap_to(to, true);
+        node_.status().message = "request " + std::to_string(rc.id) + " done: swap to " + to;
+        node_.publish_status(true);
       } else if (rc.command == wire::RunCommandKind::shutdown) {
         failure_ = "shut down by request";
       }
@@ -526,9 +533,19 @@ class Supervisor {
     if (t.applied_owner != owner_) {
       if (!owner_.empty()) events_.push_back({t.sim_time, "owner " + owner_ + " -> " + t.applied_owner});
       owner_ = t.applied_owner;
+      // The hand-over is measured from the step the plant first applies the new owner: the
+      // window before it is the old owner's, the window after it the transient.
+      for (auto& sw : swaps_) {
+        if (!sw.effective && sw.to == owner_) {
+          sw.effective = t.sim_time;
+          for (const auto& [when, e] : recent_errors_) {
+            if (when < t.sim_time) sw.peak_cartesian_error_before = std::max(sw.peak_cartesian_error_before, e);
+          }
+        }
+      }
     }
     for (auto& sw : swaps_) {
-      if (t.sim_time >= sw.time && t.sim_time <= sw.time + kSwapWindowS) {
+      if (sw.effective && t.sim_time >= *sw.effective && t.sim_time <= *sw.effective + kSwapWindowS) {
         sw.peak_cartesian_error = std::max(sw.peak_cartesian_error, cart);
         if (previous_command_.size() == t.applied_command.size()) {
           sw.peak_command_jump =
@@ -639,6 +656,7 @@ class Supervisor {
     json swaps = json::array();
     for (const auto& s : swaps_) {
       swaps.push_back({{"time_s", s.time},
+                       {"effective_time_s", s.effective ? json(*s.effective) : json(nullptr)},
                        {"from", s.from},
                        {"to", s.to},
                        {"requested", s.requested},

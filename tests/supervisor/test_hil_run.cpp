@@ -126,8 +126,9 @@ TEST(HilRun, ScheduledSwapHandsOverWithABoundedTransient) {
   const json& sw = r.summary["swaps"][0];
   EXPECT_EQ(sw["from"], "ctl-pid");
   EXPECT_EQ(sw["to"], "ctl-rise");
-  // The hot standby was tracking, and takes over from a weaker law: the error after the swap
-  // does not exceed the error under the old owner (plus 10 µm), and no command jumps.
+  // The hot standby was tracking, and takes over from a weaker law: the error over 0.5 s after
+  // the plant first applied the new owner does not exceed the error over the 0.5 s before
+  // (plus 10 µm).
   EXPECT_LT(sw["peak_cartesian_error_m"].get<double>(), sw["peak_cartesian_error_before_m"].get<double>() + 1e-5)
       << sw.dump();
   EXPECT_GT(sw["peak_cartesian_error_before_m"].get<double>(), 0.0);

@@ -3,9 +3,13 @@
 // one when it starts (--dds fastdds | cyclonedds); nothing outside dds/src includes a vendor
 // header.
 //
-// Real-time notes: Writer::write, Reader::take and Reader::wait do not allocate once the
-// first sample of a type has been through them, and do not log. Event handlers run on a
-// middleware thread: keep them short.
+// Real-time notes: Writer::write, Reader::take and Reader::wait do not log. With Cyclone DDS
+// they do not allocate once the first sample of a type has been through them; Fast DDS 2.9
+// allocates about ten times per write inside the library, and its generated code decodes
+// bounded strings through a temporary (an allocation for names over 15 characters) — measured
+// in tests/controller/test_node_no_alloc.cpp. Event and data callbacks run on a middleware
+// thread, with Fast DDS holding the reader's lock: keep them short and never take or wait on
+// a lock the application holds while it calls take().
 
 #include "hil/dds/qos.hpp"
 #include "hil/dds/topics.hpp"

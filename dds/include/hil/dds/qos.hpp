@@ -36,6 +36,7 @@ struct LoopTiming {
   Duration period{200'000};                    // ARROW 0.2 ms, SPIDER4 0.4 ms
   Duration deadline_slack{200'000};            // stated slack on top of one period
   Duration liveliness_lease{50'000'000};       // a silent controller loses ownership after this
+  bool lockstep = false;                        // the plant waits for each answer (see loop_timing)
 };
 
 // The one LoopTiming plant and controllers both use (the contract of the nodes' brief):
