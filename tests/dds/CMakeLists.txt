@@ -16,5 +16,5 @@ set_tests_properties(dds_loopback_only PROPERTIES LABELS "dds;integration;netns"
 
 # Benchmark, not a test: prints round-trip figures for the README.
 add_executable(hil_bench_roundtrip bench_roundtrip.cpp)
-target_link_libraries(hil_bench_roundtrip PRIVATE hil_dds hil_subprocess CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+target_link_libraries(hil_bench_roundtrip PRIVATE hil_dds hil_subprocess hil_supervisor_core CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 target_compile_options(hil_bench_roundtrip PRIVATE ${HIL_WARNINGS})

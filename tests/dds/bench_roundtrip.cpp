@@ -5,6 +5,7 @@
 //   hil_bench_roundtrip [--count N] [--rate-hz R] [--json FILE]
 
 #include "hil/dds/participant.hpp"
+#include "hil/supervisor/metrics.hpp"
 #include "hil/supervisor/subprocess.hpp"
 
 #include <CLI/CLI.hpp>
@@ -101,13 +102,11 @@ Stats summarize(std::string name, std::vector<double> us, std::size_t lost) {
   s.name = std::move(name);
   s.samples = us.size();
   s.lost = lost;
-  if (us.empty()) return s;
-  std::sort(us.begin(), us.end());
-  const auto at = [&](double q) { return us[std::min(us.size() - 1, static_cast<std::size_t>(q * (us.size() - 1)))]; };
-  s.p50 = at(0.50);
-  s.p99 = at(0.99);
-  s.p999 = at(0.999);
-  s.max = us.back();
+  const supervisor::Percentiles p = supervisor::percentiles(std::move(us));
+  s.p50 = p.p50;
+  s.p99 = p.p99;
+  s.p999 = p.p999;
+  s.max = p.max;
   return s;
 }
 
@@ -164,7 +163,9 @@ Stats ping_dds(dds::Vendor plant, dds::Vendor controller, int count, double rate
   for (int k = 0; k < count; ++k) {
     const auto i = static_cast<std::size_t>(k);
     if (rate_hz > 0) {
+      // Paced like the real-time plant: after a stall, re-anchor rather than send a burst.
       next += period;
+      if (Clock::now() > next + period) next = Clock::now();
       std::this_thread::sleep_until(next);
     }
     state.sequence_number = static_cast<std::uint64_t>(k);
@@ -217,6 +218,7 @@ Stats ping_udp(int count, double rate_hz, const std::string& exe) {
   for (int k = 0; k < count; ++k) {
     if (rate_hz > 0) {
       next += period;
+      if (Clock::now() > next + period) next = Clock::now();
       std::this_thread::sleep_until(next);
     }
     const auto t0 = Clock::now();
