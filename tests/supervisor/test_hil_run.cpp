@@ -44,7 +44,9 @@ double peak_error(const fs::path& out, int coordinate, double from, double to) {
   const auto col = [&](const std::string& name) {
     return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
   };
-  const std::size_t cd = col("x" + std::to_string(coordinate) + "_des"), ca = col("x" + std::to_string(coordinate) + "_act");
+  // (built with append: GCC 12 warns falsely (-Wrestrict) on "x" + to_string(i) + "_des")
+  const std::string stem = std::string("x").append(std::to_string(coordinate));
+  const std::size_t cd = col(std::string(stem).append("_des")), ca = col(std::string(stem).append("_act"));
   double peak = 0;
   while (std::getline(in, line)) {
     std::vector<std::string> f;
