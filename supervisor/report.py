@@ -106,11 +106,23 @@ def main(run_dir):
         plots.append(("Contact forces", "contact_forces.png"))
         plt.close(fig)
 
-        diag = [c for c in columns(header, "diag") if np.isfinite(d[c]).any()]
+        # The order each law publishes its internals in (hil-controller's diagnostic_names()).
+        law = s["controllers"][0]["law"]
+        if robot == "spider4" and law.startswith("rise"):
+            names = [f"Ks{i}" for i in range(1, 5)] + [f"Λ2_{i}" for i in range(1, 5)]  # eq. 17-19
+            shown = list(range(8)) if law == "rise_ff_ag" else list(range(4))
+        elif robot == "spider4":
+            names = [f"KI∫e1_{i}" for i in range(1, 5)]
+            shown = list(range(4))
+        else:
+            names = [f"Γ_I{i}" for i in range(1, 9)]  # eq. 43-45
+            shown = list(range(8))
+        diag = [(f"diag{i}", names[k]) for k, i in enumerate(shown)
+                if f"diag{i}" in header and np.isfinite(d[f"diag{i}"]).any()]
         if diag:
             fig, ax = plt.subplots(figsize=(10, 4))
-            for c in diag:
-                ax.plot(t, d[c], lw=0.8, label=c)
+            for c, label in diag:
+                ax.plot(t, d[c], lw=0.8, label=label)
             ax.set_xlabel("time (s)")
             ax.set_ylabel("law internals")
             ax.legend(loc="upper right", ncol=4)
