@@ -23,6 +23,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -134,6 +135,8 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
   // Relay the supervisor's progress and summary; notice processes that die on their own.
   std::optional<int> sup_status;
   std::vector<std::string> died;
+  std::optional<Clock::time_point> first_death;
+  std::string first_dead;
   bool interrupted = false;
   for (;;) {
     if (auto line = sup->read_line(200ms)) {
@@ -151,7 +154,19 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
         const int code = c.process->wait(0ms).value_or(-1);
         std::fprintf(stderr, "hil run: %s exited with status %d (log: %s/logs/%s.log)\n", c.name.c_str(), code,
                      out.c_str(), c.name.c_str());
+        // Status 0 is a node leaving after RUN_SHUTDOWN; anything else is a death during the run.
+        if (code != 0 && !first_death) {
+          first_death = Clock::now();
+          first_dead = c.name;
+        }
       }
+    }
+    // A process died during the run: give the plant time to brake and the supervisor time to
+    // record it, then end the run.
+    if (first_death && !interrupted && Clock::now() - *first_death > 5s) {
+      interrupted = true;
+      std::fprintf(stderr, "hil run: %s died during the run; stopping every process\n", first_dead.c_str());
+      sup->signal(SIGTERM);
     }
     if (dds::stop_requested() && !interrupted) {
       interrupted = true;
