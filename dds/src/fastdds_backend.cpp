@@ -159,6 +159,9 @@ class FastWriter final : public Writer<T>, private fdds::DataWriterListener {
     fdds::DataWriterQos wq = context_->publisher()->get_default_datawriter_qos();
     apply_common(qos, wq);
     if (qos.ownership == Ownership::exclusive) wq.ownership_strength().value = static_cast<uint32_t>(qos.strength);
+    // A sample lost on the wire is repaired at the writer's next heartbeat: Fast DDS's default
+    // period is 3 s, which stalled a lockstep run for the 2 s step timeout once. Cyclone uses 100 ms.
+    if (qos.reliability == Reliability::reliable) wq.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 50'000'000);
     writer_ = context_->publisher()->create_datawriter(context_->template topic<T>(topic.name), wq, this,
                                                        fdds::StatusMask::all());
     if (writer_ == nullptr) throw std::runtime_error("fastdds: could not create a writer on '" + topic_name_ + "'");
