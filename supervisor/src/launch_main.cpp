@@ -136,12 +136,19 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
   std::optional<int> sup_status;
   std::vector<std::string> died;
   std::optional<Clock::time_point> first_death;
+  std::optional<Clock::time_point> results_written;
   std::string first_dead;
   bool interrupted = false;
   for (;;) {
     if (auto line = sup->read_line(200ms)) {
       std::printf("%s\n", line->c_str());
       std::fflush(stdout);
+      if (line->find("  results in ") == 0) results_written = Clock::now();
+    }
+    // Its results are written: a supervisor that does not exit soon after is stuck leaving.
+    if (results_written && Clock::now() - *results_written > 15s && sup->running()) {
+      std::fprintf(stderr, "hil run: the supervisor did not exit after writing its results; killing it\n");
+      sup->signal(SIGKILL);
     }
     if (!sup->running()) {
       while (auto line = sup->read_line(50ms)) std::printf("%s\n", line->c_str());

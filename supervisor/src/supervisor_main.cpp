@@ -13,6 +13,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
@@ -767,8 +768,14 @@ int main(int argc, char** argv) {
       options.expect = {"plant", "planner"};
       for (const auto& c : scenario.controllers) options.expect.push_back(c.name);
     }
-    Supervisor sup(options, std::move(scenario));
-    return sup.run();
+    // The supervisor object is never destroyed: every result is on disk once run() returns, and
+    // tearing a DDS participant down was seen to hang now and then (twice in many runs), which
+    // kept the launcher waiting. The process leaves without running destructors.
+    auto* sup = new Supervisor(options, std::move(scenario));
+    const int code = sup->run();
+    std::fflush(stdout);
+    std::fflush(stderr);
+    std::_Exit(code);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;
