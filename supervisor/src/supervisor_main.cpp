@@ -349,7 +349,9 @@ class Supervisor {
     duration_ = scenario_.duration_s.value_or(plan + scenario_.settle_s);
     expected_steps_ = static_cast<std::uint64_t>(std::llround(duration_ / desired_.step()));
     send(wire::RunCommandKind::start, "", duration_);
+    start_id_ = command_id_;
     started_ = Clock::now();
+    last_start_sent_ = started_;
     spdlog::info("run started: {:.3f} s simulated ({} steps of {:.1f} us), {} controller(s), timing {}", duration_,
                  expected_steps_, desired_.step() * 1e6, scenario_.controllers.size(), scenario_.timing);
     for (const auto& c : scenario_.controllers) {
@@ -357,9 +359,10 @@ class Supervisor {
     }
   }
 
-  void send(wire::RunCommandKind kind, const std::string& target, double value, const std::string& arg = {}) {
+  void send(wire::RunCommandKind kind, const std::string& target, double value, const std::string& arg = {},
+            std::uint64_t id = 0) {
     wire::RunControl rc;
-    rc.id = ++command_id_;
+    rc.id = id != 0 ? id : ++command_id_;
     rc.command = kind;
     rc.target = target;
     rc.value = value;
@@ -405,6 +408,12 @@ class Supervisor {
       const auto plant = nodes_.find("plant");
       if (plant != nodes_.end()) {
         const auto st = plant->second.last.state;
+        // Run control is volatile and a reader may match our writer after we saw it match: until
+        // the plant leaves READY, say RUN_START again (the same command; a running plant ignores it).
+        if (st == wire::NodeState::ready && truth_samples_ == 0 && Clock::now() - last_start_sent_ > 500ms) {
+          send(wire::RunCommandKind::start, "", duration_, {}, start_id_);
+          last_start_sent_ = Clock::now();
+        }
         if (st == wire::NodeState::failed) {
           failure_ = "plant failed: " + plant->second.last.message;
           return false;
@@ -746,6 +755,8 @@ class Supervisor {
   std::uint64_t wrench_id_ = 0;
   std::uint64_t command_id_ = 0;
   Clock::time_point started_ = Clock::now();
+  Clock::time_point last_start_sent_ = Clock::now();
+  std::uint64_t start_id_ = 0;
 };
 
 }  // namespace
