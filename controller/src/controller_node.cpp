@@ -23,6 +23,8 @@ using namespace std::chrono_literals;
 // While waiting (for a joint state or a trajectory sample) the writer asserts its liveliness at
 // least this often: the lockstep lease is 200 ms, the real-time one 50 ms.
 constexpr auto kLivelinessInterval = 20ms;
+// Simulated time by which a controller raises its strength ahead of its scheduled hand-over.
+constexpr double kSwapLeadS = 0.02;
 constexpr auto kHousekeepingInterval = 10ms;
 constexpr auto kStatusInterval = 100ms;
 
@@ -44,6 +46,43 @@ double microseconds_between(Clock::time_point a, Clock::time_point b) {
 }
 
 }  // namespace
+
+ScheduledSwap parse_scheduled_swap(const std::string& text) {
+  const auto first = text.find(':');
+  const auto last = text.rfind(':');
+  const std::string expected = "expected T:NAME:STRENGTH, e.g. 0.5:ctl-b:30";
+  if (first == std::string::npos || first == last) {
+    throw std::invalid_argument("--swap-at '" + text + "': " + expected);
+  }
+  ScheduledSwap s;
+  s.to = text.substr(first + 1, last - first - 1);
+  const std::string at = text.substr(0, first), strength = text.substr(last + 1);
+  std::size_t used = 0;
+  try {
+    s.at_s = std::stod(at, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != at.size() || at.empty() || !std::isfinite(s.at_s) || s.at_s <= 0.0) {
+    throw std::invalid_argument("--swap-at '" + text + "': time '" + at + "' is not a positive number of seconds");
+  }
+  if (s.to.empty() || s.to.size() > wire::kNameLength) {
+    throw std::invalid_argument("--swap-at '" + text + "': the controller name must have 1 to " +
+                                std::to_string(wire::kNameLength) + " characters");
+  }
+  long long v = -1;
+  try {
+    v = std::stoll(strength, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != strength.size() || strength.empty() || v < 0 || v > std::numeric_limits<std::int32_t>::max()) {
+    throw std::invalid_argument("--swap-at '" + text + "': strength '" + strength + "' is not an integer in 0.." +
+                                std::to_string(std::numeric_limits<std::int32_t>::max()));
+  }
+  s.strength = static_cast<int>(v);
+  return s;
+}
 
 void add_controller_options(CLI::App& app, ControllerOptions& o) {
   app.add_option("--robot", o.robot, "robot the law drives")->required()->check(CLI::IsMember({"arrow", "spider4"}));
@@ -76,6 +115,23 @@ void add_controller_options(CLI::App& app, ControllerOptions& o) {
       ->capture_default_str();
   app.add_flag("--lock-memory", o.realtime.lock_memory, "lock all current and future pages in RAM (mlockall)");
   app.add_option("--cpu", o.realtime.cpu, "pin the control thread to this CPU")->check(CLI::NonNegativeNumber);
+  app.add_option_function<std::vector<std::string>>(
+         "--swap-at",
+         [&o](const std::vector<std::string>& texts) {
+           o.swaps.clear();
+           for (const auto& t : texts) {
+             try {
+               o.swaps.push_back(parse_scheduled_swap(t));
+             } catch (const std::invalid_argument& e) {
+               throw CLI::ValidationError(e.what());
+             }
+           }
+           std::stable_sort(o.swaps.begin(), o.swaps.end(),
+                            [](const ScheduledSwap& a, const ScheduledSwap& b) { return a.at_s < b.at_s; });
+         },
+         "T:NAME:STRENGTH (repeatable): at simulated time T, controller NAME takes over with STRENGTH; give "
+         "every controller of the run the same list (see controller_node.hpp)")
+      ->take_all();
   app.add_flag("--rt-insist", o.realtime.insist,
                "refuse to start (exit 3) if any requested real-time setting is refused; otherwise each refusal "
                "is reported and the controller carries on without it");
@@ -304,6 +360,7 @@ bool ControllerNode::take_and_answer() noexcept {
       ++unanswered_;
       continue;
     }
+    apply_swap_schedule(joint_state_.sim_time);
     if (!loop_->answer(joint_state_, *reference)) {
       ++bad_samples_;
       continue;
@@ -318,8 +375,46 @@ bool ControllerNode::take_and_answer() noexcept {
   return false;
 }
 
+void ControllerNode::apply_swap_schedule(double sim_time) noexcept {
+  withhold_answer_ = false;
+  const double half_step = 0.5 * nominal_->info().period_s;
+  const auto& swaps = options_.swaps;
+  auto raise_to = [&](int strength) {
+    if (loop_->command().strength == static_cast<std::uint32_t>(strength)) return;
+    commands_->set_strength(strength);
+    loop_->set_strength(static_cast<std::uint32_t>(strength));
+  };
+  // Hand-overs due at this step: only their controller answers it.
+  while (next_swap_ < swaps.size() && sim_time + half_step >= swaps[next_swap_].at_s) {
+    const ScheduledSwap& s = swaps[next_swap_++];
+    if (s.to == node_.name()) {
+      raise_to(s.strength);
+      resend_armed_ = true;
+      resend_sequence_ = joint_state_.sequence_number;
+    } else {
+      withhold_answer_ = true;
+    }
+  }
+  // This controller's next hand-over, within the lead: the raised strength travels to the
+  // plant's reader through discovery, separately from the samples, so it is raised ahead. A
+  // standby stays silent meanwhile, or its now stronger answers would take over early.
+  if (next_swap_ < swaps.size()) {
+    const ScheduledSwap& s = swaps[next_swap_];
+    if (s.to == node_.name() && sim_time + half_step >= s.at_s - kSwapLeadS) {
+      raise_to(s.strength);
+      if (joint_state_.applied_owner != node_.name()) withhold_answer_ = true;
+    }
+  }
+}
+
 void ControllerNode::publish_answer() noexcept {
-  if (!commands_->write(loop_->command())) ++refused_writes_;
+  if (withhold_answer_) {
+    withhold_answer_ = false;
+    ++withheld_;
+    commands_->assert_liveliness();
+  } else if (!commands_->write(loop_->command())) {
+    ++refused_writes_;
+  }
   ++answered_;
   loop_->standby() ? ++tracked_ : ++owned_;
   if (loop_->last_saturated()) ++saturated_;
@@ -363,7 +458,7 @@ void ControllerNode::update_status() {
     msg.precision(4);
     msg << law_->name() << " strength " << loop_->command().strength << " owner "
         << (joint_state_.applied_owner.empty() ? "-" : joint_state_.applied_owner) << " owned " << owned_
-        << " tracked " << tracked_ << " skipped " << skipped_ << " gaps " << reference_gaps_ << " unanswered "
+        << " tracked " << tracked_ << " withheld " << withheld_ << " resent " << resent_ << " skipped " << skipped_ << " gaps " << reference_gaps_ << " unanswered "
         << unanswered_;
     if (references_.overflowed() > 0 || bad_chunks_ > 0) {
       msg << " trajectory overflow " << references_.overflowed() << " bad chunks " << bad_chunks_;
@@ -441,6 +536,16 @@ bool ControllerNode::housekeeping() {
   return keep_running;
 }
 
+void ControllerNode::announce() {
+  // Not on the per-sample path: the copy of the names may allocate.
+  wire::TorqueCommand presence = loop_->command();
+  presence.answers_sequence = wire::kAnswersNothing;
+  presence.forces.setZero();
+  presence.diagnostics.setZero(0);
+  presence.compute_time_us = 0.0;
+  if (!commands_->write(presence)) commands_->assert_liveliness();
+}
+
 int ControllerNode::run() {
   const auto outcomes = apply_realtime(options_.realtime);
   for (const auto& o : outcomes) {
@@ -467,9 +572,18 @@ int ControllerNode::run() {
     if (!housekeeping()) break;
     intake_trajectory();
     if (serve_pending() == 0) {
-      // Nothing to answer: wait for the next joint state, keeping ownership alive meanwhile.
-      if (!joint_states_->wait(kLivelinessInterval)) commands_->assert_liveliness();
+      // Nothing to answer: wait for the next joint state, keeping ownership alive and settled.
+      if (!joint_states_->wait(kLivelinessInterval)) {
+        if (resend_armed_ && lockstep_ && last_sequence_ == resend_sequence_) {
+          // The plant still waits for the hand-over step: the answer may have reached its reader
+          // before the raised strength did, and been dropped as a weaker writer's. Again.
+          if (commands_->write(loop_->command())) ++resent_;
+        } else {
+          announce();
+        }
+      }
     }
+    if (resend_armed_ && last_sequence_ != resend_sequence_) resend_armed_ = false;
   }
   update_status();
   node_.publish_status(true);

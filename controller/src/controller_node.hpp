@@ -23,6 +23,16 @@
 //   way it publishes a TorqueCommand answering k: DDS exclusive ownership discards a standby's
 //   samples until it is the strongest live writer, and the writes keep its liveliness.
 //
+// Scheduled swaps (--swap-at T:NAME:STRENGTH, the same list given to every controller of a run):
+// at the first joint state with sim_time >= T, only controller NAME answers: every other one
+// withholds that one answer (it still computes it, so its filters and standby state advance).
+// NAME raised its strength to STRENGTH 20 ms of simulated time before (a strength reaches the
+// plant's reader through discovery, apart from the samples) and stayed silent since, unless it
+// already owned. The plant then has exactly one answer to that step, the new owner's, so the
+// hand-over happens at the same step on every run, loaded machine or not; in lockstep, should
+// the answer still have arrived before the strength, it is re-sent while the plant waits. A RUN_SWAP received while running (hil swap) has no such guarantee: until the raised
+// strength reaches the plant's reader the old owner's answers still win, a step or two.
+//
 // Between samples (housekeeping, at most every 10 ms): run control (RUN_SWAP / RUN_SET_STRENGTH
 // addressed to this node change the writer's ownership strength live; RUN_SHUTDOWN ends the
 // process with code 0), status (about every 100 ms) and the log lines of owner changes.
@@ -58,6 +68,16 @@
 
 namespace hil::controller {
 
+// A hand-over at a simulated time, known in advance to every controller of the run.
+struct ScheduledSwap {
+  double at_s = 0.0;
+  std::string to;    // node name of the controller that takes over
+  int strength = 0;  // the strength it raises itself to (above every other)
+};
+
+// "T:NAME:STRENGTH" (T > 0 s, STRENGTH in 0..2^31-1); throws std::invalid_argument naming the part.
+ScheduledSwap parse_scheduled_swap(const std::string& text);
+
 struct ControllerOptions {
   std::string robot;               // "arrow" or "spider4"
   std::string law;                 // one of law_names(robot)
@@ -67,6 +87,7 @@ struct ControllerOptions {
   std::string timing = "lockstep";
   double step_timeout_s = 1.0;     // as the plant's --step-timeout: the lockstep deadline derives from it
   RealtimeOptions realtime;
+  std::vector<ScheduledSwap> swaps;  // in time order
 };
 
 // Adds the controller's own options (not the node options) to a command line.
@@ -172,6 +193,11 @@ class ControllerNode {
 
  private:
   const Reference* reference_for(std::uint64_t k) noexcept;
+  // Before answering a joint state at `sim_time`: applies the scheduled swaps due by then.
+  void apply_swap_schedule(double sim_time) noexcept;
+  // While idle: a command answering nothing (wire::kAnswersNothing), so ownership is settled on
+  // the strongest controller before a run's first step, and liveliness is asserted.
+  void announce();
   void update_status();
 
   ControllerOptions options_;
@@ -199,6 +225,11 @@ class ControllerNode {
   double last_sim_time_ = 0.0;
   bool seen_joint_state_ = false;
   bool last_standby_ = false;
+  std::size_t next_swap_ = 0;       // index into options_.swaps
+  bool withhold_answer_ = false;    // this answer is the loser's at a scheduled swap
+  std::uint64_t withheld_ = 0, resent_ = 0;
+  bool resend_armed_ = false;       // lockstep: re-send the hand-over answer while the plant waits
+  std::uint64_t resend_sequence_ = 0;
   bool reported_standby_ = false, reported_owner_state_ = false;
   std::string plan_id_;
   bool plan_id_changed_ = false;

@@ -540,6 +540,7 @@ PlantNode::Answer PlantNode::wait_for_answer(std::uint64_t k, std::int64_t publi
   const std::int64_t deadline = published_ns + static_cast<std::int64_t>(options_.step_timeout_s * 1e9);
   for (;;) {
     while (command_reader_->take(command_msg_)) {
+      if (command_msg_.answers_sequence == wire::kAnswersNothing) continue;  // a waiting controller
       if (command_msg_.answers_sequence == k) {
         a.found = true;
         return a;
@@ -629,6 +630,7 @@ void PlantNode::apply(const wire::TorqueCommand& command, std::int64_t published
 
 void PlantNode::drain_ignored_commands() {
   while (command_reader_->take(command_msg_)) {
+    if (command_msg_.answers_sequence == wire::kAnswersNothing) continue;
     sim_.apply_command(state_, command_msg_.forces);  // counted as ignored: the plant is latched
   }
 }
@@ -728,7 +730,7 @@ void PlantNode::run_realtime(std::uint64_t steps) {
       if (command_msg_.answers_sequence == k) {
         std::swap(chosen, command_msg_);  // newest answer to the last published state wins
         found = true;
-      } else {
+      } else if (command_msg_.answers_sequence != wire::kAnswersNothing) {
         ++stale_;  // an answer to an older state, arrived after its tick
       }
     }

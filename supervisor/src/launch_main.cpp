@@ -111,6 +111,10 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
                                "--strength", std::to_string(ctl.strength), "--timing", s.timing,
                                "--step-timeout", fmt_double(s.step_timeout_s)};
     if (!ctl.gains.empty()) a.insert(a.end(), {"--gains", ctl.gains});
+    // Every controller gets the whole schedule: the loser withholds its answer at the swap step.
+    for (const auto& sw : s.swaps) {
+      a.insert(a.end(), {"--swap-at", fmt_double(sw.at_s) + ":" + sw.to + ":" + std::to_string(sw.strength)});
+    }
     auto c = common(ctl.dds, ctl.name);
     a.insert(a.end(), c.begin(), c.end());
     commands.emplace_back(ctl.name, a);

@@ -214,6 +214,8 @@ void read_swaps(Mapping& m, Scenario& s) {
   const YAML::Node list = m.get("swaps");
   if (!list) return;
   if (!list.IsSequence()) m.fail_at(list, "swaps", "a list of {at_s, to}");
+  int top = 0;
+  for (const auto& c : s.controllers) top = std::max(top, c.strength);
   for (std::size_t i = 0; i < list.size(); ++i) {
     Mapping w(list[i], m.file(), "swaps[" + std::to_string(i) + "]");
     SwapSpec sw;
@@ -224,6 +226,11 @@ void read_swaps(Mapping& m, Scenario& s) {
     const bool known = std::any_of(s.controllers.begin(), s.controllers.end(),
                                    [&](const ControllerSpec& c) { return c.name == sw.to; });
     if (!known) w.fail(w.key_path("to"), "the name of one of the scenario's controllers (got '" + sw.to + "')");
+    if (!s.swaps.empty() && sw.at_s < s.swaps.back().at_s) {
+      w.fail(w.key_path("at_s"), "a time not before the previous swap's (" + std::to_string(s.swaps.back().at_s) + " s)");
+    }
+    top += 10;
+    sw.strength = top;
     s.swaps.push_back(sw);
   }
 }

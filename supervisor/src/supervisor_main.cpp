@@ -370,11 +370,19 @@ class Supervisor {
     control_writer_->write(rc);
   }
 
-  void swap_to(const std::string& name, bool requested) {
-    int top = 0;
-    for (const auto& [n, s] : strengths_) top = std::max(top, s);
-    strengths_[name] = top + 10;
-    send(wire::RunCommandKind::swap, name, strengths_[name]);
+  // A scheduled swap is carried out by the controllers themselves (each has the schedule on its
+  // command line: the hand-over step is then the same on every run); here it is recorded. A
+  // requested one is sent, with a strength above the whole schedule's.
+  void swap_to(const std::string& name, bool requested, int scheduled_strength = 0) {
+    if (requested) {
+      int top = 0;
+      for (const auto& [n, s] : strengths_) top = std::max(top, s);
+      for (const auto& sw : scenario_.swaps) top = std::max(top, sw.strength);
+      strengths_[name] = top + 10;
+      send(wire::RunCommandKind::swap, name, strengths_[name]);
+    } else {
+      strengths_[name] = scheduled_strength;
+    }
     SwapRecord r;
     r.time = sim_time_;
     r.from = owner_;
@@ -401,7 +409,7 @@ class Supervisor {
       const bool got = poll_truth();
       if (got) last_truth = Clock::now();
       while (next_swap < scenario_.swaps.size() && sim_time_ >= scenario_.swaps[next_swap].at_s) {
-        swap_to(scenario_.swaps[next_swap].to, false);
+        swap_to(scenario_.swaps[next_swap].to, false, scenario_.swaps[next_swap].strength);
         ++next_swap;
       }
       if (truth_samples_ >= expected_steps_) return true;
@@ -483,6 +491,7 @@ class Supervisor {
   void poll_commands() {
     wire::TorqueCommand c;
     while (command_reader_->take(c)) {
+      if (c.answers_sequence == wire::kAnswersNothing) continue;
       last_command_ = c;
       laws_[c.controller_id] = c.law;
     }

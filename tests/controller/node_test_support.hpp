@@ -82,7 +82,9 @@ struct RunSpec {
   std::vector<ControllerSpec> controllers;
   plant::PlantOptions plant;  // robot/timing are filled from this spec
   double duration_s = 0.5;
-  double step_timeout_s = 1.0;
+  // Lockstep waits this long for an answer before holding the command: a safety net only, long
+  // enough that a loaded test machine never trips it.
+  double step_timeout_s = 5.0;
 };
 
 inline std::vector<std::string> plant_arguments(const plant::PlantOptions& o) {
@@ -214,7 +216,7 @@ class Bench {
   // something other than READY or a truth arrives, RUN_START is repeated every 500 ms; a plant
   // ignores a second START (one run per process).
   template <class During>
-  bool run(During during, std::chrono::seconds timeout = 15s) {
+  bool run(During during, std::chrono::seconds timeout = 60s) {
     send(wire::RunCommandKind::start, spec_.duration_s);
     auto last_start = Clock::now();
     const std::uint64_t n = steps();
@@ -316,6 +318,18 @@ struct RecordedPlan {
     return samples[std::min<std::size_t>(static_cast<std::size_t>(k), samples.size() - 1)];
   }
 };
+
+// The plan as the test's reader recorded it, once complete (its chunks may still be arriving
+// when the run ends on a loaded machine), or as far as it got within `timeout`.
+inline RecordedPlan wait_for_plan(Bench& bench, std::chrono::seconds timeout = 10s) {
+  const auto end = Clock::now() + timeout;
+  for (;;) {
+    bench.poll();
+    RecordedPlan plan(bench.chunks());
+    if (plan.complete || Clock::now() >= end) return plan;
+    std::this_thread::sleep_for(10ms);
+  }
+}
 
 // Joint-space tracking error of one step: Σ_i (q_d,i − q_i)² over every actuator.
 inline double squared_error(const Reference& r, const robots::ActuatorVector& q) { return (r.q - q).squaredNorm(); }

@@ -49,13 +49,13 @@ TEST_P(Lockstep, TrackingOverDdsEqualsTheInProcessRun) {
   const double wall_s = std::chrono::duration<double>(Clock::now() - started).count();
   // The controller reports RUNNING (it owns the plant) within a status period.
   std::optional<wire::NodeStatus> ctl;
-  for (int i = 0; i < 100; ++i) {
+  for (int i = 0; i < 1000; ++i) {  // up to 10 s: statuses come at the status period, later under load
     bench.poll();
     ctl = bench.status("ctl");
     if (ctl && ctl->state == wire::NodeState::running && ctl->samples >= bench.steps()) break;
     std::this_thread::sleep_for(10ms);
   }
-  const RecordedPlan plan(bench.chunks());
+  const RecordedPlan plan = wait_for_plan(bench);
   ASSERT_TRUE(plan.complete) << "the whole plan was recorded";
   const auto codes = bench.shutdown();
   for (const auto& [name, code] : codes) EXPECT_EQ(code, std::optional<int>(0)) << name << "\n" << bench.logs();

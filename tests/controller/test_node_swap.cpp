@@ -1,7 +1,10 @@
 // A live swap from one law to another, mid-run, with real processes in lockstep: the owner runs
 // one law at strength 20, a second controller process runs another law at strength 10 as a hot
-// standby; at 0.3 s the test (as the supervisor) sends RUN_SWAP raising the standby to 30.
+// standby; both have the schedule "at 0.3 s, 'new' takes over with strength 30" (--swap-at, as
+// the launcher gives it), so the standby raises itself and the owner withholds that one answer.
 // Checked:
+//  - the hand-over happens exactly at the scheduled step (the first at or after 0.3 s), however
+//    loaded the machine;
 //  - the plant follows without a restart: every step is answered in time, no safe stop, and
 //    applied_owner changes exactly once, from the old controller to the new one;
 //  - the whole swapped run equals its in-process replay (the controllers' own ControlLoop, the
@@ -48,14 +51,15 @@ TEST_P(LiveSwap, HandsOverWithoutRestartOrBump) {
   spec.plant_vendor = c.plant;
   spec.planner_vendor = c.to;
   spec.test_vendor = c.plant;
-  spec.controllers = {ControllerSpec{"old", c.from_law, 20, c.from, {}},
-                      ControllerSpec{"new", c.to_law, 10, c.to, {}}};
+  const double swap_at_s = 0.3;
+  const std::vector<std::string> schedule{"--swap-at", "0.3:new:30"};
+  spec.controllers = {ControllerSpec{"old", c.from_law, 20, c.from, schedule},
+                      ControllerSpec{"new", c.to_law, 10, c.to, schedule}};
   spec.plant.mass_scale = 1.1;
   spec.plant.inertia_scale = 1.1;
   spec.plant.geometry_offset_m = 2e-5;
   spec.plant.seed = 11;
   spec.duration_s = 0.7;
-  const double swap_at_s = 0.3;
 
   Bench bench(spec, c.domain);
   bench.start_all();
@@ -66,21 +70,20 @@ TEST_P(LiveSwap, HandsOverWithoutRestartOrBump) {
   ASSERT_TRUE(bench.run([&](const std::vector<wire::PlantTruth>& truths) {
     if (!swapped && !truths.empty() && truths.back().sim_time >= swap_at_s) {
       new_before_swap = bench.status("new");
-      bench.send(wire::RunCommandKind::swap, 30.0, "new");
       swapped = true;
     }
   })) << bench.logs();
   ASSERT_TRUE(swapped);
   // Statuses after the swap: the new controller owns, the old one is the standby now.
   std::optional<wire::NodeStatus> old_after, new_after;
-  for (int i = 0; i < 100; ++i) {
+  for (int i = 0; i < 1000; ++i) {  // up to 10 s: statuses come at the status period, later under load
     bench.poll();
     old_after = bench.status("old");
     new_after = bench.status("new");
     if (old_after && new_after && old_after->samples >= bench.steps() && new_after->samples >= bench.steps()) break;
     std::this_thread::sleep_for(10ms);
   }
-  const RecordedPlan plan(bench.chunks());
+  const RecordedPlan plan = wait_for_plan(bench);
   const auto codes = bench.shutdown();
   for (const auto& [name, code] : codes) EXPECT_EQ(code, std::optional<int>(0)) << name;
   ASSERT_TRUE(plan.complete);
@@ -121,9 +124,8 @@ TEST_P(LiveSwap, HandsOverWithoutRestartOrBump) {
   EXPECT_EQ(owner_changes, 1) << "ownership passed once, and stayed";
   std::uint64_t k_swap = 2;
   while (k_swap < n && !(owner_of[k_swap] == "new" && owner_of[k_swap - 1] == "old")) ++k_swap;
-  ASSERT_LT(k_swap, n - 1);
-  ASSERT_GT(k_swap, 100U);
-  std::printf("%s %s -> %s: RUN_SWAP sent at t >= %.3f s, first command of 'new' applied at step %llu (t = %.4f s)\n",
+  ASSERT_EQ(k_swap, static_cast<std::uint64_t>(std::llround(swap_at_s / period))) << "the scheduled step";
+  std::printf("%s %s -> %s: swap scheduled at %.3f s, first command of 'new' applied at step %llu (t = %.4f s)\n",
               c.robot.c_str(), c.from_law.c_str(), c.to_law.c_str(), swap_at_s,
               static_cast<unsigned long long>(k_swap), static_cast<double>(k_swap) * period);
 

@@ -285,7 +285,9 @@ inline void answer_lockstep(TestSide& side, dds::Writer<wire::TorqueCommand>& wr
   rec.sent.resize(steps);
   const auto end = Clock::now() + timeout;
   auto last_assert = Clock::now();
-  while (rec.truths.size() < steps && Clock::now() < end) {
+  // Truth k and joint state k come on different readers: the last truth can be taken before the
+  // last joint state arrives, which must still be answered.
+  while ((rec.truths.size() < steps || rec.joint_states.size() < rec.truths.size()) && Clock::now() < end) {
     if (stop && stop()) return;
     wire::JointState js;
     while (side.joint_states->take(js)) {

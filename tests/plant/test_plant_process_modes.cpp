@@ -82,7 +82,18 @@ TEST(PlantProcess, RealtimeRunAtTheRobotPeriodCompletesAndReportsLateCommandsAnd
   EXPECT_EQ(s.samples, steps);
   EXPECT_GE(wall, duration - 2 * period) << "a realtime run cannot be faster than the wall clock";
   EXPECT_LE(s.late_commands, steps);
-  EXPECT_GT(in_time, 0U) << "no command was ever applied in time";
+  // How many answers are in time depends on the machine's load (none, on a saturated two-core
+  // machine); that every miss is counted does not.
+  // A step latched by the watchdog holds without being late; the step that tripped it was both.
+  std::uint64_t held_running = 0, held_any = 0;
+  for (std::uint64_t k = 1; k < steps; ++k) {
+    const auto f = rec.truths[k].flags;
+    if (!(f & wire::kFlagCommandHeld)) continue;
+    ++held_any;
+    if (!(f & wire::kFlagSafeStop)) ++held_running;
+  }
+  EXPECT_LE(held_running, s.late_commands) << "every step that held its command while running is counted late";
+  EXPECT_LE(s.late_commands, held_any) << "no step is counted late that applied a command";
   const std::regex jitter(R"(overruns (\d+), jitter p50 ([0-9.]+) us p99 ([0-9.]+) us max ([0-9.]+) us)");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(s.message, m, jitter)) << s.message;

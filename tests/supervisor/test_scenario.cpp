@@ -63,6 +63,7 @@ TEST(Scenario, ReadsEveryField) {
   EXPECT_EQ(s.controllers[1].dds, "fastdds");
   ASSERT_EQ(s.swaps.size(), 1U);
   EXPECT_EQ(s.swaps[0].to, "b");
+  EXPECT_EQ(s.swaps[0].strength, 30) << "10 above the strongest controller";
   EXPECT_TRUE(fs::exists(s.program));
 }
 

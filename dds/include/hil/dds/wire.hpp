@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,11 @@ inline constexpr std::uint32_t kFlagSaturated = 2;
 inline constexpr std::uint32_t kFlagCommandRejected = 4;
 inline constexpr std::uint32_t kFlagCommandHeld = 8;
 inline constexpr std::uint32_t kFlagLockstep = 16;
+
+// TorqueCommand.answers_sequence of a command that answers no joint state. A controller waiting
+// for a run writes these, so the middleware settles exclusive ownership on the strongest writer
+// before step 0 instead of on whichever answer to step 0 arrives first. Readers skip them.
+inline constexpr std::uint64_t kAnswersNothing = std::numeric_limits<std::uint64_t>::max();
 
 struct JointState {
   std::uint64_t sequence_number = 0;

@@ -47,7 +47,8 @@ struct MillingSpec {
 
 struct SwapSpec {
   double at_s = 0.0;
-  std::string to;   // controller name
+  std::string to;    // controller name
+  int strength = 0;  // not read: 10 above every strength before it (controllers' and earlier swaps')
 };
 
 struct Scenario {
