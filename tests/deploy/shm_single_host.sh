@@ -3,8 +3,10 @@
 # Fast DDS processes with the rendered shm file exchange torque commands with NOT ONE UDP packet
 # on the user-data ports (so the samples went through the SHM transport), while a Cyclone DDS
 # process with the loopback file still reaches them over UDP on 127.0.0.1 in both directions
-# (the mixed-vendor caveat: Cyclone cannot use Fast DDS shared memory). Nothing leaves the
-# namespace through its veth.
+# (the mixed-vendor caveat: Cyclone cannot use Fast DDS shared memory). The rendered loopback
+# files (what a user points FASTRTPS_DEFAULT_PROFILES_FILE / CYCLONEDDS_URI at for one host) work
+# too. Nothing leaves the namespace through its veth, and a positive control (a Fast DDS
+# participant given the multicast file for that veth) shows the count would see it.
 #
 #   shm_single_host.sh SUBNET DOMAIN RENDER PROBE PLANT
 set -euo pipefail
@@ -15,6 +17,7 @@ writer_ns=$ns_a reader_ns=$ns_a
 
 "$RENDER" --vendor fastdds --layout shm --out "$work/fast-shm.xml" >/dev/null
 "$RENDER" --vendor cyclonedds --layout loopback --out "$work/cyclone-loopback.xml" >/dev/null
+"$RENDER" --vendor fastdds --layout loopback --out "$work/fast-loopback.xml" >/dev/null
 
 # RTPS user-data unicast ports of participant indices 0-3 (7400 + 250 d + 11 + 2 i).
 base=$((7400 + 250 * domain + 11))
@@ -50,7 +53,17 @@ n=$(user_udp)
 echo "  UDP packets to user-data ports on lo: $n"
 [ "$n" -gt 0 ] || fail "Cyclone DDS -> Fast DDS sent no user data over UDP loopback"
 
+pair_run "loopback fastdds->cyclonedds" fastdds "$work/fast-loopback.xml" cyclonedds "$work/cyclone-loopback.xml" "$domain"
+pair_run "loopback cyclonedds->fastdds" cyclonedds "$work/cyclone-loopback.xml" fastdds "$work/fast-loopback.xml" "$domain"
+
 tx_after=$(veth_tx "$ns_a" "$if_a")
 echo "packets out of the namespace's veth: $((tx_after - tx_before))"
 [ "$tx_after" -eq "$tx_before" ] || fail "the single-host files sent packets off the host"
+
+"$RENDER" --vendor fastdds --layout multicast --interface "$if_a" --address "$addr_a" --out "$work/fast-veth.xml" >/dev/null
+ip netns exec "$ns_a" env HIL_DOMAIN_ID="$domain" FASTRTPS_DEFAULT_PROFILES_FILE="$work/fast-veth.xml" \
+  timeout 2 "$HIL_PROBE" --dds fastdds write-all --linger-ms 0 >/dev/null 2>&1 || true
+tx_control=$(veth_tx "$ns_a" "$if_a")
+echo "packets out of the veth with Fast DDS given the multicast file for it (control): $((tx_control - tx_after))"
+[ "$tx_control" -gt "$tx_after" ] || fail "the control sent nothing: the veth count cannot see a leak"
 echo "shm_single_host: ok"
