@@ -280,6 +280,8 @@ else
     num() { sed -n "s/^# $1: *0*\([0-9][0-9]*\|0\)$/\1/p" <<<"$ct_out" | head -1; }
     ct_total=$(num Total); ct_min=$(num "Min Latencies"); ct_avg=$(num "Avg Latencies"); ct_max=$(num "Max Latencies")
     ct_overflows=$(num "Histogram Overflows")
+    # cyclictest's Total counts only the samples inside the histogram; the overflows are the rest.
+    ct_total=$((ct_total + ct_overflows))
     # Percentiles from the 1-µs histogram; a percentile in the overflow is reported as ">range".
     read -r ct_p99 ct_p999 < <(awk -v total="$ct_total" -v range="$hist_range" '
       /^[0-9]+ +[0-9]+$/ { n = $2 + 0; b = $1 + 0; cum += n;
