@@ -23,8 +23,6 @@ using namespace std::chrono_literals;
 // While waiting (for a joint state or a trajectory sample) the writer asserts its liveliness at
 // least this often: the lockstep lease is 200 ms, the real-time one 50 ms.
 constexpr auto kLivelinessInterval = 20ms;
-// Simulated time by which a controller raises its strength ahead of its scheduled hand-over.
-constexpr double kSwapLeadS = 0.02;
 constexpr auto kHousekeepingInterval = 10ms;
 constexpr auto kStatusInterval = 100ms;
 
@@ -393,16 +391,6 @@ void ControllerNode::apply_swap_schedule(double sim_time) noexcept {
       resend_sequence_ = joint_state_.sequence_number;
     } else {
       withhold_answer_ = true;
-    }
-  }
-  // This controller's next hand-over, within the lead: the raised strength travels to the
-  // plant's reader through discovery, separately from the samples, so it is raised ahead. A
-  // standby stays silent meanwhile, or its now stronger answers would take over early.
-  if (next_swap_ < swaps.size()) {
-    const ScheduledSwap& s = swaps[next_swap_];
-    if (s.to == node_.name() && sim_time + half_step >= s.at_s - kSwapLeadS) {
-      raise_to(s.strength);
-      if (joint_state_.applied_owner != node_.name()) withhold_answer_ = true;
     }
   }
 }

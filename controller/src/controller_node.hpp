@@ -25,12 +25,14 @@
 //
 // Scheduled swaps (--swap-at T:NAME:STRENGTH, the same list given to every controller of a run):
 // at the first joint state with sim_time >= T, only controller NAME answers: every other one
-// withholds that one answer (it still computes it, so its filters and standby state advance).
-// NAME raised its strength to STRENGTH 20 ms of simulated time before (a strength reaches the
-// plant's reader through discovery, apart from the samples) and stayed silent since, unless it
-// already owned. The plant then has exactly one answer to that step, the new owner's, so the
-// hand-over happens at the same step on every run, loaded machine or not; in lockstep, should
-// the answer still have arrived before the strength, it is re-sent while the plant waits. A RUN_SWAP received while running (hil swap) has no such guarantee: until the raised
+// withholds that one answer (it still computes it, so its filters and standby state advance),
+// and NAME raises its strength to STRENGTH before answering. The plant then has exactly one answer
+// to that step, the new owner's, so the hand-over happens at the same step on every run, loaded
+// machine or not. The raised strength reaches the plant's reader through discovery, apart from
+// the samples: an answer that arrives first is dropped as a weaker writer's, so in lockstep NAME
+// re-sends it every 20 ms while the plant still waits (in real time that step is late instead).
+// Raising ahead does not work: Fast DDS 2.9 readers hand an instance to a stronger writer as soon
+// as they learn its strength, without a sample, so the step would again depend on timing. A RUN_SWAP received while running (hil swap) has no such guarantee: until the raised
 // strength reaches the plant's reader the old owner's answers still win, a step or two.
 //
 // Between samples (housekeeping, at most every 10 ms): run control (RUN_SWAP / RUN_SET_STRENGTH

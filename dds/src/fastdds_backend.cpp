@@ -34,10 +34,28 @@ Duration_t to_fast(Duration d) {
 }
 
 // Fast DDS picks up a user's XML through this variable, or a DEFAULT_FASTRTPS_PROFILES.xml in
-// the working directory; either way the user's default participant profile wins.
-bool user_supplied_configuration() {
+// the working directory; either way the user's default participant profile wins. Empty: none.
+std::string user_configuration_file() {
   const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
-  return (env != nullptr && *env != '\0') || std::filesystem::exists("DEFAULT_FASTRTPS_PROFILES.xml");
+  if (env != nullptr && *env != '\0') return env;
+  if (std::filesystem::exists("DEFAULT_FASTRTPS_PROFILES.xml")) return "DEFAULT_FASTRTPS_PROFILES.xml";
+  return {};
+}
+
+// Fast DDS 2.9 only logs a file it cannot parse, or one without a default participant profile,
+// and carries on with its built-in defaults (every interface, multicast): a process meant to stay
+// on a deployment's transport would then quietly use another. Both are errors here.
+fdds::DomainParticipantQos user_participant_qos(fdds::DomainParticipantFactory& factory, const std::string& file) {
+  static std::once_flag loaded;
+  std::call_once(loaded, [&] { factory.load_profiles(); });  // also sets the default participant QoS
+  fdds::DomainParticipantQos qos = factory.get_default_participant_qos();
+  if (qos == fdds::DomainParticipantQos()) {
+    throw std::runtime_error("fastdds: " + file + " gave no default participant profile: either it does not parse "
+                             "(the parser's messages are above) or no <participant> in it has "
+                             "is_default_profile=\"true\"; without one Fast DDS would use its built-in transports "
+                             "(see deploy/README.md)");
+  }
+  return qos;
 }
 
 template <class EntityQos>
@@ -72,9 +90,8 @@ class Context {
   Context(const ParticipantOptions& options) : domain_id_(options.domain_id) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     fdds::DomainParticipantQos pqos;
-    if (user_supplied_configuration()) {
-      factory->load_profiles();
-      pqos = factory->get_default_participant_qos();
+    if (const std::string file = user_configuration_file(); !file.empty()) {
+      pqos = user_participant_qos(*factory, file);
       source_ = ConfigSource::user_environment;
     } else {
       static std::once_flag loaded;

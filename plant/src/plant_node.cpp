@@ -592,7 +592,9 @@ void PlantNode::apply(const wire::TorqueCommand& command, std::int64_t published
         applied_owner_ = command.controller_id;
       }
       const std::int64_t arrival = last_command_arrival_ns_.load(std::memory_order_relaxed);
-      const std::int64_t received = arrival >= published_ns ? arrival : now_ns();
+      // The listener's stamp is of the newest arrival, which may be an earlier answer's (stamped
+      // late); one not after the publication cannot be this answer's: then the time it was taken.
+      const std::int64_t received = arrival > published_ns ? arrival : now_ns();
       applied_latency_us_ = static_cast<double>(received - published_ns) * 1e-3;
       last_step_held_ = false;
       if (v.status == CommandStatus::Saturated &&

@@ -163,9 +163,14 @@ class Supervisor {
     auto last_report = Clock::now();
     for (;;) {
       poll_status();
-      poll_trajectory();
+      // Contact wrenches are volatile: the first milling segments (sent as the plan arrives) reach
+      // only the readers this writer has matched when it sends them. Our own reader of injected
+      // wrenches is one of them; the plant's is the other.
+      const int wrench_readers = wrench_writer_->status().matched_readers;
+      if (wrench_readers >= 2) poll_trajectory();
       node_.publish_status();
       std::vector<std::string> missing;
+      if (wrench_readers < 2) missing.push_back("the plant's contact-wrench reader");
       for (const auto& name : options_.expect) {
         auto it = nodes_.find(name);
         if (it == nodes_.end()) {
@@ -394,7 +399,6 @@ class Supervisor {
   }
 
   bool supervise() {
-    std::size_t next_swap = 0;
     auto last_progress = Clock::now();
     auto last_truth = Clock::now();
     for (;;) {
@@ -408,10 +412,6 @@ class Supervisor {
       node_.publish_status();  // throttled to ~10 Hz; tools wait for it
       const bool got = poll_truth();
       if (got) last_truth = Clock::now();
-      while (next_swap < scenario_.swaps.size() && sim_time_ >= scenario_.swaps[next_swap].at_s) {
-        swap_to(scenario_.swaps[next_swap].to, false, scenario_.swaps[next_swap].strength);
-        ++next_swap;
-      }
       if (truth_samples_ >= expected_steps_) return true;
       const auto plant = nodes_.find("plant");
       if (plant != nodes_.end()) {
@@ -541,6 +541,13 @@ class Supervisor {
   void record(const wire::PlantTruth& t) {
     ++truth_samples_;
     sim_time_ = t.sim_time;
+    // At the step the controllers hand over (the first at or after the scheduled time, as they
+    // reckon it), before this truth's owner is looked at.
+    while (next_scheduled_swap_ < scenario_.swaps.size() &&
+           t.sim_time + 0.5 * desired_.step() >= scenario_.swaps[next_scheduled_swap_].at_s) {
+      const auto& sw = scenario_.swaps[next_scheduled_swap_++];
+      swap_to(sw.to, false, sw.strength);
+    }
     const wire::TrajectorySample* d = desired_.at(t.sequence_number);
     if (d == nullptr) return;
     const Eigen::VectorXd pose_err = d->pose - t.pose;
@@ -745,6 +752,7 @@ class Supervisor {
   bool first_chunk_ = true;
   std::vector<wire::ContactWrench> injected_;
   std::vector<SwapRecord> swaps_;
+  std::size_t next_scheduled_swap_ = 0;
   std::vector<EventRecord> events_;
   std::vector<double> latency_us_;
   std::deque<std::pair<double, double>> recent_errors_;  // (time, Cartesian error) of the last swap window

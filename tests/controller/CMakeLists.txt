@@ -26,7 +26,7 @@ endif()
 
 # The controller process: its per-sample path in-process on DDS, and real processes (plant,
 # planner, controllers) in lockstep, live swaps and the real-time options. Each test uses its
-# own DDS domains in 180-199.
+# own DDS domains in 80-99.
 if(HIL_WITH_DDS AND TARGET hil_controller_node)
   hil_add_gtest(controller_test_node_no_alloc SOURCES test_node_no_alloc.cpp LIBS hil_controller_node
                 LABELS "controller;dds;integration")

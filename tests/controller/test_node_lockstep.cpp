@@ -101,12 +101,12 @@ std::string case_name(const ::testing::TestParamInfo<Case>& info) {
 
 INSTANTIATE_TEST_SUITE_P(
     VendorsAndLaws, Lockstep,
-    ::testing::Values(Case{"arrow", "pidff", Vendor::fastdds, Vendor::fastdds, 181},
-                      Case{"arrow", "pidff", Vendor::cyclonedds, Vendor::cyclonedds, 182},
-                      Case{"arrow", "pidff", Vendor::fastdds, Vendor::cyclonedds, 183},
-                      Case{"arrow", "pidff", Vendor::cyclonedds, Vendor::fastdds, 184},
-                      Case{"spider4", "rise_ff_ag", Vendor::fastdds, Vendor::cyclonedds, 185},
-                      Case{"spider4", "pid_ff", Vendor::cyclonedds, Vendor::fastdds, 186}),
+    ::testing::Values(Case{"arrow", "pidff", Vendor::fastdds, Vendor::fastdds, 81},
+                      Case{"arrow", "pidff", Vendor::cyclonedds, Vendor::cyclonedds, 82},
+                      Case{"arrow", "pidff", Vendor::fastdds, Vendor::cyclonedds, 83},
+                      Case{"arrow", "pidff", Vendor::cyclonedds, Vendor::fastdds, 84},
+                      Case{"spider4", "rise_ff_ag", Vendor::fastdds, Vendor::cyclonedds, 85},
+                      Case{"spider4", "pid_ff", Vendor::cyclonedds, Vendor::fastdds, 86}),
     case_name);
 
 }  // namespace

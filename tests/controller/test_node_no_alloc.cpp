@@ -156,7 +156,7 @@ class NodeNoAllocationOverDds : public ::testing::TestWithParam<dds::Vendor> {};
 
 TEST_P(NodeNoAllocationOverDds, ServePendingAndIntake) {
   const dds::Vendor vendor = GetParam();
-  const int domain = 180 + static_cast<int>(vendor) * 10;  // 180 (Fast DDS), 190 (Cyclone DDS)
+  const int domain = 80 + static_cast<int>(vendor) * 10;  // 80 (Fast DDS), 90 (Cyclone DDS)
   dds::NodeOptions node_options;
   node_options.vendor = std::string(dds::to_string(vendor));
   node_options.domain_id = domain;

@@ -84,7 +84,7 @@ TEST(RealtimeOptions, ReportsWhatThisMachineGrantsAndCarriesOn) {
   const bool fifo = succeeds("chrt -f 10 true");
   const bool lock = mlockall_granted_in_child();
   std::printf("this machine: SCHED_FIFO %s, mlockall %s\n", fifo ? "granted" : "refused", lock ? "granted" : "refused");
-  auto s = start(189, {"--rt-policy", "fifo", "--rt-priority", "10", "--lock-memory", "--cpu", "0"});
+  auto s = start(89, {"--rt-policy", "fifo", "--rt-priority", "10", "--lock-memory", "--cpu", "0"});
   ASSERT_TRUE(reaches_ready(*s.bench)) << s.bench->logs();
   const std::string log = wait_for_log(*s.controller, "real-time cpu affinity");
   EXPECT_NE(log.find(std::string("real-time scheduling: SCHED_FIFO priority 10 ") + (fifo ? "granted" : "refused")),
@@ -104,7 +104,7 @@ TEST(RealtimeOptions, RefusedSettingsAreReportedAndTheControllerCarriesOn) {
   // Independent evidence of what the unprivileged child gets.
   const bool fifo = succeeds(joined(kUnprivileged) + " chrt -f 10 true");
   std::printf("unprivileged child: SCHED_FIFO %s\n", fifo ? "granted" : "refused");
-  auto s = start(191, {"--rt-policy", "fifo", "--rt-priority", "10", "--lock-memory", "--cpu", "1000"}, kUnprivileged);
+  auto s = start(91, {"--rt-policy", "fifo", "--rt-priority", "10", "--lock-memory", "--cpu", "1000"}, kUnprivileged);
   ASSERT_TRUE(reaches_ready(*s.bench)) << "carries on without them\n" << s.bench->logs();
   const std::string log = wait_for_log(*s.controller, "real-time cpu affinity");
   if (!fifo) {
@@ -124,7 +124,7 @@ TEST(RealtimeOptions, InsistRefusesToStartWhenRefused) {
   const bool fifo = succeeds(joined(kUnprivileged) + " chrt -f 10 true");
   {
     // SCHED_FIFO and the memory lock, unprivileged.
-    auto s = start(192, {"--rt-policy", "fifo", "--rt-priority", "10", "--lock-memory", "--rt-insist"}, kUnprivileged);
+    auto s = start(92, {"--rt-policy", "fifo", "--rt-priority", "10", "--lock-memory", "--rt-insist"}, kUnprivileged);
     const auto code = s.controller->process->wait(20s);
     const std::string log = s.controller->log();
     EXPECT_EQ(code, std::optional<int>(3)) << log;
@@ -137,7 +137,7 @@ TEST(RealtimeOptions, InsistRefusesToStartWhenRefused) {
   }
   {
     // A CPU that does not exist: refused on any machine, privileged or not.
-    auto s = start(193, {"--cpu", "1000", "--rt-insist"});
+    auto s = start(93, {"--cpu", "1000", "--rt-insist"});
     const auto code = s.controller->process->wait(20s);
     const std::string log = s.controller->log();
     EXPECT_EQ(code, std::optional<int>(3)) << log;
@@ -148,7 +148,7 @@ TEST(RealtimeOptions, InsistRefusesToStartWhenRefused) {
 
 TEST(RealtimeOptions, InsistStartsWhenEverythingIsGranted) {
   const bool fifo = succeeds("chrt -f 10 true");
-  auto s = start(194, {"--rt-policy", "fifo", "--rt-priority", "10", "--cpu", "0", "--rt-insist"});
+  auto s = start(94, {"--rt-policy", "fifo", "--rt-priority", "10", "--cpu", "0", "--rt-insist"});
   if (fifo) {
     ASSERT_TRUE(reaches_ready(*s.bench)) << s.bench->logs();
     s.controller->process->signal(SIGTERM);

@@ -191,9 +191,9 @@ std::string swap_name(const ::testing::TestParamInfo<SwapCase>& info) {
 
 INSTANTIATE_TEST_SUITE_P(
     Laws, LiveSwap,
-    ::testing::Values(SwapCase{"arrow", "pidff", "pid", Vendor::fastdds, Vendor::fastdds, Vendor::cyclonedds, 187},
+    ::testing::Values(SwapCase{"arrow", "pidff", "pid", Vendor::fastdds, Vendor::fastdds, Vendor::cyclonedds, 87},
                       SwapCase{"spider4", "rise_ff", "rise_ff_ag", Vendor::cyclonedds, Vendor::cyclonedds,
-                               Vendor::fastdds, 188}),
+                               Vendor::fastdds, 88}),
     swap_name);
 
 }  // namespace

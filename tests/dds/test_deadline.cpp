@@ -28,7 +28,7 @@ class Deadline : public ::testing::TestWithParam<Pair> {};
 
 TEST_P(Deadline, MissedOnBothSidesWhenTheWriterFallsSilent) {
   const Pair pair = GetParam();
-  const int domain = test_domain(120, static_cast<int>(pair.writer) * 2 + static_cast<int>(pair.reader));
+  const int domain = test_domain(20, static_cast<int>(pair.writer) * 2 + static_cast<int>(pair.reader));
   auto participant = dds::Participant::create(pair.reader, {domain, "deadline-reader"});
   dds::QosProfile q;
   q.reliability = dds::Reliability::reliable;

@@ -54,7 +54,7 @@ class Interop : public ::testing::TestWithParam<Pair> {};
 
 TEST_P(Interop, EveryTypeArrivesFieldForField) {
   const Pair pair = GetParam();
-  const int domain = test_domain(110, static_cast<int>(pair.writer) * 2 + static_cast<int>(pair.reader));
+  const int domain = test_domain(10, static_cast<int>(pair.writer) * 2 + static_cast<int>(pair.reader));
   auto participant = dds::Participant::create(pair.reader, {domain, "interop-reader"});
   ASSERT_EQ(participant->config_source(), dds::ConfigSource::loopback_default);
 

@@ -27,9 +27,9 @@ set_tests_properties(deploy_systemd_unit PROPERTIES LABELS "deploy;deploy_netns"
 if(TARGET hil_dds_probe AND TARGET hil-plant)
   set(probe $<TARGET_FILE:hil_dds_probe>)
   set(plant $<TARGET_FILE:hil-plant>)
-  # One /24 under 10.201.0.0/16 and one DDS domain in 210-229 per test.
+  # One /24 under 10.201.0.0/16 and one DDS domain in 95-101 per test (at most 101: see tests/CMakeLists.txt).
   set(subnet 1)
-  set(domain 210)
+  set(domain 95)
   foreach(layout multicast unicast mixed discovery-server)
     add_test(NAME deploy_netns_${layout}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/discovery_netns.sh ${layout} ${subnet} ${domain}
@@ -39,6 +39,6 @@ if(TARGET hil_dds_probe AND TARGET hil-plant)
     math(EXPR domain "${domain} + 1")
   endforeach()
   add_test(NAME deploy_netns_shm
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shm_single_host.sh ${subnet} 229 ${HIL_RENDER} ${probe} ${plant})
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shm_single_host.sh ${subnet} 100 ${HIL_RENDER} ${probe} ${plant})
   set_tests_properties(deploy_netns_shm PROPERTIES LABELS "deploy;deploy_netns" TIMEOUT 120 RUN_SERIAL TRUE)
 endif()

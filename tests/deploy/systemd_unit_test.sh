@@ -85,7 +85,7 @@ ip netns add "$ns"
 ip netns exec "$ns" ip link set lo up
 log=$work/controller.log
 # The example points the transport at /etc/hil; here at this tree's loopback files.
-ip netns exec "$ns" env -i PATH="$PATH" HIL_DOMAIN_ID=228 HIL_GAINS_DIR="$project/controller/gains" \
+ip netns exec "$ns" env -i PATH="$PATH" HIL_DOMAIN_ID=101 HIL_GAINS_DIR="$project/controller/gains" \
   HIL_ROBOTS_DIR="$project/robots" CYCLONEDDS_URI="file://$work/cyclonedds.xml" \
   FASTRTPS_DEFAULT_PROFILES_FILE="$work/fastdds.xml" \
   taskset -c "${affinity// /,}" chrt -f "$unit_prio" "${argv[@]}" >"$log" 2>&1 &

@@ -66,7 +66,7 @@ target_link_libraries(bench_planner PRIVATE hil_planner benchmark::benchmark)
 target_compile_options(bench_planner PRIVATE ${HIL_WARNINGS})
 
 # The planner process across vendors: chunks against the core stream, late joiner, streaming
-# bound, refusals (domains 140-147).
+# bound, refusals (domains 2-9).
 if(TARGET hil-planner)
   hil_add_gtest(test_planner_node SOURCES test_planner_node.cpp LIBS hil_planner hil_dds hil_subprocess
                 LABELS planner dds integration)

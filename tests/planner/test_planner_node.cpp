@@ -275,7 +275,7 @@ class PlannerAcrossVendors : public ::testing::TestWithParam<Case> {};
 
 TEST_P(PlannerAcrossVendors, ChunksArriveInOrderAndEqualTheCoreStream) {
   const Case c = GetParam();
-  const int domain = 140 + static_cast<int>(c.planner);
+  const int domain = 2 + static_cast<int>(c.planner);
   const std::string program =
       write_program(std::string(c.robot) + "-" + std::to_string(domain) + ".gcode", c.program);
   auto ref = reference_stream(c.robot, program, c.feed_override, c.rotate_z_deg);
@@ -373,7 +373,7 @@ class PlannerLateJoiner : public ::testing::TestWithParam<Vendor> {};
 
 TEST_P(PlannerLateJoiner, GetsEveryChunkFromThePlantsTimeOn) {
   const Vendor vendor = GetParam();
-  const int domain = 142 + static_cast<int>(vendor);
+  const int domain = 4 + static_cast<int>(vendor);
   const std::string program = write_program("late-" + std::to_string(domain) + ".gcode", kSpiderProgram);
   auto ref = reference_stream("spider4", program, 1.0, 0.0);
   const std::size_t total = ref->total_samples();
@@ -486,7 +486,7 @@ std::size_t receive_until_quiet(dds::Reader<wire::TrajectoryChunk>& reader, std:
 
 TEST_P(PlannerStreamingBound, PublishesNoMoreThanItsHorizon) {
   const BoundCase c = GetParam();
-  const int domain = 144 + static_cast<int>(c.planner);
+  const int domain = 6 + static_cast<int>(c.planner);
   const std::string program =
       write_program(std::string("bound-") + c.robot + "-" + std::to_string(domain) + ".gcode", c.program);
   auto ref = reference_stream(c.robot, program, 1.0, 0.0);
@@ -557,7 +557,7 @@ class PlannerRefusal : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(PlannerRefusal, PublishesFailedNamingTheLineAndExitsWithTwo) {
   const BadCase c = GetParam();
-  const int domain = 146 + static_cast<int>(c.planner);
+  const int domain = 8 + static_cast<int>(c.planner);
   const std::string file = std::string(c.name) + ".gcode";
   const std::string program = write_program(file, c.program);
 

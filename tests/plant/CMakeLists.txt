@@ -15,7 +15,7 @@ if(HIL_WITH_DDS)
     hil_add_gtest(test_plant_wrench_schedule SOURCES test_plant_wrench_schedule.cpp LIBS hil_plant_node LABELS unit)
   endif()
 
-  # The plant process over real DDS: each test in its own domain (160-179), so ctest -j is safe.
+  # The plant process over real DDS: each test in its own domain (60-79), so ctest -j is safe.
   foreach(name test_plant_process_lockstep test_plant_process_safety test_plant_process_modes)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
       hil_add_gtest(${name} SOURCES ${name}.cpp LIBS hil_plant_node hil_subprocess LABELS "plant;dds;integration")

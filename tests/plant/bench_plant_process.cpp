@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   CLI::App app{"real-time factor of hil-plant in lockstep with a constant command"};
   std::string robot = "arrow", plant_dds = "fastdds", controller_dds = "fastdds";
   double duration = 2.0;
-  int domain = 178;
+  int domain = 78;
   app.add_option("--robot", robot)->check(CLI::IsMember({"arrow", "spider4"}))->capture_default_str();
   app.add_option("--dds", plant_dds, "plant's vendor")->check(CLI::IsMember({"fastdds", "cyclonedds"}))->capture_default_str();
   app.add_option("--controller-dds", controller_dds, "this program's vendor")

@@ -105,11 +105,11 @@ std::string case_name(const ::testing::TestParamInfo<Case>& info) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, Lockstep,
-                         ::testing::Values(Case{Vendor::fastdds, Vendor::fastdds, "arrow", 160},
-                                           Case{Vendor::cyclonedds, Vendor::cyclonedds, "arrow", 161},
-                                           Case{Vendor::fastdds, Vendor::cyclonedds, "arrow", 162},
-                                           Case{Vendor::cyclonedds, Vendor::fastdds, "arrow", 163},
-                                           Case{Vendor::cyclonedds, Vendor::fastdds, "spider4", 164}),
+                         ::testing::Values(Case{Vendor::fastdds, Vendor::fastdds, "arrow", 60},
+                                           Case{Vendor::cyclonedds, Vendor::cyclonedds, "arrow", 61},
+                                           Case{Vendor::fastdds, Vendor::cyclonedds, "arrow", 62},
+                                           Case{Vendor::cyclonedds, Vendor::fastdds, "arrow", 63},
+                                           Case{Vendor::cyclonedds, Vendor::fastdds, "spider4", 64}),
                          case_name);
 
 }  // namespace

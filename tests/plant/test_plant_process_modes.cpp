@@ -12,7 +12,7 @@ namespace hil::plant::test {
 namespace {
 
 TEST(PlantProcess, RealtimeRunAtTheRobotPeriodCompletesAndReportsLateCommandsAndJitter) {
-  constexpr int kDomain = 168;
+  constexpr int kDomain = 68;
   ReferenceConfig config;
   const PlantSimulator reference = config.simulator();
   const double period = reference.period_s();
@@ -105,7 +105,7 @@ TEST(PlantProcess, RealtimeRunAtTheRobotPeriodCompletesAndReportsLateCommandsAnd
 }
 
 TEST(PlantProcess, WaitsForTheWrenchHorizonSoLockstepRunsWithDisturbancesAreDeterministic) {
-  constexpr int kDomain = 169;
+  constexpr int kDomain = 69;
   ReferenceConfig config;
   config.seed = 11;
   const PlantSimulator reference = config.simulator();
@@ -186,7 +186,7 @@ TEST(PlantProcess, CommandLineErrorsNameTheOption) {
   int index = 0;
   for (const auto& c : cases) {
     const std::string log = ::testing::TempDir() + "hil_plant_cli_" + std::to_string(index++) + ".log";
-    std::vector<std::string> argv{HIL_PLANT_BINARY, "--domain", "170"};
+    std::vector<std::string> argv{HIL_PLANT_BINARY, "--domain", "70"};
     argv.insert(argv.end(), c.args.begin(), c.args.end());
     supervisor::Subprocess::Options options;
     options.stderr_file = log;

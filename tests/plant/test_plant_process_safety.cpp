@@ -9,7 +9,7 @@ namespace hil::plant::test {
 namespace {
 
 TEST(PlantProcess, BadCommandsAreRejectedOrClampedCountedAndNeverApplied) {
-  constexpr int kDomain = 165;
+  constexpr int kDomain = 65;
   ReferenceConfig config;
   config.seed = 3;
   const PlantSimulator reference = config.simulator();
@@ -84,7 +84,7 @@ TEST(PlantProcess, BadCommandsAreRejectedOrClampedCountedAndNeverApplied) {
 }
 
 TEST(PlantProcess, SilentControllerBrakesToSafeStopAndRearmClearsIt) {
-  constexpr int kDomain = 166;
+  constexpr int kDomain = 66;
   constexpr std::uint64_t kLastAnswer = 299;
   constexpr double kStepTimeout = 0.05;
   ReferenceConfig config;
@@ -178,7 +178,7 @@ TEST(PlantProcess, SilentControllerBrakesToSafeStopAndRearmClearsIt) {
 }
 
 TEST(PlantProcess, StrongerControllerIsAppliedAndTheWeakerTakesOverWhenItGoes) {
-  constexpr int kDomain = 167;
+  constexpr int kDomain = 67;
   constexpr std::uint64_t kStrongGoes = 300;
   ReferenceConfig config;
   const PlantSimulator reference = config.simulator();
@@ -200,7 +200,8 @@ TEST(PlantProcess, StrongerControllerIsAppliedAndTheWeakerTakesOverWhenItGoes) {
   std::vector<std::optional<hil::robots::ActuatorVector>> weak_sent(steps), strong_sent(steps);
   side.send(wire::RunCommandKind::start, duration);
   const auto end = Clock::now() + 60s;
-  while (rec.truths.size() < steps && Clock::now() < end) {
+  // Until every joint state is in as well: the last one can come after the last truth.
+  while ((rec.truths.size() < steps || rec.joint_states.size() < steps) && Clock::now() < end) {
     wire::JointState js;
     while (side.joint_states->take(js)) {
       rec.joint_states.push_back(js);
@@ -219,6 +220,7 @@ TEST(PlantProcess, StrongerControllerIsAppliedAndTheWeakerTakesOverWhenItGoes) {
     side.joint_states->wait(2ms);
   }
   ASSERT_EQ(rec.truths.size(), steps) << plant.log();
+  ASSERT_EQ(rec.joint_states.size(), steps) << plant.log();
   for (std::uint64_t k = 1; k <= kStrongGoes; ++k) {
     const auto& t = rec.truths[k];
     ASSERT_EQ(t.applied_owner, "strong") << "step " << k;

@@ -96,14 +96,14 @@ void expect_sane(const RunResult& r, double max_rmse_m) {
 }
 
 TEST(HilRun, Spider4ShortLockstepRun) {
-  const RunResult r = hil_run("spider4-short.yaml", 200, "spider4");
+  const RunResult r = hil_run("spider4-short.yaml", 50, "spider4");
   EXPECT_EQ(r.status, 0) << r.output;
   expect_sane(r, 1e-3);
   EXPECT_GT(r.summary["milling_segments"].get<int>(), 0);
 }
 
 TEST(HilRun, ArrowShortLockstepRun) {
-  const RunResult r = hil_run("arrow-short.yaml", 201, "arrow");
+  const RunResult r = hil_run("arrow-short.yaml", 51, "arrow");
   EXPECT_EQ(r.status, 0) << r.output;
   expect_sane(r, 1e-3);
   EXPECT_TRUE(r.summary.contains("rmse_rotational_deg"));
@@ -111,8 +111,8 @@ TEST(HilRun, ArrowShortLockstepRun) {
 
 // Lockstep numbers do not depend on which vendor each process runs.
 TEST(HilRun, MixedVendorsGiveTheSameNumbers) {
-  const RunResult same = hil_run("spider4-short.yaml", 202, "same");
-  const RunResult mixed = hil_run("spider4-short-mixed.yaml", 203, "mixed");
+  const RunResult same = hil_run("spider4-short.yaml", 52, "same");
+  const RunResult mixed = hil_run("spider4-short-mixed.yaml", 53, "mixed");
   ASSERT_EQ(same.status, 0) << same.output;
   ASSERT_EQ(mixed.status, 0) << mixed.output;
   for (const char* k : {"rmse_cartesian_m", "mse_cartesian_m", "rmse_joint", "mse_joint", "max_cartesian_error_m"}) {
@@ -122,7 +122,7 @@ TEST(HilRun, MixedVendorsGiveTheSameNumbers) {
 }
 
 TEST(HilRun, ScheduledSwapHandsOverWithABoundedTransient) {
-  const RunResult r = hil_run("spider4-swap.yaml", 204, "swap");
+  const RunResult r = hil_run("spider4-swap.yaml", 54, "swap");
   EXPECT_EQ(r.status, 0) << r.output;
   ASSERT_EQ(r.summary["swaps"].size(), 1U) << r.output;
   const json& sw = r.summary["swaps"][0];
@@ -142,8 +142,8 @@ TEST(HilRun, ScheduledSwapHandsOverWithABoundedTransient) {
 }
 
 TEST(HilRun, InjectedWrenchRaisesTheTrackingError) {
-  const RunResult calm = hil_run("spider4-short.yaml", 205, "calm");
-  const RunResult pushed = hil_run("spider4-wrench.yaml", 206, "pushed");
+  const RunResult calm = hil_run("spider4-short.yaml", 55, "calm");
+  const RunResult pushed = hil_run("spider4-wrench.yaml", 56, "pushed");
   ASSERT_EQ(calm.status, 0) << calm.output;
   ASSERT_EQ(pushed.status, 0) << pushed.output;
   // An 800 N push along z from 0.4 s to 0.7 s (spider4-wrench.yaml): the z error in that window
@@ -156,7 +156,7 @@ TEST(HilRun, InjectedWrenchRaisesTheTrackingError) {
 }
 
 TEST(HilRun, KilledControllerMakesThePlantBrakeToASafeStop) {
-  const int domain = 207;
+  const int domain = 57;
   const RunResult r = hil_run("spider4-long.yaml", domain, "kill", [&](supervisor::Subprocess& launcher) {
     ASSERT_TRUE(launcher.wait_for_line("progress", 120s)) << launcher.transcript();
     // The controller of this run is the one started with this domain.
@@ -172,7 +172,7 @@ TEST(HilRun, KilledControllerMakesThePlantBrakeToASafeStop) {
 
 // `hil swap` and `hil inject` act on a running run from another terminal, through DDS.
 TEST(HilRun, SwapAndInjectFromAnotherTerminal) {
-  const int domain = 208;
+  const int domain = 58;
   const RunResult r = hil_run("spider4-tools.yaml", domain, "tools", [&](supervisor::Subprocess& launcher) {
     ASSERT_TRUE(launcher.wait_for_line("progress", 120s)) << launcher.transcript();
     supervisor::Subprocess swap({HIL_LAUNCH, "--domain", std::to_string(domain), "swap", "--to", "rise_ff_ag"});
