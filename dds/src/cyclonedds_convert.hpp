@@ -225,6 +225,7 @@ inline bool to_vendor(const wire::NodeStatus& in, hil_msg_NodeStatus& out, Scrat
   out.late_commands = in.late_commands;
   out.saturated_commands = in.saturated_commands;
   out.matched_writers = in.matched_writers;
+  out.matched_readers = in.matched_readers;
   return put(out.node, in.node) && put(out.vendor, in.vendor) && put(out.message, in.message);
 }
 inline void from_vendor(const hil_msg_NodeStatus& in, wire::NodeStatus& out) {
@@ -240,6 +241,7 @@ inline void from_vendor(const hil_msg_NodeStatus& in, wire::NodeStatus& out) {
   out.late_commands = in.late_commands;
   out.saturated_commands = in.saturated_commands;
   out.matched_writers = in.matched_writers;
+  out.matched_readers = in.matched_readers;
   get(out.message, in.message);
 }
 

@@ -775,6 +775,7 @@ void PlantNode::update_status(bool force) {
   auto& s = node_.status();
   const dds::ReaderStatus rs = command_reader_->status();
   s.matched_writers = static_cast<std::uint32_t>(std::max(0, rs.matched_writers));
+  s.matched_readers = static_cast<std::uint32_t>(std::max(0, joint_writer_->status().matched_readers));
   if (running_) {
     s.offered_deadline_missed =
         static_cast<std::uint32_t>(joint_writer_->status().offered_deadline_missed - offered_deadline_base_);

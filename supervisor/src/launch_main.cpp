@@ -1,5 +1,6 @@
 // hil-launch: one command for a whole HIL run, and the tools that act on a running one.
-//   hil-launch run [SCENARIO.yaml] [--out DIR]
+//   hil-launch run [SCENARIO.yaml] [--out DIR] [--external NAME]... [--wait-external S]
+//   hil-launch node plant|planner|controller|supervisor OPTIONS...   (one process, on this host)
 //   hil-launch swap --to LAW|NAME
 //   hil-launch inject --force FX FY FZ [--torque MX MY MZ] --duration S
 //   hil-launch compare DIR...
@@ -15,13 +16,18 @@
 #include <yaml-cpp/yaml.h>
 
 #include <signal.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -67,26 +73,30 @@ struct Child {
   std::unique_ptr<supervisor::Subprocess> process;
 };
 
-int run(const std::string& scenario_path, std::string out, int domain, const std::string& log_level) {
-  supervisor::Scenario s;
-  try {
-    s = supervisor::load_scenario(scenario_path);
-    if (s.feed_mm_min) feed_override(s);  // refuse a program without feeds before starting anything
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil run: %s\n", e.what());
-    return 2;
-  }
-  if (out.empty()) out = (fs::path(supervisor::project_root()) / "results" / (s.name + "-" + timestamp())).string();
-  fs::create_directories(fs::path(out) / "logs");
-  std::printf("hil run: %s (%s, %s, %s) -> %s\n", s.name.c_str(), s.robot.c_str(), s.controllers.front().law.c_str(),
-              s.timing.c_str(), out.c_str());
+// The processes of a run, by role: the launcher's own name for each binary.
+const std::map<std::string, std::pair<std::string, std::string>>& node_binaries() {
+  static const std::map<std::string, std::pair<std::string, std::string>> m{
+      {"plant", {"plant", "hil-plant"}},
+      {"planner", {"planner", "hil-planner"}},
+      {"controller", {"controller", "hil-controller"}},
+      {"supervisor", {"supervisor", "hil-supervisor"}}};
+  return m;
+}
 
+// One process of a scenario's run: its node name, role and command line (argv[0] is the binary).
+struct NodeCommand {
+  std::string name;
+  std::string role;
+  std::vector<std::string> argv;
+};
+
+std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain, const std::string& log_level) {
   const std::string dom = std::to_string(domain);
   const auto common = [&](const std::string& vendor, const std::string& name) {
     return std::vector<std::string>{"--dds", vendor, "--domain", dom, "--name", name, "--log-level", log_level};
   };
   const bool wrenches = s.milling.enabled || !s.wrenches.empty();
-  std::vector<std::pair<std::string, std::vector<std::string>>> commands;
+  std::vector<NodeCommand> commands;
   {
     std::vector<std::string> a{exe("plant", "hil-plant"), "--robot", s.robot, "--timing", s.timing, "--seed",
                                std::to_string(s.seed), "--step-timeout", fmt_double(s.step_timeout_s),
@@ -97,14 +107,14 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
     if (wrenches) a.push_back("--wait-wrench-horizon");
     auto c = common(s.plant_dds, "plant");
     a.insert(a.end(), c.begin(), c.end());
-    commands.emplace_back("plant", a);
+    commands.push_back({"plant", "plant", a});
   }
   {
     std::vector<std::string> a{exe("planner", "hil-planner"), "--robot", s.robot, "--program", s.program};
     if (s.feed_mm_min) a.insert(a.end(), {"--feed-override", fmt_double(feed_override(s))});
     auto c = common(s.planner_dds, "planner");
     a.insert(a.end(), c.begin(), c.end());
-    commands.emplace_back("planner", a);
+    commands.push_back({"planner", "planner", a});
   }
   for (const auto& ctl : s.controllers) {
     std::vector<std::string> a{exe("controller", "hil-controller"), "--robot", s.robot, "--law", ctl.law,
@@ -117,20 +127,79 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
     }
     auto c = common(ctl.dds, ctl.name);
     a.insert(a.end(), c.begin(), c.end());
-    commands.emplace_back(ctl.name, a);
+    commands.push_back({ctl.name, "controller", a});
   }
+  return commands;
+}
+
+// A command line as a user types it, quoted where the shell needs it.
+std::string shell_line(const std::vector<std::string>& words) {
+  std::string line;
+  for (const auto& w : words) {
+    const bool plain = !w.empty() && w.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                         "0123456789-_./:=+,@%") == std::string::npos;
+    std::string q = w;
+    if (!plain) {
+      q = "'";
+      for (char ch : w) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+      q += "'";
+    }
+    line += (line.empty() ? "" : " ") + q;
+  }
+  return line;
+}
+
+int run(const std::string& scenario_path, std::string out, int domain, const std::string& log_level,
+        const std::vector<std::string>& external, double wait_external_s) {
+  supervisor::Scenario s;
+  try {
+    s = supervisor::load_scenario(scenario_path);
+    if (s.feed_mm_min) feed_override(s);  // refuse a program without feeds before starting anything
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil run: %s\n", e.what());
+    return 2;
+  }
+  const std::vector<NodeCommand> commands = node_commands(s, domain, log_level);
+  for (const auto& name : external) {
+    const bool known = std::any_of(commands.begin(), commands.end(), [&](const NodeCommand& c) { return c.name == name; });
+    if (!known) {
+      std::string names;
+      for (const auto& c : commands) names += (names.empty() ? "" : ", ") + c.name;
+      std::fprintf(stderr, "hil run: --external %s: not a process of %s (its processes: %s)\n", name.c_str(),
+                   s.file.c_str(), names.c_str());
+      return 2;
+    }
+  }
+  if (out.empty()) out = (fs::path(supervisor::project_root()) / "results" / (s.name + "-" + timestamp())).string();
+  fs::create_directories(fs::path(out) / "logs");
+  std::printf("hil run: %s (%s, %s, %s) -> %s\n", s.name.c_str(), s.robot.c_str(), s.controllers.front().law.c_str(),
+              s.timing.c_str(), out.c_str());
 
   std::vector<Child> children;
-  for (const auto& [name, argv] : commands) {
+  for (const auto& c : commands) {
+    if (std::find(external.begin(), external.end(), c.name) != external.end()) {
+      // Started by the user, on this host or another: the exact command, for that host's shell.
+      std::vector<std::string> words{"hil", "node", c.role};
+      words.insert(words.end(), c.argv.begin() + 1, c.argv.end());
+      std::printf("external %s: %s\n", c.name.c_str(), shell_line(words).c_str());
+      continue;
+    }
     supervisor::Subprocess::Options o;
     o.capture_stdout = false;
-    o.stderr_file = (fs::path(out) / "logs" / (name + ".log")).string();
-    children.push_back({name, std::make_unique<supervisor::Subprocess>(argv, o)});
+    o.stderr_file = (fs::path(out) / "logs" / (c.name + ".log")).string();
+    children.push_back({c.name, std::make_unique<supervisor::Subprocess>(c.argv, o)});
   }
+  if (!external.empty()) {
+    std::printf("hil run: waiting up to %.0f s for the external process(es) to appear on domain %d\n", wait_external_s,
+                domain);
+  }
+  std::fflush(stdout);
   std::vector<std::string> sup_argv{exe("supervisor", "hil-supervisor"), "--scenario", s.file, "--out", out};
   {
-    auto c = common(s.supervisor_dds, "supervisor");
+    const std::vector<std::string> c{"--dds", s.supervisor_dds, "--domain", std::to_string(domain), "--name",
+                                     "supervisor", "--log-level", log_level};
     sup_argv.insert(sup_argv.end(), c.begin(), c.end());
+    if (!external.empty()) sup_argv.insert(sup_argv.end(), {"--discovery-timeout", fmt_double(wait_external_s)});
   }
   supervisor::Subprocess::Options so;
   so.stderr_file = (fs::path(out) / "logs" / "supervisor.log").string();
@@ -318,7 +387,7 @@ int reproduce(const std::string& set_name, const std::string& out_root, int doma
   for (const auto& run_node : set["runs"]) {
     const std::string scenario = (sets_file.parent_path() / run_node["scenario"].as<std::string>()).string();
     const std::string out = (fs::path(root) / fs::path(scenario).stem()).string();
-    const int status = run(scenario, out, domain, log_level);
+    const int status = run(scenario, out, domain, log_level, {}, 0.0);
     nlohmann::json ours;
     if (std::ifstream in(fs::path(out) / "summary.json"); in) in >> ours;
     rows.push_back({fs::path(scenario).stem().string(), ours, run_node["paper"], status});
@@ -365,6 +434,25 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--out", out, "results folder (default: results/<scenario>-<time>)");
   run_cmd->add_option("--log-level", log_level, "log level of every process")->capture_default_str();
 
+  std::vector<std::string> external;
+  double wait_external_s = 120.0;
+  run_cmd->add_option("--external", external,
+                      "a process of the scenario (plant, planner or a controller's name) that is started elsewhere, "
+                      "e.g. on a real-time target; its command is printed, and the run waits for it")
+      ->take_all();
+  run_cmd->add_option("--wait-external", wait_external_s, "seconds to wait for the external processes")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+
+  std::string role;
+  auto* node_cmd = app.add_subcommand(
+      "node", "start one process of a run on this host: plant, planner, controller or supervisor, followed by its own "
+              "options (ROLE --help lists them; `hil run --external` prints the whole line)");
+  node_cmd->add_option("role", role, "plant, planner, controller or supervisor")
+      ->required()
+      ->check(CLI::IsMember({"plant", "planner", "controller", "supervisor"}));
+  node_cmd->prefix_command();
+
   std::string to;
   auto* swap_cmd = app.add_subcommand("swap", "hand the running plant to another controller");
   swap_cmd->add_option("--to", to, "law or controller name")->required();
@@ -390,7 +478,27 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   dds::install_stop_handlers();
   try {
-    if (*run_cmd) return run(scenario.empty() ? supervisor::default_scenario_path() : scenario, out, domain, log_level);
+    if (*run_cmd) {
+      return run(scenario.empty() ? supervisor::default_scenario_path() : scenario, out, domain, log_level, external,
+                 wait_external_s);
+    }
+    if (*node_cmd) {
+      const auto& [piece, binary] = node_binaries().at(role);
+      const std::string path = exe(piece, binary);
+      std::vector<std::string> args{path};
+      for (const auto& a : node_cmd->remaining()) args.push_back(a);
+      // An explicit --domain before `node` counts for the process too.
+      if (app.get_option("--domain")->count() > 0 &&
+          std::find(args.begin(), args.end(), "--domain") == args.end()) {
+        args.insert(args.end(), {"--domain", std::to_string(domain)});
+      }
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(path.c_str(), argv.data());
+      std::fprintf(stderr, "hil node: cannot start %s: %s\n", path.c_str(), std::strerror(errno));
+      return 2;
+    }
     if (*swap_cmd) {
       wire::RunControl rc;
       rc.id = static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());

@@ -188,10 +188,21 @@ class Supervisor {
           missing.push_back(name + " (" + state_name(s) + ")");
         }
       }
+      // Joint states are volatile: a controller whose reader has not matched the plant's writer
+      // (both sides: discovery completes on each separately) misses the first steps.
       const auto plant = nodes_.find("plant");
-      if (plant != nodes_.end() && plant->second.last.matched_writers < scenario_.controllers.size()) {
+      const std::size_t n_controllers = scenario_.controllers.size();
+      if (plant != nodes_.end() && plant->second.last.matched_writers < n_controllers) {
         missing.push_back("plant sees " + std::to_string(plant->second.last.matched_writers) + " of " +
-                          std::to_string(scenario_.controllers.size()) + " controllers");
+                          std::to_string(n_controllers) + " controllers");
+      }
+      if (plant != nodes_.end() && plant->second.last.matched_readers < n_controllers) {
+        missing.push_back("plant's joint states reach " + std::to_string(plant->second.last.matched_readers) + " of " +
+                          std::to_string(n_controllers) + " controllers");
+      }
+      for (const auto& c : scenario_.controllers) {
+        const auto it = nodes_.find(c.name);
+        if (it != nodes_.end() && it->second.last.matched_writers < 1) missing.push_back(c.name + " sees no plant");
       }
       // RUN_START is volatile: every node's run-control reader must have matched our writer
       // (discovery is not symmetric in time), and our own reader is matched too.
@@ -548,14 +559,22 @@ class Supervisor {
       const auto& sw = scenario_.swaps[next_scheduled_swap_++];
       swap_to(sw.to, false, sw.strength);
     }
+    // Events and counters from every truth; errors only where the desired sample is known (a
+    // truth can come before the chunk that holds its sample).
     const wire::TrajectorySample* d = desired_.at(t.sequence_number);
-    if (d == nullptr) return;
-    const Eigen::VectorXd pose_err = d->pose - t.pose;
-    const Eigen::VectorXd joint_err = d->q - t.joint_positions;
-    metrics_.add(pose_err, joint_err);
-    const double cart = pose_err.head(3).norm();
-    recent_errors_.emplace_back(t.sim_time, cart);
-    while (!recent_errors_.empty() && recent_errors_.front().first < t.sim_time - kSwapWindowS) recent_errors_.pop_front();
+    double cart = 0.0;
+    if (d != nullptr) {
+      const Eigen::VectorXd pose_err = d->pose - t.pose;
+      const Eigen::VectorXd joint_err = d->q - t.joint_positions;
+      metrics_.add(pose_err, joint_err);
+      cart = pose_err.head(3).norm();
+      recent_errors_.emplace_back(t.sim_time, cart);
+      while (!recent_errors_.empty() && recent_errors_.front().first < t.sim_time - kSwapWindowS) {
+        recent_errors_.pop_front();
+      }
+    } else {
+      ++truths_without_desired_;
+    }
     if (t.applied_owner != owner_) {
       if (!owner_.empty()) events_.push_back({t.sim_time, "owner " + owner_ + " -> " + t.applied_owner});
       owner_ = t.applied_owner;
@@ -590,6 +609,7 @@ class Supervisor {
       in_safe_stop_ = false;
     }
     previous_command_ = t.applied_command;
+    if (d == nullptr) return;
     desired_.drop_before(t.sequence_number);
     write_csv(t, *d);
   }
@@ -646,6 +666,7 @@ class Supervisor {
                           {"supervisor", scenario_.supervisor_dds}};
     summary["samples"] = truth_samples_;
     summary["expected_samples"] = expected_steps_;
+    summary["samples_without_desired"] = truths_without_desired_;
     summary["duration_s"] = sim_time_;
     summary["wall_time_s"] = std::chrono::duration<double>(Clock::now() - started_).count();
     summary["rmse_cartesian_m"] = metrics_.rmse_cartesian();
@@ -753,6 +774,7 @@ class Supervisor {
   std::vector<wire::ContactWrench> injected_;
   std::vector<SwapRecord> swaps_;
   std::size_t next_scheduled_swap_ = 0;
+  std::uint64_t truths_without_desired_ = 0;  // not in the metrics: reported
   std::vector<EventRecord> events_;
   std::vector<double> latency_us_;
   std::deque<std::pair<double, double>> recent_errors_;  // (time, Cartesian error) of the last swap window

@@ -2,7 +2,10 @@
 // comes back from a separate process, for every vendor pairing, at a fixed rate and flat out;
 // and, as the floor, a raw UDP ping-pong of the same payload size over loopback.
 //
-//   hil_bench_roundtrip [--count N] [--rate-hz R] [--json FILE]
+//   hil_bench_roundtrip [--count N] [--rate-hz R] [--json FILE] [--pairing PLANT:CONTROLLER]...
+//                       [--actuators N] [--paced-only] [--echo-wrapper 'CMD ...'] [--udp-address IP]
+// --echo-wrapper starts the answering side through a command (e.g. `ip netns exec HOST env ...`:
+// another host's namespace); --udp-address is where that side's UDP floor answers.
 
 #include "hil/dds/participant.hpp"
 #include "hil/supervisor/metrics.hpp"
@@ -21,7 +24,9 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -32,8 +37,17 @@ using namespace hil;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-// The payload of a SPIDER4 joint state: 6 positions and 6 applied commands.
-constexpr int kActuators = 6;
+// The payload of a joint state: positions and applied commands of each actuator (SPIDER4: 6,
+// ARROW: 8); the echo answers with as many forces.
+int g_actuators = 6;
+std::vector<std::string> g_echo_wrapper;  // words before the echo's own command line
+std::string g_udp_address = "127.0.0.1";
+
+std::vector<std::string> echo_command(std::vector<std::string> own) {
+  std::vector<std::string> argv = g_echo_wrapper;
+  argv.insert(argv.end(), own.begin(), own.end());
+  return argv;
+}
 
 dds::LoopTiming bench_timing() {
   dds::LoopTiming t;
@@ -57,7 +71,7 @@ int run_echo(dds::Vendor vendor) {
   wire::TorqueCommand command;
   command.controller_id = "bench-echo";
   command.law = "echo";
-  command.forces.setZero(kActuators);
+  command.forces.setZero(g_actuators);
   std::mutex mutex;
   reader = participant->create_reader(dds::topics::joint_state, dds::profiles::joint_state(bench_timing()), {}, [&] {
     std::lock_guard<std::mutex> lock(mutex);
@@ -76,7 +90,7 @@ int run_udp_echo(int port) {
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::inet_pton(AF_INET, g_udp_address.c_str(), &addr.sin_addr) != 1) return 2;
   if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) return 2;
   say("READY");
   char buf[2048];
@@ -112,7 +126,8 @@ Stats summarize(std::string name, std::vector<double> us, std::size_t lost) {
 
 // The plant side of one pairing: N round trips, paced at `rate_hz` (0: flat out).
 Stats ping_dds(dds::Vendor plant, dds::Vendor controller, int count, double rate_hz, const std::string& exe) {
-  supervisor::Subprocess echo({exe, "--echo", std::string(dds::to_string(controller))});
+  supervisor::Subprocess echo(
+      echo_command({exe, "--echo", std::string(dds::to_string(controller)), "--actuators", std::to_string(g_actuators)}));
   if (!echo.wait_for_line("READY", 20s)) throw std::runtime_error("echo process did not start");
   auto participant = dds::Participant::create(plant, {dds::default_domain_id(), "bench-ping"});
   auto writer = participant->create_writer(dds::topics::joint_state, dds::profiles::joint_state(bench_timing()));
@@ -142,8 +157,8 @@ Stats ping_dds(dds::Vendor plant, dds::Vendor controller, int count, double rate
     std::this_thread::sleep_for(5ms);
   }
   wire::JointState state;
-  state.positions.setConstant(kActuators, 0.1);
-  state.applied_command.setConstant(kActuators, 1.0);
+  state.positions.setConstant(g_actuators, 0.1);
+  state.applied_command.setConstant(g_actuators, 1.0);
   state.applied_owner = "bench";
   // Warm-up until answers come back (both directions matched), then 200 more; none counted.
   std::atomic<std::uint64_t> warm_answers{0};
@@ -197,18 +212,19 @@ Stats ping_dds(dds::Vendor plant, dds::Vendor controller, int count, double rate
 
 Stats ping_udp(int count, double rate_hz, const std::string& exe) {
   const int port = 17000 + static_cast<int>(::getpid() % 1000);
-  supervisor::Subprocess echo({exe, "--udp-echo", std::to_string(port)});
+  supervisor::Subprocess echo(
+      echo_command({exe, "--udp-echo", std::to_string(port), "--udp-address", g_udp_address}));
   if (!echo.wait_for_line("READY", 10s)) throw std::runtime_error("udp echo did not start");
   const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::inet_pton(AF_INET, g_udp_address.c_str(), &addr.sin_addr);
   timeval tv{1, 0};
   ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
   // Same payload as the DDS joint state sample (serialized size of the message plus RTPS headers
-  // aside): 8+8+4+6*8+4+6*8+8+4+5+4 bytes of fields.
-  std::vector<char> payload(148, 'x');
+  // aside): 8+8+4+n*8+4+n*8+8+4+5+4 bytes of fields for n actuators.
+  std::vector<char> payload(static_cast<std::size_t>(52 + 16 * g_actuators), 'x');
   std::vector<double> us;
   std::size_t lost = 0;
   const auto period = rate_hz > 0 ? std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_hz))
@@ -230,7 +246,7 @@ Stats ping_udp(int count, double rate_hz, const std::string& exe) {
     us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
   }
   ::close(fd);
-  return summarize(std::string("raw UDP loopback") + (rate_hz > 0 ? " @" + std::to_string(static_cast<int>(rate_hz)) + " Hz" : " flat out"),
+  return summarize(std::string("raw UDP to ") + g_udp_address + (rate_hz > 0 ? " @" + std::to_string(static_cast<int>(rate_hz)) + " Hz" : " flat out"),
                    std::move(us), lost);
 }
 
@@ -246,21 +262,39 @@ int main(int argc, char** argv) {
   app.add_option("--count", count, "round trips per pairing and mode")->check(CLI::PositiveNumber);
   app.add_option("--rate-hz", rate_hz, "fixed rate (SPIDER4: 2500)")->check(CLI::PositiveNumber);
   app.add_option("--json", json_path, "also write the figures here");
+  std::vector<std::string> pairings;
+  bool paced_only = false;
+  std::string wrapper;
+  app.add_option("--pairing", pairings, "PLANT:CONTROLLER vendors (default: all four)")->take_all();
+  app.add_option("--actuators", g_actuators, "actuators in the payload (SPIDER4 6, ARROW 8)")->check(CLI::Range(1, 8));
+  app.add_flag("--paced-only", paced_only, "only the fixed rate, not flat out");
+  app.add_option("--echo-wrapper", wrapper, "command words before the answering side's (e.g. ip netns exec HOST)");
+  app.add_option("--udp-address", g_udp_address, "address of the UDP floor's answering side")->capture_default_str();
   app.add_option("--echo", echo_vendor, "internal: run the answering side");
   app.add_option("--udp-echo", udp_port, "internal: run the UDP floor's answering side");
   CLI11_PARSE(app, argc, argv);
+  std::istringstream words(wrapper);
+  for (std::string w; words >> w;) g_echo_wrapper.push_back(w);
   try {
     if (!echo_vendor.empty()) return run_echo(dds::parse_vendor(echo_vendor));
     if (udp_port != 0) return run_udp_echo(udp_port);
 
-    const std::string exe = "/proc/self/exe";
-    std::vector<Stats> all;
+    // The binary's own path: a wrapper's process would read /proc/self/exe as its own.
+    const std::string exe = std::filesystem::canonical("/proc/self/exe").string();
+    std::vector<std::pair<dds::Vendor, dds::Vendor>> pairs;
+    for (const auto& p : pairings) {
+      const auto colon = p.find(':');
+      if (colon == std::string::npos) throw std::invalid_argument("--pairing '" + p + "': expected PLANT:CONTROLLER");
+      pairs.emplace_back(dds::parse_vendor(p.substr(0, colon)), dds::parse_vendor(p.substr(colon + 1)));
+    }
     const dds::Vendor F = dds::Vendor::fastdds, C = dds::Vendor::cyclonedds;
-    for (double rate : {rate_hz, 0.0}) {
+    if (pairs.empty()) pairs = {{F, F}, {C, C}, {F, C}, {C, F}};
+    std::vector<Stats> all;
+    std::vector<double> rates{rate_hz};
+    if (!paced_only) rates.push_back(0.0);
+    for (double rate : rates) {
       all.push_back(ping_udp(count, rate, exe));
-      for (auto [plant, controller] : {std::pair{F, F}, std::pair{C, C}, std::pair{F, C}, std::pair{C, F}}) {
-        all.push_back(ping_dds(plant, controller, count, rate, exe));
-      }
+      for (auto [plant, controller] : pairs) all.push_back(ping_dds(plant, controller, count, rate, exe));
     }
     std::printf("\n%-34s %8s %6s %9s %9s %9s %9s\n", "pair (plant -> controller)", "samples", "lost", "p50 us",
                 "p99 us", "p99.9 us", "max us");

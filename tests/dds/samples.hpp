@@ -114,6 +114,7 @@ inline void make(wire::NodeStatus& s, std::uint64_t seed, int k) {
   s.late_commands = 4U + static_cast<std::uint32_t>(k);
   s.saturated_commands = 5U + static_cast<std::uint32_t>(k);
   s.matched_writers = 6U + static_cast<std::uint32_t>(k);
+  s.matched_readers = 7U + static_cast<std::uint32_t>(k);
   s.message = text(wire::kMessageLength, seed, k);
 }
 
@@ -193,7 +194,7 @@ inline std::string diff(const wire::RunControl& e, const wire::RunControl& g) {
 inline std::string diff(const wire::NodeStatus& e, const wire::NodeStatus& g) {
   return Diff() HIL_F(node) HIL_F(role) HIL_F(state) HIL_F(vendor) HIL_F(sim_time) HIL_F(samples)
       HIL_F(offered_deadline_missed) HIL_F(requested_deadline_missed) HIL_F(rejected_commands) HIL_F(late_commands)
-          HIL_F(saturated_commands) HIL_F(matched_writers) HIL_F(message).str();
+          HIL_F(saturated_commands) HIL_F(matched_writers) HIL_F(matched_readers) HIL_F(message).str();
 }
 #undef HIL_F
 

@@ -42,3 +42,12 @@ if(TARGET hil_dds_probe AND TARGET hil-plant)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shm_single_host.sh ${subnet} 100 ${HIL_RENDER} ${probe} ${plant})
   set_tests_properties(deploy_netns_shm PROPERTIES LABELS "deploy;deploy_netns" TIMEOUT 120 RUN_SERIAL TRUE)
 endif()
+
+# The controller on its own host (namespace) against a plant elsewhere, lockstep and real time,
+# with packet loss on the target's link (two_hosts_run.sh).
+if(TARGET hil-launch AND TARGET hil-plant AND TARGET hil-controller)
+  add_test(NAME deploy_netns_two_hosts
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/two_hosts_run.sh 20 99 ${HIL_RENDER} $<TARGET_FILE:hil-launch>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/scenarios)
+  set_tests_properties(deploy_netns_two_hosts PROPERTIES LABELS "deploy;deploy_netns" TIMEOUT 400 RUN_SERIAL TRUE)
+endif()

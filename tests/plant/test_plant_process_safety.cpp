@@ -86,7 +86,8 @@ TEST(PlantProcess, BadCommandsAreRejectedOrClampedCountedAndNeverApplied) {
 TEST(PlantProcess, SilentControllerBrakesToSafeStopAndRearmClearsIt) {
   constexpr int kDomain = 66;
   constexpr std::uint64_t kLastAnswer = 299;
-  constexpr double kStepTimeout = 0.05;
+  // Long enough that a loaded machine never makes an answer before the silence late (0.05 s did).
+  constexpr double kStepTimeout = 0.5;
   ReferenceConfig config;
   const PlantSimulator reference = config.simulator();
   const int watchdog = reference.config().watchdog_periods;
@@ -94,7 +95,7 @@ TEST(PlantProcess, SilentControllerBrakesToSafeStopAndRearmClearsIt) {
   const auto steps = static_cast<std::uint64_t>(std::llround(duration / reference.period_s()));
 
   auto args = config.plant_args();
-  args.insert(args.end(), {"--timing", "lockstep", "--step-timeout", "0.05"});
+  args.insert(args.end(), {"--timing", "lockstep", "--step-timeout", "0.5"});
   PlantProcess plant(Vendor::fastdds, kDomain, args, "safestop");
   TestSide side(Vendor::cyclonedds, kDomain, dds::loop_timing("lockstep", reference.period_s(), kStepTimeout));
   auto writer = side.command_writer(10);

@@ -145,6 +145,7 @@ struct NodeStatus {
   std::uint32_t late_commands = 0;
   std::uint32_t saturated_commands = 0;
   std::uint32_t matched_writers = 0;
+  std::uint32_t matched_readers = 0;
   std::string message;
   bool operator==(const NodeStatus&) const = default;
 };

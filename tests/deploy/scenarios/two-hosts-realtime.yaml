@@ -1,0 +1,12 @@
+# Real time across hosts: the plant steps on the wall clock (SPIDER4, 0.4 ms) and a late answer is
+# a held command, counted.
+name: two-hosts-realtime
+robot: spider4
+program: ../../supervisor/programs/spider4-short.gcode
+timing: realtime
+seed: 7
+settle_s: 0.1
+controllers:
+  - {name: ctl-target, law: pid_ff, strength: 20, dds: cyclonedds}
+plant: {dds: fastdds}
+vendors: {planner: fastdds, supervisor: fastdds}

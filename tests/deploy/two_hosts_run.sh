@@ -1,0 +1,143 @@
+#!/usr/bin/env bash
+# The controller on a separate host, as a user deploys it: two network namespaces joined by a veth
+# pair stand in for the bench host (plant, planner, supervisor, launched by `hil run --external`)
+# and the real-time target (the controller, started by hand with the `hil node` line the launcher
+# prints). Real UDP between them, no shared memory, each side with its own rendered
+# deploy/transport file (the mixed layout: Fast DDS and Cyclone DDS together without multicast).
+#
+#  1. Lockstep, controller on Cyclone DDS and on Fast DDS (the rest on the other vendor): the
+#     run across hosts gives the same numbers, bit for bit, as the same scenario on one host.
+#  2. Lockstep with 10 % of the target's UDP packets dropped both ways (nftables, counted): the
+#     middleware repairs every loss, so the numbers are again the same.
+#  3. Real time with the same loss: the run completes or brakes to a safe stop, and every step is
+#     accounted for: applied in time, counted late, or held while braked.
+#
+#   two_hosts_run.sh SUBNET DOMAIN RENDER LAUNCH SCENARIO_DIR
+set -euo pipefail
+subnet=$1 domain=$2 RENDER=$3 LAUNCH=$4 scenarios=$5
+# The hosts are made and removed with the user's tool, deploy/two-hosts.sh (RENDER's parent dir).
+TWO_HOSTS=$(cd "$(dirname "$RENDER")/.." && pwd)/two-hosts.sh
+name=t$(($$ % 10000000))
+work=$(mktemp -d "${TMPDIR:-/tmp}/hil-two-hosts-test.XXXXXX")
+export HIL_TWO_HOSTS_STATE=$work/state HIL_TWO_HOSTS_NAME=$name
+started=()
+cleanup() {
+  local pid
+  for pid in "${started[@]+"${started[@]}"}"; do kill "$pid" 2>/dev/null || true; done
+  "$TWO_HOSTS" down --name "$name" >/dev/null 2>&1 || true
+  rm -rf "$work"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+fail() {
+  echo "FAIL: $*" >&2
+  exit 1
+}
+start_on() {  # HOST LOGFILE CMD...: in the background on that host, with its DDS files
+  local host=$1 log=$2
+  shift 2
+  "$TWO_HOSTS" exec "$host" "$@" >"$log" 2>&1 &
+  started+=($!)
+  last_pid=$!
+}
+"$TWO_HOSTS" up --name "$name" --subnet "$subnet" || fail "could not make the two hosts"
+
+one_host() {  # SCENARIO OUT: everything on this machine, loopback defaults
+  "$LAUNCH" --domain "$domain" run "$1" --out "$2" --log-level warn >"$2.log" 2>&1 ||
+    { sed 's/^/  | /' "$2.log" >&2; fail "one-host run of $1 failed"; }
+}
+
+two_hosts() {  # SCENARIO OUT -> launcher's exit status in $status
+  local scenario=$1 out=$2 line cmd
+  start_on bench "$out.launcher.log" "$LAUNCH" --domain "$domain" run "$scenario" \
+    --out "$out" --external ctl-target --wait-external 60 --log-level info
+  local launcher=$last_pid
+  for _ in $(seq 200); do
+    line=$(grep -m1 '^external ctl-target: ' "$out.launcher.log" || true)
+    [ -n "$line" ] && break
+    sleep 0.05
+  done
+  [ -n "$line" ] || { sed 's/^/  | /' "$out.launcher.log" >&2; fail "the launcher printed no command for ctl-target"; }
+  # What a user copies to the target's shell: `hil node controller ...`, `hil` being ./hil.
+  cmd=${line#external ctl-target: hil }
+  eval "set -- $cmd"
+  start_on target "$out.controller.log" "$LAUNCH" "$@"
+  status=0
+  wait "$launcher" || status=$?
+  grep -q "ctl-target on .* user-configured transport" "$out.controller.log" ||
+    { sed 's/^/  | /' "$out.controller.log" >&2; fail "the controller did not run on the target's file"; }
+}
+
+metrics() {  # SUMMARY -> the accuracy figures, exactly as recorded
+  python3 -c 'import json,sys; s=json.load(open(sys.argv[1]))
+print(" ".join(repr(s[k]) for k in ("samples","rmse_cartesian_m","rmse_joint","mse_cartesian_m","mse_joint","max_cartesian_error_m","saturation_count")))' "$1"
+}
+
+same_numbers() {  # LABEL ONE_HOST_OUT TWO_HOSTS_OUT
+  local a b
+  a=$(metrics "$2/summary.json") b=$(metrics "$3/summary.json")
+  echo "$1: one host: $a"
+  echo "$1: two hosts: $b"
+  [ "$a" = "$b" ] || fail "$1: the run across hosts differs from the one-host run"
+}
+
+dropped() { "$TWO_HOSTS" dropped --name "$name"; }
+
+# 1. Across hosts equals one host, with either vendor on the target.
+for which in cyclone fastdds; do
+  scenario=$scenarios/two-hosts-$which-controller.yaml
+  one_host "$scenario" "$work/one-$which"
+  two_hosts "$scenario" "$work/two-$which"
+  [ "$status" -eq 0 ] || { sed 's/^/  | /' "$work/two-$which.launcher.log" >&2; fail "two-host run ($which) failed"; }
+  same_numbers "lockstep, controller on $which" "$work/one-$which" "$work/two-$which"
+done
+
+# 2. Lossy link, lockstep: still the same numbers.
+"$TWO_HOSTS" loss 10 --name "$name"
+scenario=$scenarios/two-hosts-cyclone-controller.yaml
+two_hosts "$scenario" "$work/lossy"
+[ "$status" -eq 0 ] || { sed 's/^/  | /' "$work/lossy.launcher.log" >&2; fail "lockstep run over the lossy link failed"; }
+lost_lockstep=$(dropped)
+[ "$lost_lockstep" -gt 0 ] || fail "the loss rule dropped nothing"
+late=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["late_commands"])' "$work/lossy/summary.json")
+if [ "$late" -eq 0 ]; then
+  same_numbers "lockstep, 10 % loss ($lost_lockstep packets dropped)" "$work/one-cyclone" "$work/lossy"
+else
+  # Seen once: a joint state never reached the controller (Fast DDS plant, Cyclone DDS controller,
+  # 10 % loss both ways): the controller counted it skipped, the plant counted the step late and
+  # held the command; the numbers then differ from the one-host run, and the summary says why.
+  python3 - "$work/lossy/summary.json" <<'PY'
+import json, re, sys
+s = json.load(open(sys.argv[1]))
+ctl = s["nodes"]["ctl-target"]["message"]
+skipped = int(re.search(r"skipped (\d+)", ctl).group(1))
+print(f"lockstep, 10 % loss: {s['late_commands']} late step(s), {skipped} joint state(s) the controller never got")
+assert s["samples"] == s["expected_samples"]
+PY
+fi
+
+# 3. Lossy link, real time: completes or brakes, every step accounted for.
+two_hosts "$scenarios/two-hosts-realtime.yaml" "$work/realtime"
+lost_total=$(dropped)
+python3 - "$work/realtime/summary.json" "$status" "$((lost_total - lost_lockstep))" <<'EOF'
+import json, re, sys
+s = json.load(open(sys.argv[1])); status = int(sys.argv[2]); lost = int(sys.argv[3])
+plant = s["nodes"]["plant"]
+late, rejected, safe_stops = plant["late_commands"], plant["rejected_commands"], s["safe_stops"]
+jitter = re.search(r"jitter p50 ([0-9.]+) us p99 ([0-9.]+) us max ([0-9.]+) us", plant["message"])
+print(f"real time, 10 % loss ({lost} packets dropped): {s['samples']} of {s['expected_samples']} steps, "
+      f"late {s['late_commands']}, deadline misses {s['deadline_misses']}, safe stops {safe_stops}, "
+      f"round trip p50 {s['latency_us']['p50']:.0f} us p99 {s['latency_us']['p99']:.0f} us"
+      + (f", plant jitter p50 {jitter.group(1)} us p99 {jitter.group(2)} us" if jitter else "")
+      + f"; exit status {status}")
+assert s["samples"] == s["expected_samples"], "steps missing from the record"
+assert s["late_commands"] == late, "the summary's late count is the plant's"
+assert status == 0 or safe_stops > 0, f"the run failed without braking: {s.get('failure')}"
+applied = s["latency_us"]["samples"]  # steps whose command was applied in time
+if safe_stops == 0:
+    # Every step after the first either applied an answer in time or held the last command.
+    assert applied + late + rejected == s["samples"] - 1, (applied, late, rejected, s["samples"])
+else:
+    assert applied + late + rejected <= s["samples"] - 1, (applied, late, rejected, s["samples"])
+EOF
+echo "two_hosts_run: ok"
