@@ -104,6 +104,7 @@ std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain
                                fmt_double(s.inertia_scale), "--geometry-offset", fmt_double(s.geometry_offset_m)};
     if (s.encoder_noise_counts) a.insert(a.end(), {"--encoder-noise", fmt_double(*s.encoder_noise_counts)});
     if (s.friction && !*s.friction) a.push_back("--no-friction");
+    if (s.watchdog_periods) a.insert(a.end(), {"--watchdog-periods", std::to_string(*s.watchdog_periods)});
     if (wrenches) a.push_back("--wait-wrench-horizon");
     auto c = common(s.plant_dds, "plant");
     a.insert(a.end(), c.begin(), c.end());

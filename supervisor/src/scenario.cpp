@@ -135,6 +135,10 @@ void read_machine(Mapping& m, Scenario& s) {
   plant.read_optional("encoder_noise_counts", s.encoder_noise_counts, "a number (counts)");
   if (s.encoder_noise_counts) plant.require_non_negative("encoder_noise_counts", *s.encoder_noise_counts);
   plant.read_optional("friction", s.friction, "true or false");
+  plant.read_optional("watchdog_periods", s.watchdog_periods, "a whole number of periods");
+  if (s.watchdog_periods && *s.watchdog_periods < 1) {
+    plant.fail(plant.key_path("watchdog_periods"), "at least 1 period (got " + std::to_string(*s.watchdog_periods) + ")");
+  }
   plant.finish();
 }
 

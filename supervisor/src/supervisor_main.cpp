@@ -153,10 +153,27 @@ class Supervisor {
     publish_scripted_wrenches();
     start_run();
     const bool completed = supervise();
+    if (completed) await_plant_done();
     return finish(completed);
   }
 
  private:
+  // The plant's final status carries its whole-run figures (tick lateness, counts frozen at
+  // the last step); it comes just after the last truth.
+  void await_plant_done() {
+    const auto end = Clock::now() + 3s;
+    while (Clock::now() < end) {
+      poll_status();
+      const auto plant = nodes_.find("plant");
+      if (plant != nodes_.end() && (plant->second.last.state == wire::NodeState::done ||
+                                     plant->second.last.state == wire::NodeState::failed)) {
+        return;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+    spdlog::warn("the plant's final status did not come within 3 s; its last one is recorded");
+  }
+
   // ---------------------------------------------------------------- discovery
   bool wait_for_nodes() {
     const auto deadline = Clock::now() + std::chrono::duration<double>(options_.discovery_timeout_s);

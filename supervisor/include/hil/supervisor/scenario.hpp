@@ -72,6 +72,7 @@ struct Scenario {
   double geometry_offset_m = 0.0;
   std::optional<double> encoder_noise_counts;  // standard deviation, in encoder counts
   std::optional<bool> friction;                // false: friction off
+  std::optional<int> watchdog_periods;         // silent periods before the plant's safe stop
   MillingSpec milling;
   std::vector<WrenchEvent> wrenches;
   std::vector<SwapSpec> swaps;
