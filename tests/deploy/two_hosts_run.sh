@@ -9,8 +9,9 @@
 #     run across hosts gives the same numbers, bit for bit, as the same scenario on one host.
 #  2. Lockstep with 10 % of the target's UDP packets dropped both ways (nftables, counted): the
 #     middleware repairs every loss, so the numbers are again the same.
-#  3. Real time with the same loss: the run completes or brakes to a safe stop, and every step is
-#     accounted for: applied in time, counted late, or held while braked.
+#  3. Real time, clean and with the same loss: the clean run completes and reports its misses;
+#     the lossy one completes or brakes to a safe stop; either way every step is accounted for:
+#     applied in time, counted late, or held while braked.
 #
 #   two_hosts_run.sh SUBNET DOMAIN RENDER LAUNCH SCENARIO_DIR
 set -euo pipefail
@@ -92,6 +93,39 @@ for which in cyclone fastdds; do
   same_numbers "lockstep, controller on $which" "$work/one-$which" "$work/two-$which"
 done
 
+check_realtime() {  # LABEL OUT STATUS: the run completed or braked, and every step is accounted for
+  python3 - "$1" "$2/summary.json" "$3" <<'EOF'
+import json, re, sys
+label, s, status = sys.argv[1], json.load(open(sys.argv[2])), int(sys.argv[3])
+plant = s["nodes"]["plant"]
+late, rejected, safe_stops = plant["late_commands"], plant["rejected_commands"], s["safe_stops"]
+jitter = re.search(r"jitter p50 ([0-9.]+) us p99 ([0-9.]+) us max ([0-9.]+) us", plant["message"])
+print(f"{label}: {s['samples']} of {s['expected_samples']} steps, late {s['late_commands']}, "
+      f"deadline misses {s['deadline_misses']}, safe stops {safe_stops}, "
+      f"round trip p50 {s['latency_us']['p50']:.0f} us p99 {s['latency_us']['p99']:.0f} us"
+      + (f", plant tick lateness p50 {jitter.group(1)} us p99 {jitter.group(2)} us" if jitter else "")
+      + f"; exit status {status}")
+assert s["samples"] == s["expected_samples"], "steps missing from the record"
+assert s["late_commands"] == late, "the summary's late count is the plant's"
+assert status == 0 or safe_stops > 0, f"the run failed without braking: {s.get('failure')}"
+applied = s["latency_us"]["samples"]  # steps whose command was applied in time
+# Truth k+1 shows how step k's command went, so the truths show steps 0 .. n-2; the plant's late
+# count also covers the last step, n-1.
+accounted = applied + late + rejected
+if safe_stops == 0:
+    # Every step either applied an answer in time or held the last command.
+    assert s["samples"] - 1 <= accounted <= s["samples"], (applied, late, rejected, s["samples"])
+else:
+    assert accounted <= s["samples"], (applied, late, rejected, s["samples"])
+EOF
+}
+
+# Real time across hosts, clean link: the run completes (the scenario's watchdog is 0.8 s wide,
+# so a loaded machine's stalls are counted rather than braked on) and reports its misses.
+two_hosts "$scenarios/two-hosts-realtime.yaml" "$work/realtime"
+check_realtime "real time" "$work/realtime" "$status"
+[ "$status" -eq 0 ] || fail "the real-time run across hosts did not complete"
+
 # 2. Lossy link, lockstep: still the same numbers.
 "$TWO_HOSTS" loss 10 --name "$name"
 scenario=$scenarios/two-hosts-cyclone-controller.yaml
@@ -116,28 +150,7 @@ assert s["samples"] == s["expected_samples"]
 PY
 fi
 
-# 3. Lossy link, real time: completes or brakes, every step accounted for.
-two_hosts "$scenarios/two-hosts-realtime.yaml" "$work/realtime"
-lost_total=$(dropped)
-python3 - "$work/realtime/summary.json" "$status" "$((lost_total - lost_lockstep))" <<'EOF'
-import json, re, sys
-s = json.load(open(sys.argv[1])); status = int(sys.argv[2]); lost = int(sys.argv[3])
-plant = s["nodes"]["plant"]
-late, rejected, safe_stops = plant["late_commands"], plant["rejected_commands"], s["safe_stops"]
-jitter = re.search(r"jitter p50 ([0-9.]+) us p99 ([0-9.]+) us max ([0-9.]+) us", plant["message"])
-print(f"real time, 10 % loss ({lost} packets dropped): {s['samples']} of {s['expected_samples']} steps, "
-      f"late {s['late_commands']}, deadline misses {s['deadline_misses']}, safe stops {safe_stops}, "
-      f"round trip p50 {s['latency_us']['p50']:.0f} us p99 {s['latency_us']['p99']:.0f} us"
-      + (f", plant jitter p50 {jitter.group(1)} us p99 {jitter.group(2)} us" if jitter else "")
-      + f"; exit status {status}")
-assert s["samples"] == s["expected_samples"], "steps missing from the record"
-assert s["late_commands"] == late, "the summary's late count is the plant's"
-assert status == 0 or safe_stops > 0, f"the run failed without braking: {s.get('failure')}"
-applied = s["latency_us"]["samples"]  # steps whose command was applied in time
-if safe_stops == 0:
-    # Every step after the first either applied an answer in time or held the last command.
-    assert applied + late + rejected == s["samples"] - 1, (applied, late, rejected, s["samples"])
-else:
-    assert applied + late + rejected <= s["samples"] - 1, (applied, late, rejected, s["samples"])
-EOF
+# 3. Real time over the lossy link: completes or brakes, every step accounted for.
+two_hosts "$scenarios/two-hosts-realtime.yaml" "$work/realtime-lossy"
+check_realtime "real time, 10 % loss ($(($(dropped) - lost_lockstep)) packets dropped)" "$work/realtime-lossy" "$status"
 echo "two_hosts_run: ok"

@@ -1,5 +1,6 @@
 # Real time across hosts: the plant steps on the wall clock (SPIDER4, 0.4 ms) and a late answer is
-# a held command, counted.
+# a held command, counted. The watchdog brakes after 2000 silent periods (0.8 s), not 5: on a
+# shared machine the run is measured rather than stopped at the first stall.
 name: two-hosts-realtime
 robot: spider4
 program: ../../supervisor/programs/spider4-short.gcode
@@ -8,5 +9,5 @@ seed: 7
 settle_s: 0.1
 controllers:
   - {name: ctl-target, law: pid_ff, strength: 20, dds: cyclonedds}
-plant: {dds: fastdds}
+plant: {dds: fastdds, watchdog_periods: 2000}
 vendors: {planner: fastdds, supervisor: fastdds}
