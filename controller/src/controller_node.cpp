@@ -348,6 +348,7 @@ const Reference* ControllerNode::reference_for(std::uint64_t k) noexcept {
 bool ControllerNode::take_and_answer() noexcept {
   while (joint_states_->take(joint_state_)) {
     const std::uint64_t k = joint_state_.sequence_number;
+    if (k == wire::kNoStep) continue;  // the plant between runs
     // Joint states that never reached this controller (its reader's history overflowed while it
     // was behind): a standby's filters then skip samples.
     if (seen_joint_state_ && k > last_sequence_ + 1) skipped_ += k - last_sequence_ - 1;

@@ -26,6 +26,7 @@ namespace {
 
 constexpr std::int64_t kNsPerS = 1'000'000'000;
 constexpr std::int64_t kStatusIntervalNs = 100'000'000;  // node.hpp: about every 100 ms
+constexpr std::int64_t kIdleStateIntervalNs = 50'000'000;
 constexpr std::int64_t kLogIntervalNs = 1'000'000'000;   // rate limit of per-command warnings
 constexpr std::chrono::milliseconds kPollSlice{10};      // run control is looked at this often while waiting
 
@@ -390,6 +391,7 @@ int PlantNode::run() {
       // Nothing is stepping: keep the queues empty so a new run starts from fresh answers.
       while (command_reader_->take(command_msg_)) {
       }
+      publish_idle_state();
       on_wrench_data();
       update_status();
       std::this_thread::sleep_for(kPollSlice);
@@ -489,6 +491,20 @@ bool PlantNode::prepare_wrench(std::uint64_t k, Control& control) {
   lock.unlock();
   sim_.set_wrench(state_, w);  // finite by construction of the schedule
   return true;
+}
+
+void PlantNode::publish_idle_state() {
+  const std::int64_t now = now_ns();
+  if (now - last_idle_state_ns_ < kIdleStateIntervalNs || joint_writer_->status().matched_readers == 0) return;
+  last_idle_state_ns_ = now;
+  joint_msg_.sequence_number = wire::kNoStep;
+  joint_msg_.sim_time = 0.0;
+  joint_msg_.positions = state_.encoder_position;
+  joint_msg_.applied_command = state_.applied_force;
+  joint_msg_.applied_answer = applied_answer_;
+  joint_msg_.applied_owner = applied_owner_;
+  joint_msg_.flags = state_.safe_stop() ? wire::kFlagSafeStop : 0U;
+  joint_writer_->write(joint_msg_);
 }
 
 void PlantNode::publish_step(std::uint64_t k) {

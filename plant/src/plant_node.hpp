@@ -135,6 +135,8 @@ class PlantNode {
   // Run control during a run (REARM, STOP, SHUTDOWN; signals); START is refused while running.
   Control service_control();
   void publish_step(std::uint64_t k);
+  // While no run steps: a joint state numbered wire::kNoStep, every 50 ms (see wire.hpp).
+  void publish_idle_state();
   // Sets the wrench of step k from the schedule (after waiting for its horizon in lockstep).
   bool prepare_wrench(std::uint64_t k, Control& control);
   Answer wait_for_answer(std::uint64_t k, std::int64_t published_ns);
@@ -202,6 +204,7 @@ class PlantNode {
   bool running_ = false;
   bool shutdown_requested_ = false;
   std::int64_t last_status_ns_ = 0;
+  std::int64_t last_idle_state_ns_ = 0;
 
   // Rate limiting of per-command warnings: the first at once, then one summary per second.
   struct RateLimit {

@@ -8,7 +8,8 @@
 #  1. Lockstep, controller on Cyclone DDS and on Fast DDS (the rest on the other vendor): the
 #     run across hosts gives the same numbers, bit for bit, as the same scenario on one host.
 #  2. Lockstep with 10 % of the target's UDP packets dropped both ways (nftables, counted): the
-#     middleware repairs every loss, so the numbers are again the same.
+#     middleware repairs every loss, so the numbers are again the same (or a late step is
+#     counted by the plant and the controller).
 #  3. Real time, clean and with the same loss: the clean run completes and reports its misses;
 #     the lossy one completes or brakes to a safe stop; either way every step is accounted for:
 #     applied in time, counted late, or held while braked.
@@ -137,9 +138,10 @@ late=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["late_com
 if [ "$late" -eq 0 ]; then
   same_numbers "lockstep, 10 % loss ($lost_lockstep packets dropped)" "$work/one-cyclone" "$work/lossy"
 else
-  # Seen once: a joint state never reached the controller (Fast DDS plant, Cyclone DDS controller,
-  # 10 % loss both ways): the controller counted it skipped, the plant counted the step late and
-  # held the command; the numbers then differ from the one-host run, and the summary says why.
+  # A repair slower than the 2 s step timeout (seen before the plant kept its sessions going
+  # between runs, wire::kNoStep): the plant counts the step late and holds the command, the
+  # controller counts a joint state it never got; the numbers then differ, and the summary says
+  # why.
   python3 - "$work/lossy/summary.json" <<'PY'
 import json, re, sys
 s = json.load(open(sys.argv[1]))

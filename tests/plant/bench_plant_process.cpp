@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   wire::JointState js;
   while (rec.truths.size() < steps && Clock::now() < end) {
     while (side.joint_states->take(js)) {
+      if (js.sequence_number == wire::kNoStep) continue;
       if (answered == 0) first = Clock::now();
       writer->write(make_command(js.sequence_number, "bench", 10, hold));
       ++answered;

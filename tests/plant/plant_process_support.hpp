@@ -291,6 +291,7 @@ inline void answer_lockstep(TestSide& side, dds::Writer<wire::TorqueCommand>& wr
     if (stop && stop()) return;
     wire::JointState js;
     while (side.joint_states->take(js)) {
+      if (js.sequence_number == wire::kNoStep) continue;  // the plant between runs
       rec.joint_states.push_back(js);
       hil::robots::ActuatorVector forces = pd.command(js.positions, js.sim_time);
       if (hook && !hook(js.sequence_number, forces)) continue;

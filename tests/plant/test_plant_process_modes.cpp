@@ -40,6 +40,7 @@ TEST(PlantProcess, RealtimeRunAtTheRobotPeriodCompletesAndReportsLateCommandsAnd
     while (!finished.load()) {
       bool got = false;
       while (side.joint_states->take(js)) {
+        if (js.sequence_number == wire::kNoStep) continue;
         seen.push_back(js);
         newest = js;
         got = true;

@@ -205,6 +205,7 @@ TEST(PlantProcess, StrongerControllerIsAppliedAndTheWeakerTakesOverWhenItGoes) {
   while ((rec.truths.size() < steps || rec.joint_states.size() < steps) && Clock::now() < end) {
     wire::JointState js;
     while (side.joint_states->take(js)) {
+      if (js.sequence_number == wire::kNoStep) continue;  // the plant between runs
       rec.joint_states.push_back(js);
       const std::uint64_t k = js.sequence_number;
       hil::robots::ActuatorVector forces = pd.command(js.positions, js.sim_time);

@@ -45,6 +45,13 @@ inline constexpr std::uint32_t kFlagLockstep = 16;
 // before step 0 instead of on whichever answer to step 0 arrives first. Readers skip them.
 inline constexpr std::uint64_t kAnswersNothing = std::numeric_limits<std::uint64_t>::max();
 
+// JointState.sequence_number of a state the plant publishes while no run is stepping. It keeps the
+// reliable session to every reader going, so that a sample lost in a run's first steps is asked
+// for again: a Cyclone DDS reader that gets a Fast DDS writer's data before the writer's first
+// heartbeat does not ask for what it missed then (seen with 10 % loss: one joint state of the
+// first 25 never arrived, every time). Readers skip it; it answers nothing and steps nothing.
+inline constexpr std::uint64_t kNoStep = std::numeric_limits<std::uint64_t>::max();
+
 struct JointState {
   std::uint64_t sequence_number = 0;
   double sim_time = 0.0;
