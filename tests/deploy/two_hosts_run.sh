@@ -5,6 +5,7 @@
 # prints). Real UDP between them, no shared memory, each side with its own rendered
 # deploy/transport file (the mixed layout: Fast DDS and Cyclone DDS together without multicast).
 #
+#  0. A run whose external controller never appears fails after --wait-external, naming it.
 #  1. Lockstep, controller on Cyclone DDS and on Fast DDS (the rest on the other vendor): the
 #     run across hosts gives the same numbers, bit for bit, as the same scenario on one host.
 #  2. Lockstep with 10 % of the target's UDP packets dropped both ways (nftables, counted): the
@@ -84,6 +85,15 @@ same_numbers() {  # LABEL ONE_HOST_OUT TWO_HOSTS_OUT
 }
 
 dropped() { "$TWO_HOSTS" dropped --name "$name"; }
+
+# 0. An external process that never appears: the run fails after --wait-external, naming it.
+status=0
+"$TWO_HOSTS" exec bench "$LAUNCH" --domain "$domain" run "$scenarios/two-hosts-cyclone-controller.yaml" \
+  --out "$work/absent" --external ctl-target --wait-external 3 --log-level warn >"$work/absent.log" 2>&1 || status=$?
+[ "$status" -ne 0 ] || fail "a run whose external controller never came did not fail"
+grep -q "discovery timed out after 3 s waiting for: ctl-target (not seen)" "$work/absent/logs/supervisor.log" ||
+  { sed 's/^/  | /' "$work/absent.log" "$work/absent/logs/supervisor.log" >&2; fail "the failure does not name ctl-target"; }
+echo "absent external process: $(grep -o 'discovery timed out.*' "$work/absent/logs/supervisor.log" | head -1)"
 
 # 1. Across hosts equals one host, with either vendor on the target.
 for which in cyclone fastdds; do
