@@ -497,14 +497,25 @@ void PlantNode::publish_idle_state() {
   const std::int64_t now = now_ns();
   if (now - last_idle_state_ns_ < kIdleStateIntervalNs || joint_writer_->status().matched_readers == 0) return;
   last_idle_state_ns_ = now;
-  joint_msg_.sequence_number = wire::kNoStep;
-  joint_msg_.sim_time = 0.0;
+  fill_joint_state(wire::kNoStep, 0.0, state_.safe_stop() ? wire::kFlagSafeStop : 0U);
+  joint_writer_->write(joint_msg_);
+}
+
+void PlantNode::fill_joint_state(std::uint64_t k, double t, std::uint32_t flags) {
+  joint_msg_.sequence_number = k;
+  joint_msg_.sim_time = t;
   joint_msg_.positions = state_.encoder_position;
   joint_msg_.applied_command = state_.applied_force;
   joint_msg_.applied_answer = applied_answer_;
   joint_msg_.applied_owner = applied_owner_;
-  joint_msg_.flags = state_.safe_stop() ? wire::kFlagSafeStop : 0U;
-  joint_writer_->write(joint_msg_);
+  joint_msg_.flags = flags;
+}
+
+bool PlantNode::take_command() {
+  while (command_reader_->take(command_msg_)) {
+    if (command_msg_.answers_sequence != wire::kAnswersNothing) return true;  // else a waiting controller
+  }
+  return false;
 }
 
 void PlantNode::publish_step(std::uint64_t k) {
@@ -516,13 +527,7 @@ void PlantNode::publish_step(std::uint64_t k) {
   if (last_step_held_) flags |= wire::kFlagCommandHeld;
   if (lockstep_) flags |= wire::kFlagLockstep;
 
-  joint_msg_.sequence_number = k;
-  joint_msg_.sim_time = t;
-  joint_msg_.positions = state_.encoder_position;
-  joint_msg_.applied_command = state_.applied_force;
-  joint_msg_.applied_answer = applied_answer_;
-  joint_msg_.applied_owner = applied_owner_;
-  joint_msg_.flags = flags;
+  fill_joint_state(k, t, flags);
 
   truth_msg_.sequence_number = k;
   truth_msg_.sim_time = t;
@@ -555,8 +560,7 @@ PlantNode::Answer PlantNode::wait_for_answer(std::uint64_t k, std::int64_t publi
   Answer a;
   const std::int64_t deadline = published_ns + static_cast<std::int64_t>(options_.step_timeout_s * 1e9);
   for (;;) {
-    while (command_reader_->take(command_msg_)) {
-      if (command_msg_.answers_sequence == wire::kAnswersNothing) continue;  // a waiting controller
+    while (take_command()) {
       if (command_msg_.answers_sequence == k) {
         a.found = true;
         return a;
@@ -647,8 +651,7 @@ void PlantNode::apply(const wire::TorqueCommand& command, std::int64_t published
 }
 
 void PlantNode::drain_ignored_commands() {
-  while (command_reader_->take(command_msg_)) {
-    if (command_msg_.answers_sequence == wire::kAnswersNothing) continue;
+  while (take_command()) {
     sim_.apply_command(state_, command_msg_.forces);  // counted as ignored: the plant is latched
   }
 }
@@ -744,11 +747,11 @@ void PlantNode::run_realtime(std::uint64_t steps) {
     if (lateness_us_.size() < lateness_us_.capacity()) lateness_us_.push_back(static_cast<double>(woke - tick) * 1e-3);
 
     bool found = false;
-    while (command_reader_->take(command_msg_)) {
+    while (take_command()) {
       if (command_msg_.answers_sequence == k) {
         std::swap(chosen, command_msg_);  // newest answer to the last published state wins
         found = true;
-      } else if (command_msg_.answers_sequence != wire::kAnswersNothing) {
+      } else {
         ++stale_;  // an answer to an older state, arrived after its tick
       }
     }

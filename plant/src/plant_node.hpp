@@ -137,6 +137,9 @@ class PlantNode {
   void publish_step(std::uint64_t k);
   // While no run steps: a joint state numbered wire::kNoStep, every 50 ms (see wire.hpp).
   void publish_idle_state();
+  void fill_joint_state(std::uint64_t k, double t, std::uint32_t flags);
+  // The next command into command_msg_, skipping those that answer nothing (wire::kAnswersNothing).
+  bool take_command();
   // Sets the wrench of step k from the schedule (after waiting for its horizon in lockstep).
   bool prepare_wrench(std::uint64_t k, Control& control);
   Answer wait_for_answer(std::uint64_t k, std::int64_t published_ns);

@@ -27,7 +27,6 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -40,9 +39,6 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-std::string exe(const std::string& piece, const std::string& name) {
-  return std::string(HIL_BUILD_DIR) + "/" + piece + "/" + name;
-}
 
 std::string timestamp() {
   const std::time_t now = std::time(nullptr);
@@ -73,15 +69,8 @@ struct Child {
   std::unique_ptr<supervisor::Subprocess> process;
 };
 
-// The processes of a run, by role: the launcher's own name for each binary.
-const std::map<std::string, std::pair<std::string, std::string>>& node_binaries() {
-  static const std::map<std::string, std::pair<std::string, std::string>> m{
-      {"plant", {"plant", "hil-plant"}},
-      {"planner", {"planner", "hil-planner"}},
-      {"controller", {"controller", "hil-controller"}},
-      {"supervisor", {"supervisor", "hil-supervisor"}}};
-  return m;
-}
+// The binary of each role of a run (the build folder is named for the role).
+std::string node_binary(const std::string& role) { return std::string(HIL_BUILD_DIR) + "/" + role + "/hil-" + role; }
 
 // One process of a scenario's run: its node name, role and command line (argv[0] is the binary).
 struct NodeCommand {
@@ -98,7 +87,7 @@ std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain
   const bool wrenches = s.milling.enabled || !s.wrenches.empty();
   std::vector<NodeCommand> commands;
   {
-    std::vector<std::string> a{exe("plant", "hil-plant"), "--robot", s.robot, "--timing", s.timing, "--seed",
+    std::vector<std::string> a{node_binary("plant"), "--robot", s.robot, "--timing", s.timing, "--seed",
                                std::to_string(s.seed), "--step-timeout", fmt_double(s.step_timeout_s),
                                "--mass-scale", fmt_double(s.mass_scale), "--inertia-scale",
                                fmt_double(s.inertia_scale), "--geometry-offset", fmt_double(s.geometry_offset_m)};
@@ -111,14 +100,14 @@ std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain
     commands.push_back({"plant", "plant", a});
   }
   {
-    std::vector<std::string> a{exe("planner", "hil-planner"), "--robot", s.robot, "--program", s.program};
+    std::vector<std::string> a{node_binary("planner"), "--robot", s.robot, "--program", s.program};
     if (s.feed_mm_min) a.insert(a.end(), {"--feed-override", fmt_double(feed_override(s))});
     auto c = common(s.planner_dds, "planner");
     a.insert(a.end(), c.begin(), c.end());
     commands.push_back({"planner", "planner", a});
   }
   for (const auto& ctl : s.controllers) {
-    std::vector<std::string> a{exe("controller", "hil-controller"), "--robot", s.robot, "--law", ctl.law,
+    std::vector<std::string> a{node_binary("controller"), "--robot", s.robot, "--law", ctl.law,
                                "--strength", std::to_string(ctl.strength), "--timing", s.timing,
                                "--step-timeout", fmt_double(s.step_timeout_s)};
     if (!ctl.gains.empty()) a.insert(a.end(), {"--gains", ctl.gains});
@@ -195,7 +184,7 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
                 domain);
   }
   std::fflush(stdout);
-  std::vector<std::string> sup_argv{exe("supervisor", "hil-supervisor"), "--scenario", s.file, "--out", out};
+  std::vector<std::string> sup_argv{node_binary("supervisor"), "--scenario", s.file, "--out", out};
   {
     const std::vector<std::string> c{"--dds", s.supervisor_dds, "--domain", std::to_string(domain), "--name",
                                      "supervisor", "--log-level", log_level};
@@ -484,8 +473,7 @@ int main(int argc, char** argv) {
                  wait_external_s);
     }
     if (*node_cmd) {
-      const auto& [piece, binary] = node_binaries().at(role);
-      const std::string path = exe(piece, binary);
+      const std::string path = node_binary(role);
       std::vector<std::string> args{path};
       for (const auto& a : node_cmd->remaining()) args.push_back(a);
       // An explicit --domain before `node` counts for the process too.
