@@ -9,10 +9,10 @@ target_include_directories(hil_milling PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(hil_milling PUBLIC Eigen3::Eigen)
 target_compile_options(hil_milling PRIVATE ${HIL_WARNINGS})
 
-# Scenario files and the papers' error criteria (transport-free).
-add_library(hil_supervisor_core src/scenario.cpp src/metrics.cpp)
+# Scenario files, the papers' error criteria and the registry of runs going on (transport-free).
+add_library(hil_supervisor_core src/scenario.cpp src/metrics.cpp src/run_registry.cpp)
 target_include_directories(hil_supervisor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_supervisor_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
+target_link_libraries(hil_supervisor_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(hil_supervisor_core PRIVATE ${HIL_WARNINGS})
 target_compile_definitions(hil_supervisor_core PRIVATE HIL_PROJECT_ROOT="${CMAKE_SOURCE_DIR}")
 

@@ -26,19 +26,6 @@ constexpr auto kLivelinessInterval = 20ms;
 constexpr auto kHousekeepingInterval = 10ms;
 constexpr auto kStatusInterval = 100ms;
 
-const char* state_name(wire::NodeState s) {
-  switch (s) {
-    case wire::NodeState::starting: return "STARTING";
-    case wire::NodeState::ready: return "READY";
-    case wire::NodeState::running: return "RUNNING";
-    case wire::NodeState::standby: return "STANDBY";
-    case wire::NodeState::safe_stop: return "SAFE_STOP";
-    case wire::NodeState::done: return "DONE";
-    case wire::NodeState::failed: return "FAILED";
-  }
-  return "?";
-}
-
 double microseconds_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::micro>(b - a).count();
 }
@@ -518,7 +505,7 @@ bool ControllerNode::housekeeping() {
     update_status();
     last_status_ = now;
     if (before != node_.status().state) {
-      spdlog::info("state {} -> {}", state_name(before), state_name(node_.status().state));
+      spdlog::info("state {} -> {}", dds::state_name(before), dds::state_name(node_.status().state));
     }
     node_.publish_status(false);
   }

@@ -85,6 +85,7 @@ inline bool to_vendor(const wire::PlantTruth& in, hil::msg::PlantTruth& out) {
   for (int i = 0; i < 6; ++i) out.contact_wrench()[static_cast<std::size_t>(i)] = in.contact_wrench[i];
   out.command_latency_us(in.command_latency_us);
   out.flags(in.flags);
+  put(out.applied_diagnostics(), in.applied_diagnostics);
   return put(out.applied_owner(), in.applied_owner);
 }
 inline void from_vendor(const hil::msg::PlantTruth& in, wire::PlantTruth& out) {
@@ -100,6 +101,7 @@ inline void from_vendor(const hil::msg::PlantTruth& in, wire::PlantTruth& out) {
   out.command_latency_us = in.command_latency_us();
   get(out.applied_owner, in.applied_owner());
   out.flags = in.flags();
+  get(out.applied_diagnostics, in.applied_diagnostics());
 }
 
 inline bool to_vendor(const wire::TorqueCommand& in, hil::msg::TorqueCommand& out) {
@@ -206,7 +208,8 @@ inline bool to_vendor(const wire::NodeStatus& in, hil::msg::NodeStatus& out) {
   out.saturated_commands(in.saturated_commands);
   out.matched_writers(in.matched_writers);
   out.matched_readers(in.matched_readers);
-  return put(out.node(), in.node) && put(out.vendor(), in.vendor) && put(out.message(), in.message);
+  return put(out.node(), in.node) && put(out.vendor(), in.vendor) && put(out.message(), in.message) &&
+         put(out.run_id(), in.run_id);
 }
 inline void from_vendor(const hil::msg::NodeStatus& in, wire::NodeStatus& out) {
   get(out.node, in.node());
@@ -223,6 +226,7 @@ inline void from_vendor(const hil::msg::NodeStatus& in, wire::NodeStatus& out) {
   out.matched_writers = in.matched_writers();
   out.matched_readers = in.matched_readers();
   get(out.message, in.message());
+  get(out.run_id, in.run_id());
 }
 
 }  // namespace hil::dds::fastdds

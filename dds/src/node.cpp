@@ -12,6 +12,30 @@ std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
 }  // namespace
 
+const char* state_name(wire::NodeState state) {
+  switch (state) {
+    case wire::NodeState::starting: return "starting";
+    case wire::NodeState::ready: return "ready";
+    case wire::NodeState::running: return "running";
+    case wire::NodeState::standby: return "standby";
+    case wire::NodeState::safe_stop: return "safe_stop";
+    case wire::NodeState::done: return "done";
+    case wire::NodeState::failed: return "failed";
+  }
+  return "?";
+}
+
+const char* role_name(wire::NodeRole role) {
+  switch (role) {
+    case wire::NodeRole::plant: return "plant";
+    case wire::NodeRole::controller: return "controller";
+    case wire::NodeRole::planner: return "planner";
+    case wire::NodeRole::supervisor: return "supervisor";
+    case wire::NodeRole::tool: return "tool";
+  }
+  return "?";
+}
+
 void add_node_options(CLI::App& app, NodeOptions& options, const std::string& default_name) {
   options.name = default_name;
   app.add_option("--dds", options.vendor, "DDS vendor: fastdds or cyclonedds")
@@ -24,6 +48,8 @@ void add_node_options(CLI::App& app, NodeOptions& options, const std::string& de
   app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error, critical, off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}))
       ->capture_default_str();
+  app.add_option("--run-id", options.run_id,
+                 "the run this node belongs to (hil run sets it; a supervisor names nodes of other runs by it)");
 }
 
 void setup_logging(const NodeOptions& options) {
@@ -45,15 +71,20 @@ Node::Node(const NodeOptions& options, wire::NodeRole role) {
     throw std::invalid_argument("--name '" + options.name + "' is longer than " +
                                 std::to_string(wire::kNameLength) + " characters");
   }
+  if (options.run_id.size() > wire::kRunIdLength) {
+    throw std::invalid_argument("--run-id '" + options.run_id + "' is longer than " +
+                                std::to_string(wire::kRunIdLength) + " characters");
+  }
   participant_ = Participant::create(parse_vendor(options.vendor), {options.domain_id, options.name});
   status_writer_ = participant_->create_writer(topics::node_status, profiles::node_status());
   control_reader_ = participant_->create_reader(topics::run_control, profiles::run_control());
   status_.node = options.name;
   status_.role = role;
   status_.vendor = std::string(to_string(participant_->vendor()));
-  spdlog::info("{} on {} (domain {}, {} transport)", options.name, status_.vendor, participant_->domain_id(),
-               participant_->config_source() == ConfigSource::loopback_default ? "loopback"
-                                                                                : "user-configured");
+  status_.run_id = options.run_id;
+  spdlog::info("{} on {} (domain {}, {} transport){}", options.name, status_.vendor, participant_->domain_id(),
+               participant_->config_source() == ConfigSource::loopback_default ? "loopback" : "user-configured",
+               options.run_id.empty() ? std::string() : ", run " + options.run_id);
 }
 
 void Node::publish_status(bool force) {

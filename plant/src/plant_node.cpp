@@ -541,6 +541,12 @@ void PlantNode::publish_step(std::uint64_t k) {
   truth_msg_.command_latency_us = applied_latency_us_;
   truth_msg_.applied_owner = applied_owner_;
   truth_msg_.flags = flags;
+  // Braking applies no law's output: no law internals belong to the step.
+  if (state_.safe_stop()) {
+    truth_msg_.applied_diagnostics.resize(0);
+  } else {
+    truth_msg_.applied_diagnostics = applied_diagnostics_;
+  }
 
   // Truth first: the controller's answer to the joint state may not overtake the record of it.
   // KEEP_ALL reliable: a write refused because the supervisor's reader is full is lost, so in
@@ -606,6 +612,7 @@ void PlantNode::apply(const wire::TorqueCommand& command, std::int64_t published
     case CommandStatus::Applied:
     case CommandStatus::Saturated: {
       applied_answer_ = command.answers_sequence;
+      applied_diagnostics_ = command.diagnostics;
       if (applied_owner_ != command.controller_id) {
         spdlog::info("t = {:.4f} s: applying commands of '{}' (was '{}')", sim_time(steps_done_),
                      command.controller_id, applied_owner_);

@@ -188,6 +188,7 @@ class PlantNode {
   // What the last step applied, for the flags and the wire.
   std::uint64_t applied_answer_ = 0;
   std::string applied_owner_;
+  wire::DiagnosticValues applied_diagnostics_;  // the applied command's, held with it
   double applied_latency_us_ = 0.0;
   bool last_step_held_ = false;
   bool seen_alive_writer_ = false;

@@ -1,12 +1,16 @@
 // hil-launch: one command for a whole HIL run, and the tools that act on a running one.
 //   hil-launch run [SCENARIO.yaml] [--out DIR] [--external NAME]... [--wait-external S]
-//   hil-launch node plant|planner|controller|supervisor OPTIONS...   (one process, on this host)
-//   hil-launch swap --to LAW|NAME
-//   hil-launch inject --force FX FY FZ [--torque MX MY MZ] --duration S
+//   hil-launch node [--run RUN] plant|planner|controller|supervisor OPTIONS...   (one process, on this host)
+//   hil-launch ps                                   (the runs going on this machine)
+//   hil-launch swap [--run RUN] --to LAW|NAME
+//   hil-launch inject [--run RUN] --force FX FY FZ [--torque MX MY MZ] --duration S
 //   hil-launch compare DIR...
+// Each run holds a DDS domain of its own (supervisor/include/hil/supervisor/run_registry.hpp);
+// the tools find a run by its name or results folder (RUN), or take the only one going.
 
 #include "hil/dds/node.hpp"
 #include "hil/planner/gcode.hpp"
+#include "hil/supervisor/run_registry.hpp"
 #include "hil/supervisor/scenario.hpp"
 #include "hil/supervisor/subprocess.hpp"
 
@@ -79,10 +83,12 @@ struct NodeCommand {
   std::vector<std::string> argv;
 };
 
-std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain, const std::string& log_level) {
+std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain, const std::string& run_id,
+                                       const std::string& log_level) {
   const std::string dom = std::to_string(domain);
   const auto common = [&](const std::string& vendor, const std::string& name) {
-    return std::vector<std::string>{"--dds", vendor, "--domain", dom, "--name", name, "--log-level", log_level};
+    return std::vector<std::string>{"--dds",  vendor, "--domain",  dom,      "--name",
+                                    name,     "--log-level", log_level, "--run-id", run_id};
   };
   const bool wrenches = s.milling.enabled || !s.wrenches.empty();
   std::vector<NodeCommand> commands;
@@ -139,8 +145,33 @@ std::string shell_line(const std::vector<std::string>& words) {
   return line;
 }
 
-int run(const std::string& scenario_path, std::string out, int domain, const std::string& log_level,
-        const std::vector<std::string>& external, double wait_external_s) {
+std::string iso_time() {
+  const std::time_t now = std::time(nullptr);
+  std::ostringstream os;
+  os << std::put_time(std::localtime(&now), "%Y-%m-%dT%H:%M:%S");
+  return os.str();
+}
+
+// The run's domain, held until the launcher and every process it started have exited: the
+// pinned one (--domain, HIL_DOMAIN_ID, the scenario's `domain`), else the first free one.
+supervisor::DomainLease lease_domain(const supervisor::Scenario& s, const std::string& out,
+                                     std::optional<int> pinned_domain) {
+  supervisor::RunInfo info;
+  info.name = fs::path(out).filename().string();
+  // Unique among the runs going on (a pid is), readable, and within the wire's bound.
+  info.run_id = info.name.substr(0, wire::kRunIdLength - 12) + "." + std::to_string(::getpid());
+  info.pid = ::getpid();
+  info.scenario = fs::absolute(s.file).string();
+  info.out = fs::absolute(out).string();
+  info.started = iso_time();
+  info.supervisor_dds = s.supervisor_dds;
+  if (!pinned_domain && s.domain) pinned_domain = s.domain;
+  return pinned_domain ? supervisor::DomainLease::pinned(*pinned_domain, info)
+                       : supervisor::DomainLease::first_free(info);
+}
+
+int run(const std::string& scenario_path, std::string out, std::optional<int> pinned_domain,
+        const std::string& log_level, const std::vector<std::string>& external, double wait_external_s) {
   supervisor::Scenario s;
   try {
     s = supervisor::load_scenario(scenario_path);
@@ -149,7 +180,17 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
     std::fprintf(stderr, "hil run: %s\n", e.what());
     return 2;
   }
-  const std::vector<NodeCommand> commands = node_commands(s, domain, log_level);
+  if (out.empty()) out = (fs::path(supervisor::project_root()) / "results" / (s.name + "-" + timestamp())).string();
+  std::optional<supervisor::DomainLease> lease;
+  try {
+    lease.emplace(lease_domain(s, out, pinned_domain));
+  } catch (const supervisor::RunError& e) {
+    std::fprintf(stderr, "hil run: %s\n", e.what());
+    return 2;
+  }
+  const int domain = lease->info().domain;
+  const std::string& run_id = lease->info().run_id;
+  const std::vector<NodeCommand> commands = node_commands(s, domain, run_id, log_level);
   for (const auto& name : external) {
     const bool known = std::any_of(commands.begin(), commands.end(), [&](const NodeCommand& c) { return c.name == name; });
     if (!known) {
@@ -160,10 +201,10 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
       return 2;
     }
   }
-  if (out.empty()) out = (fs::path(supervisor::project_root()) / "results" / (s.name + "-" + timestamp())).string();
   fs::create_directories(fs::path(out) / "logs");
-  std::printf("hil run: %s (%s, %s, %s) -> %s\n", s.name.c_str(), s.robot.c_str(), s.controllers.front().law.c_str(),
-              s.timing.c_str(), out.c_str());
+  std::ofstream(fs::path(out) / supervisor::kRunFile) << supervisor::to_json(lease->info());
+  std::printf("hil run: %s (%s, %s, %s) on DDS domain %d -> %s\n", s.name.c_str(), s.robot.c_str(),
+              s.controllers.front().law.c_str(), s.timing.c_str(), domain, out.c_str());
 
   std::vector<Child> children;
   for (const auto& c : commands) {
@@ -186,8 +227,9 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
   std::fflush(stdout);
   std::vector<std::string> sup_argv{node_binary("supervisor"), "--scenario", s.file, "--out", out};
   {
-    const std::vector<std::string> c{"--dds", s.supervisor_dds, "--domain", std::to_string(domain), "--name",
-                                     "supervisor", "--log-level", log_level};
+    const std::vector<std::string> c{"--dds",       s.supervisor_dds, "--domain", std::to_string(domain),
+                                     "--name",      "supervisor",     "--log-level", log_level,
+                                     "--run-id",    run_id};
     sup_argv.insert(sup_argv.end(), c.begin(), c.end());
     if (!external.empty()) sup_argv.insert(sup_argv.end(), {"--discovery-timeout", fmt_double(wait_external_s)});
   }
@@ -266,10 +308,39 @@ int run(const std::string& scenario_path, std::string out, int domain, const std
   return status == 0 ? 0 : 1;
 }
 
+// `hil ps`: the runs going on this machine.
+int ps() {
+  const auto runs = supervisor::running_runs();
+  if (runs.empty()) {
+    std::printf("no HIL run is going on this machine\n");
+    return 0;
+  }
+  std::printf("%-6s %-32s %-8s %-19s %-34s %s\n", "domain", "name", "pid", "started", "scenario", "results");
+  for (const auto& r : runs) {
+    const bool launcher_alive = r.pid > 0 && (::kill(static_cast<pid_t>(r.pid), 0) == 0 || errno == EPERM);
+    std::printf("%-6d %-32s %-8ld %-19s %-34s %s%s\n", r.domain, r.name.empty() ? "(starting)" : r.name.c_str(), r.pid,
+                r.started.c_str(), fs::path(r.scenario).filename().c_str(), r.out.c_str(),
+                launcher_alive || r.name.empty() ? "" : "  (launcher gone; its processes still hold the domain)");
+  }
+  return 0;
+}
+
+// The domain a tool acts on: --domain when given, else that of the run named (or the only one).
+struct ToolTarget {
+  int domain;
+  std::string description;
+};
+ToolTarget tool_target(const std::string& run_arg, std::optional<int> explicit_domain) {
+  if (explicit_domain) return {*explicit_domain, "domain " + std::to_string(*explicit_domain)};
+  const auto r = supervisor::find_run(run_arg);
+  return {r.domain, "run " + r.name + " (domain " + std::to_string(r.domain) + ")"};
+}
+
 // A short-lived participant that tells the running supervisor to do something, and waits until
 // the supervisor's status says it was done (run control is volatile: it repeats the request
 // until then; the supervisor acts on each id once).
-int tool_send(const std::string& vendor, int domain, wire::RunControl rc) {
+int tool_send(const std::string& vendor, const ToolTarget& target, wire::RunControl rc) {
+  const int domain = target.domain;
   dds::NodeOptions o;
   o.vendor = vendor;
   o.domain_id = domain;
@@ -295,21 +366,22 @@ int tool_send(const std::string& vendor, int domain, wire::RunControl rc) {
     if (supervisor_seen) w->write(rc);
     status->wait(200ms);
   }
-  std::fprintf(stderr, "hil: %s on domain %d\n",
+  std::fprintf(stderr, "hil: %s (%s)\n",
                supervisor_seen ? "the supervisor did not confirm the request within 15 s"
-                               : "no running HIL run (no supervisor) found",
-               domain);
+                               : "no supervisor answered",
+               target.description.c_str());
   return 1;
 }
 
-int inject(const std::string& vendor, int domain, const std::vector<double>& force, const std::vector<double>& torque,
-           double duration) {
+int inject(const std::string& vendor, const ToolTarget& target, const std::vector<double>& force,
+           const std::vector<double>& torque, double duration) {
+  const int domain = target.domain;
   auto p = dds::Participant::create(dds::parse_vendor(vendor), {domain, "hil-tool"});
   auto w = p->create_writer(dds::topics::contact_wrench, dds::profiles::contact_wrench());
   const auto end = Clock::now() + 10s;
   while (w->status().matched_readers < 2 && Clock::now() < end) std::this_thread::sleep_for(20ms);  // plant + supervisor
   if (w->status().matched_readers == 0) {
-    std::fprintf(stderr, "hil inject: no running HIL run found on domain %d\n", domain);
+    std::fprintf(stderr, "hil inject: nothing takes contact wrenches (%s)\n", target.description.c_str());
     return 1;
   }
   wire::ContactWrench c;
@@ -323,7 +395,8 @@ int inject(const std::string& vendor, int domain, const std::vector<double>& for
   c.source = "inject";
   w->write(c);
   std::this_thread::sleep_for(500ms);
-  std::printf("hil inject: %.1f %.1f %.1f N for %.3f s sent\n", force[0], force[1], force[2], duration);
+  std::printf("hil inject: %.1f %.1f %.1f N for %.3f s sent to %s\n", force[0], force[1], force[2], duration,
+              target.description.c_str());
   return 0;
 }
 
@@ -353,7 +426,8 @@ int compare(const std::vector<std::string>& dirs) {
 }
 
 // Runs one of the papers' experiment sets and prints our figures beside the paper's.
-int reproduce(const std::string& set_name, const std::string& out_root, int domain, const std::string& log_level) {
+int reproduce(const std::string& set_name, const std::string& out_root, std::optional<int> pinned_domain,
+              const std::string& log_level) {
   const fs::path sets_file = fs::path(supervisor::project_root()) / "supervisor" / "scenarios" / "papers" / "sets.yaml";
   YAML::Node sets = YAML::LoadFile(sets_file.string());
   if (!sets[set_name]) {
@@ -377,7 +451,7 @@ int reproduce(const std::string& set_name, const std::string& out_root, int doma
   for (const auto& run_node : set["runs"]) {
     const std::string scenario = (sets_file.parent_path() / run_node["scenario"].as<std::string>()).string();
     const std::string out = (fs::path(root) / fs::path(scenario).stem()).string();
-    const int status = run(scenario, out, domain, log_level, {}, 0.0);
+    const int status = run(scenario, out, pinned_domain, log_level, {}, 0.0);
     nlohmann::json ours;
     if (std::ifstream in(fs::path(out) / "summary.json"); in) in >> ours;
     rows.push_back({fs::path(scenario).stem().string(), ours, run_node["paper"], status});
@@ -416,7 +490,9 @@ int main(int argc, char** argv) {
   int domain = dds::default_domain_id();
   std::string vendor = "fastdds";
   std::string log_level = "info";
-  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+  app.add_option("--domain", domain,
+                 "DDS domain id: pins a run's domain (else it gets a free one); for the tools, the run's domain")
+      ->check(CLI::Range(0, 232));
 
   std::string scenario, out;
   auto* run_cmd = app.add_subcommand("run", "run a scenario (default: " + supervisor::default_scenario_path() + ")");
@@ -438,14 +514,21 @@ int main(int argc, char** argv) {
   auto* node_cmd = app.add_subcommand(
       "node", "start one process of a run on this host: plant, planner, controller or supervisor, followed by its own "
               "options (ROLE --help lists them; `hil run --external` prints the whole line)");
+  std::string node_run;
+  node_cmd->add_option("--run", node_run,
+                       "join this run going on this machine (name or results folder): its domain and run id");
   node_cmd->add_option("role", role, "plant, planner, controller or supervisor")
       ->required()
       ->check(CLI::IsMember({"plant", "planner", "controller", "supervisor"}));
   node_cmd->prefix_command();
 
-  std::string to;
+  auto* ps_cmd = app.add_subcommand("ps", "list the runs going on this machine, with their DDS domains");
+
+  std::string to, run_arg;
+  const std::string run_help = "the run: its name or results folder (default: the only run going)";
   auto* swap_cmd = app.add_subcommand("swap", "hand the running plant to another controller");
   swap_cmd->add_option("--to", to, "law or controller name")->required();
+  swap_cmd->add_option("--run", run_arg, run_help);
   swap_cmd->add_option("--dds", vendor, "vendor of this tool")->capture_default_str();
 
   std::vector<double> force{0, 0, 0}, torque{0, 0, 0};
@@ -455,6 +538,7 @@ int main(int argc, char** argv) {
   inject_cmd->add_option("--torque", torque, "MX MY MZ (N·m)")->expected(3);
   inject_cmd->add_option("--duration", duration, "seconds of simulated time")->check(CLI::PositiveNumber);
   inject_cmd->add_option("--dds", vendor, "vendor of this tool")->capture_default_str();
+  inject_cmd->add_option("--run", run_arg, run_help);
 
   std::vector<std::string> dirs;
   auto* compare_cmd = app.add_subcommand("compare", "papers'-style table of several runs");
@@ -467,18 +551,29 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   dds::install_stop_handlers();
+  // A domain the user chose: on the command line or in the environment.
+  std::optional<int> pinned_domain;
+  if (app.get_option("--domain")->count() > 0 || std::getenv("HIL_DOMAIN_ID") != nullptr) pinned_domain = domain;
+  std::optional<int> explicit_domain;
+  if (app.get_option("--domain")->count() > 0) explicit_domain = domain;
   try {
     if (*run_cmd) {
-      return run(scenario.empty() ? supervisor::default_scenario_path() : scenario, out, domain, log_level, external,
-                 wait_external_s);
+      return run(scenario.empty() ? supervisor::default_scenario_path() : scenario, out, pinned_domain, log_level,
+                 external, wait_external_s);
     }
+    if (*ps_cmd) return ps();
     if (*node_cmd) {
       const std::string path = node_binary(role);
       std::vector<std::string> args{path};
       for (const auto& a : node_cmd->remaining()) args.push_back(a);
-      // An explicit --domain before `node` counts for the process too.
-      if (app.get_option("--domain")->count() > 0 &&
-          std::find(args.begin(), args.end(), "--domain") == args.end()) {
+      const bool has_domain = std::find(args.begin(), args.end(), "--domain") != args.end();
+      if (!node_run.empty()) {
+        const auto r = supervisor::find_run(node_run);
+        if (!has_domain) args.insert(args.end(), {"--domain", std::to_string(r.domain)});
+        if (std::find(args.begin(), args.end(), "--run-id") == args.end()) args.insert(args.end(), {"--run-id", r.run_id});
+        std::fprintf(stderr, "hil node: %s joins run %s on DDS domain %d\n", role.c_str(), r.name.c_str(), r.domain);
+      } else if (explicit_domain && !has_domain) {
+        // An explicit --domain before `node` counts for the process too.
         args.insert(args.end(), {"--domain", std::to_string(domain)});
       }
       std::vector<char*> argv;
@@ -494,11 +589,14 @@ int main(int argc, char** argv) {
       rc.command = wire::RunCommandKind::swap;
       rc.target = "supervisor";
       rc.argument = to;
-      return tool_send(vendor, domain, rc);
+      return tool_send(vendor, tool_target(run_arg, explicit_domain), rc);
     }
-    if (*inject_cmd) return inject(vendor, domain, force, torque, duration);
+    if (*inject_cmd) return inject(vendor, tool_target(run_arg, explicit_domain), force, torque, duration);
     if (*compare_cmd) return compare(dirs);
-    if (*reproduce_cmd) return reproduce(set_name, set_out, domain, log_level);
+    if (*reproduce_cmd) return reproduce(set_name, set_out, pinned_domain, log_level);
+  } catch (const supervisor::RunError& e) {
+    std::fprintf(stderr, "hil: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil: %s\n", e.what());
     return 2;

@@ -277,6 +277,10 @@ Scenario load_scenario(const std::string& path) {
   if (s.duration_s) m.require_positive("duration_s", *s.duration_s);
   m.read("step_timeout_s", s.step_timeout_s, "a duration (s)");
   m.require_positive("step_timeout_s", s.step_timeout_s);
+  m.read_optional("domain", s.domain, "a DDS domain id (an integer)");
+  if (s.domain && (*s.domain < 0 || *s.domain > 232)) {
+    m.fail_at(root["domain"], "domain", "a DDS domain id from 0 to 232 (got " + std::to_string(*s.domain) + ")");
+  }
   if (const YAML::Node vendors = m.get("vendors")) {
     Mapping v(vendors, path, "vendors");
     v.read_choice("plant", s.plant_dds, kVendors);

@@ -5,6 +5,7 @@
 #include "hil/dds/node.hpp"
 #include "hil/supervisor/metrics.hpp"
 #include "hil/supervisor/milling.hpp"
+#include "hil/supervisor/record.hpp"
 #include "hil/supervisor/scenario.hpp"
 #include "hil/planner/gcode.hpp"
 
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -62,6 +64,13 @@ struct EventRecord {
   std::string what;
 };
 
+// A node on the run's domain that is not of this run: another run's (its run id differs) or a
+// process started by hand under a name the scenario does not have.
+struct ForeignRecord {
+  wire::NodeStatus first;
+  double seen_at_sim_time = 0;
+};
+
 // Desired samples by global index, kept only as long as the plant may still reach them.
 class DesiredBuffer {
  public:
@@ -103,19 +112,6 @@ class DesiredBuffer {
   bool last_seen_ = false;
   std::uint64_t total_ = 0;
 };
-
-std::string state_name(wire::NodeState s) {
-  switch (s) {
-    case wire::NodeState::starting: return "starting";
-    case wire::NodeState::ready: return "ready";
-    case wire::NodeState::running: return "running";
-    case wire::NodeState::standby: return "standby";
-    case wire::NodeState::safe_stop: return "safe_stop";
-    case wire::NodeState::done: return "done";
-    case wire::NodeState::failed: return "failed";
-  }
-  return "?";
-}
 
 class Supervisor {
  public:
@@ -202,7 +198,7 @@ class Supervisor {
         }
         if (s != wire::NodeState::ready && s != wire::NodeState::running && s != wire::NodeState::standby &&
             s != wire::NodeState::done) {
-          missing.push_back(name + " (" + state_name(s) + ")");
+          missing.push_back(name + " (" + dds::state_name(s) + ")");
         }
       }
       // Joint states are volatile: a controller whose reader has not matched the plant's writer
@@ -422,7 +418,9 @@ class Supervisor {
     r.to = name;
     r.requested = requested;
     swaps_.push_back(r);
-    events_.push_back({sim_time_, "swap to " + name + " (strength " + std::to_string(strengths_[name]) + ")"});
+    // A requested swap happens when the request arrives (wall clock); a scheduled one at its step.
+    (requested ? observed_events_ : events_)
+        .push_back({sim_time_, "swap to " + name + " (strength " + std::to_string(strengths_[name]) + ")"});
     spdlog::info("t={:.3f} s: swap {} -> {}", sim_time_, owner_, name);
   }
 
@@ -468,7 +466,7 @@ class Supervisor {
       for (const auto& [name, rec] : nodes_) {
         if (rec.last.state == wire::NodeState::failed && !reported_failures_.count(name)) {
           reported_failures_.insert(name);
-          events_.push_back({sim_time_, name + " failed: " + rec.last.message});
+          observed_events_.push_back({sim_time_, name + " failed: " + rec.last.message});
           spdlog::warn("{} failed: {}", name, rec.last.message);
         }
       }
@@ -491,12 +489,36 @@ class Supervisor {
     std::fflush(stdout);
   }
 
+  // Ours: the same run id, or no run id and a name this run expects (a process started by hand in
+  // node mode). Another run's nodes carry their own run id, whatever their names.
+  bool of_this_run(const wire::NodeStatus& s) const {
+    if (!s.run_id.empty()) return s.run_id == options_.node.run_id;
+    if (s.node == node_.name()) return true;
+    return std::find(options_.expect.begin(), options_.expect.end(), s.node) != options_.expect.end();
+  }
+
+  void note_foreign(const wire::NodeStatus& s) {
+    const std::string key = s.run_id + "/" + s.node;
+    if (foreign_.count(key)) return;
+    foreign_[key] = {s, sim_time_};
+    const std::string who = "node '" + s.node + "' (" + std::string(dds::role_name(s.role)) + ", " + s.vendor + ", " +
+                            (s.run_id.empty() ? std::string("no run id") : "run " + s.run_id) + ")";
+    spdlog::warn("a participant of another run is on domain {}: {}; it is left out of this run's record",
+                 options_.node.domain_id, who);
+    observed_events_.push_back({sim_time_, "foreign participant on the domain: " + who});
+  }
+
   void poll_status() {
     wire::NodeStatus s;
     while (status_reader_->take(s)) {
+      if (!of_this_run(s)) {
+        note_foreign(s);
+        continue;
+      }
       auto& rec = nodes_[s.node];
       if (rec.last.state != s.state && !rec.last.node.empty()) {
-        events_.push_back({sim_time_, s.node + " " + state_name(rec.last.state) + " -> " + state_name(s.state)});
+        observed_events_.push_back(
+            {sim_time_, s.node + " " + dds::state_name(rec.last.state) + " -> " + dds::state_name(s.state)});
       }
       rec.last = s;
       rec.seen = Clock::now();
@@ -520,7 +542,6 @@ class Supervisor {
     wire::TorqueCommand c;
     while (command_reader_->take(c)) {
       if (c.answers_sequence == wire::kAnswersNothing) continue;
-      last_command_ = c;
       laws_[c.controller_id] = c.law;
     }
   }
@@ -551,7 +572,7 @@ class Supervisor {
     while (injected_reader_->take(w)) {
       if (w.source == "inject") {
         injected_.push_back(w);
-        events_.push_back({sim_time_, "wrench injected: id " + std::to_string(w.id)});
+        observed_events_.push_back({sim_time_, "wrench injected: id " + std::to_string(w.id)});
       }
     }
   }
@@ -651,9 +672,10 @@ class Supervisor {
     for (Eigen::Index i = 0; i < t.applied_command.size(); ++i) csv_ << "," << t.applied_command[i];
     for (int i = 0; i < 6; ++i) csv_ << "," << t.contact_wrench[i];
     csv_ << "," << t.command_latency_us << "," << t.flags;
+    // The internals of the law whose command this step applied (the plant says which).
     for (int i = 0; i < wire::kMaxDiagnostics; ++i) {
       csv_ << ",";
-      if (last_command_ && i < last_command_->diagnostics.size()) csv_ << last_command_->diagnostics[i];
+      if (i < t.applied_diagnostics.size()) csv_ << t.applied_diagnostics[i];
     }
     csv_ << "\n";
   }
@@ -668,6 +690,8 @@ class Supervisor {
 
     json summary;
     summary["scenario"] = scenario_.file;
+    summary["run_id"] = options_.node.run_id;
+    summary["domain"] = options_.node.domain_id;
     summary["robot"] = scenario_.robot;
     summary["program"] = scenario_.program;
     summary["feed_mm_min"] = scenario_.feed_mm_min ? json(*scenario_.feed_mm_min) : json(nullptr);
@@ -703,7 +727,7 @@ class Supervisor {
         rejected += rec.last.rejected_commands;
         late += rec.last.late_commands;
       }
-      nodes[name] = {{"state", state_name(rec.last.state)},
+      nodes[name] = {{"state", dds::state_name(rec.last.state)},
                      {"vendor", rec.last.vendor},
                      {"offered_deadline_missed", rec.last.offered_deadline_missed},
                      {"requested_deadline_missed", rec.last.requested_deadline_missed},
@@ -735,9 +759,27 @@ class Supervisor {
     summary["saturation_count"] = saturation_count_;
     summary["milling_segments"] = milling_segments_;
     summary["injected_wrenches"] = injected_.size();
-    json events = json::array();
-    for (const auto& e : events_) events.push_back({{"time_s", e.time}, {"event", e.what}});
-    summary["events"] = events;
+    const auto event_list = [](const std::vector<EventRecord>& list) {
+      json out = json::array();
+      for (const auto& e : list) out.push_back({{"time_s", e.time}, {"event", e.what}});
+      return out;
+    };
+    summary["events"] = event_list(events_);
+    summary["observed_events"] = event_list(observed_events_);
+    json foreign = json::array();
+    for (const auto& [key, f] : foreign_) {
+      foreign.push_back({{"node", f.first.node},
+                         {"role", dds::role_name(f.first.role)},
+                         {"vendor", f.first.vendor},
+                         {"run_id", f.first.run_id},
+                         {"state", dds::state_name(f.first.state)},
+                         {"seen_at_sim_time_s", f.seen_at_sim_time}});
+    }
+    summary["foreign_participants"] = foreign;
+    summary["wall_clock_keys"] = json::array();
+    for (const auto k : supervisor::kWallClockSummaryKeys) summary["wall_clock_keys"].push_back(std::string(k));
+    summary["wall_clock_csv_columns"] = json::array();
+    for (const auto c : supervisor::kWallClockCsvColumns) summary["wall_clock_csv_columns"].push_back(std::string(c));
     const bool finite = std::isfinite(metrics_.rmse_cartesian()) && std::isfinite(metrics_.rmse_joint());
     const bool ok = completed && finite && safe_stops_ == 0 && failure_.empty() && metrics_.samples() > 0;
     summary["ok"] = ok;
@@ -792,10 +834,11 @@ class Supervisor {
   std::vector<SwapRecord> swaps_;
   std::size_t next_scheduled_swap_ = 0;
   std::uint64_t truths_without_desired_ = 0;  // not in the metrics: reported
-  std::vector<EventRecord> events_;
+  std::vector<EventRecord> events_;           // from the plant's record: the same on every lockstep run
+  std::vector<EventRecord> observed_events_;  // as the wall clock brought them: node states, requests
+  std::map<std::string, ForeignRecord> foreign_;
   std::vector<double> latency_us_;
   std::deque<std::pair<double, double>> recent_errors_;  // (time, Cartesian error) of the last swap window
-  std::optional<wire::TorqueCommand> last_command_;
   wire::ActuatorValues previous_command_;
   std::ofstream csv_;
   bool csv_header_ = false;

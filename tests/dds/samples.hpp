@@ -53,6 +53,7 @@ inline void make(wire::PlantTruth& s, std::uint64_t seed, int k) {
   s.command_latency_us = value(seed, k, 31);
   s.applied_owner = text(wire::kNameLength, seed, k + 2);
   s.flags = static_cast<std::uint32_t>(k);
+  fill(s.applied_diagnostics, k == 0 ? wire::kMaxDiagnostics : 5, seed, k, 32);
 }
 inline void make(wire::TorqueCommand& s, std::uint64_t seed, int k) {
   s.answers_sequence = seed * 7 + static_cast<std::uint64_t>(k);
@@ -116,6 +117,7 @@ inline void make(wire::NodeStatus& s, std::uint64_t seed, int k) {
   s.matched_writers = 6U + static_cast<std::uint32_t>(k);
   s.matched_readers = 7U + static_cast<std::uint32_t>(k);
   s.message = text(wire::kMessageLength, seed, k);
+  s.run_id = text(k == 0 ? wire::kRunIdLength : 20, seed, k + 3);
 }
 
 // Field-by-field comparison: empty when equal, else "field: expected X, got Y".
@@ -164,7 +166,7 @@ inline std::string diff(const wire::JointState& e, const wire::JointState& g) {
 inline std::string diff(const wire::PlantTruth& e, const wire::PlantTruth& g) {
   return Diff() HIL_F(sequence_number) HIL_F(sim_time) HIL_F(pose) HIL_F(pose_velocity) HIL_F(pose_acceleration)
       HIL_F(joint_positions) HIL_F(joint_velocities) HIL_F(applied_command) HIL_F(contact_wrench)
-          HIL_F(command_latency_us) HIL_F(applied_owner) HIL_F(flags)
+          HIL_F(command_latency_us) HIL_F(applied_owner) HIL_F(flags) HIL_F(applied_diagnostics)
           .str();
 }
 inline std::string diff(const wire::TorqueCommand& e, const wire::TorqueCommand& g) {
@@ -194,7 +196,7 @@ inline std::string diff(const wire::RunControl& e, const wire::RunControl& g) {
 inline std::string diff(const wire::NodeStatus& e, const wire::NodeStatus& g) {
   return Diff() HIL_F(node) HIL_F(role) HIL_F(state) HIL_F(vendor) HIL_F(sim_time) HIL_F(samples)
       HIL_F(offered_deadline_missed) HIL_F(requested_deadline_missed) HIL_F(rejected_commands) HIL_F(late_commands)
-          HIL_F(saturated_commands) HIL_F(matched_writers) HIL_F(matched_readers) HIL_F(message).str();
+          HIL_F(saturated_commands) HIL_F(matched_writers) HIL_F(matched_readers) HIL_F(message) HIL_F(run_id).str();
 }
 #undef HIL_F
 

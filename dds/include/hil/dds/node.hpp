@@ -31,9 +31,14 @@ struct NodeOptions {
   int domain_id = default_domain_id();
   std::string name;
   std::string log_level = "info";
+  std::string run_id;  // the launcher's name for the run; goes out in every NodeStatus
 };
 
-// Adds --dds, --domain, --name and --log-level to a command line.
+// Lower-case names of node states and roles, for logs, events and summaries.
+[[nodiscard]] const char* state_name(wire::NodeState state);
+[[nodiscard]] const char* role_name(wire::NodeRole role);
+
+// Adds --dds, --domain, --name, --log-level and --run-id to a command line.
 void add_node_options(CLI::App& app, NodeOptions& options, const std::string& default_name);
 
 // spdlog at the requested level, with the node's name in every line, on stderr.

@@ -32,6 +32,7 @@ inline constexpr std::size_t kVendorLength = 16;
 inline constexpr std::size_t kPlanIdLength = 64;
 inline constexpr std::size_t kArgumentLength = 512;
 inline constexpr std::size_t kMessageLength = 256;
+inline constexpr std::size_t kRunIdLength = 64;
 
 // JointState.flags / PlantTruth.flags (IDL FLAG_*).
 inline constexpr std::uint32_t kFlagSafeStop = 1;
@@ -75,6 +76,9 @@ struct PlantTruth {
   double command_latency_us = 0.0;
   std::string applied_owner;
   std::uint32_t flags = 0;
+  // The diagnostics of the command applied over the step that led here (held with it), so the
+  // record of a law's internals belongs to the step, not to whichever command a reader saw last.
+  DiagnosticValues applied_diagnostics;
 };
 
 struct TorqueCommand {
@@ -154,6 +158,7 @@ struct NodeStatus {
   std::uint32_t matched_writers = 0;
   std::uint32_t matched_readers = 0;
   std::string message;
+  std::string run_id;  // set by the launcher (--run-id): a node of another run is told apart by it
   bool operator==(const NodeStatus&) const = default;
 };
 

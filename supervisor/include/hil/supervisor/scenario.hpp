@@ -62,6 +62,7 @@ struct Scenario {
   double settle_s = 0.5;         // simulated time after the plan ends
   std::optional<double> duration_s;  // overrides plan duration + settle
   double step_timeout_s = 2.0;   // lockstep: an answer later than this is a fault
+  std::optional<int> domain;     // pins the run's DDS domain; else the launcher gives a free one
   std::string plant_dds = "fastdds";
   std::string planner_dds = "fastdds";
   std::string supervisor_dds = "fastdds";
