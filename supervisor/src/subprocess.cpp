@@ -148,6 +148,10 @@ std::optional<int> Subprocess::wait(std::chrono::milliseconds timeout) {
     // Keep draining stdout so a chatty child cannot block on a full pipe.
     if (!fill_buffer(std::chrono::milliseconds(5))) std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
+  // What it wrote just before exiting is still in the pipe. Bounded: a process it left behind
+  // may hold the pipe open.
+  while (fill_buffer(std::chrono::milliseconds(50))) {
+  }
   return status_;
 }
 

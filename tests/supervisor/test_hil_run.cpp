@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <algorithm>
 #include <fstream>
+#include <memory>
+#include <set>
 #include <thread>
 
 namespace hil::test {
@@ -61,21 +63,101 @@ double peak_error(const fs::path& out, int coordinate, double from, double to) {
   return peak;
 }
 
-// Each run gets its own DDS domain so that tests running side by side never meet.
-RunResult hil_run(const std::string& scenario, int domain, const std::string& tag,
-            const std::function<void(supervisor::Subprocess&)>& during = {}) {
-  const fs::path out = fs::temp_directory_path() / ("hil-e2e-" + tag + "-" + std::to_string(::getpid()));
-  fs::remove_all(out);
-  supervisor::Subprocess launcher({HIL_LAUNCH, "--domain", std::to_string(domain), "run",
-                                   (kScenarios / scenario).string(), "--out", out.string(), "--log-level", "warn"});
-  if (during) during(launcher);
+constexpr int kAnyDomain = -1;  // the launcher gives the run a free domain of its own
+
+struct StartedRun {
+  std::unique_ptr<supervisor::Subprocess> launcher;
+  fs::path out;
+};
+
+StartedRun start_run(const std::string& scenario, int domain, const std::string& tag) {
+  StartedRun s;
+  s.out = fs::temp_directory_path() / ("hil-e2e-" + tag + "-" + std::to_string(::getpid()));
+  fs::remove_all(s.out);
+  std::vector<std::string> argv{HIL_LAUNCH};
+  if (domain != kAnyDomain) argv.insert(argv.end(), {"--domain", std::to_string(domain)});
+  argv.insert(argv.end(), {"run", (kScenarios / scenario).string(), "--out", s.out.string(), "--log-level", "warn"});
+  s.launcher = std::make_unique<supervisor::Subprocess>(argv);
+  return s;
+}
+
+RunResult finish_run(StartedRun& s) {
   RunResult r;
-  r.status = launcher.wait(240s).value_or(-1);
-  r.output = launcher.transcript();
-  r.out = out;
-  std::ifstream in(out / "summary.json");
+  r.status = s.launcher->wait(300s).value_or(-1);
+  r.output = s.launcher->transcript();
+  r.out = s.out;
+  std::ifstream in(s.out / "summary.json");
   if (in) in >> r.summary;
   return r;
+}
+
+// Tests that pin a domain use their own (tests/CMakeLists.txt), so that tests side by side never meet.
+RunResult hil_run(const std::string& scenario, int domain, const std::string& tag,
+            const std::function<void(supervisor::Subprocess&)>& during = {}) {
+  StartedRun s = start_run(scenario, domain, tag);
+  if (during) during(*s.launcher);
+  return finish_run(s);
+}
+
+// The summary without what the wall clock decides (the keys the supervisor names, which must be
+// exactly these: a key moved into that list would hide a difference from this test).
+json deterministic_part(json summary) {
+  const std::set<std::string> wall_clock{"wall_time_s", "latency_us", "deadline_misses", "nodes",
+                                         "observed_events", "foreign_participants", "run_id", "domain"};
+  EXPECT_EQ(summary["wall_clock_keys"].get<std::set<std::string>>(), wall_clock);
+  for (const auto& k : wall_clock) summary.erase(k);
+  return summary;
+}
+
+// signals.csv as lines, without the wall-clock columns (latency_us only, as the summary says).
+std::vector<std::string> deterministic_record(const RunResult& r) {
+  EXPECT_EQ(r.summary["wall_clock_csv_columns"], json::array({"latency_us"}));
+  std::ifstream in(r.out / "signals.csv");
+  std::vector<std::string> lines;
+  std::size_t latency_column = std::string::npos;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> f;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+      b = line.find(',', a);
+      if (b == std::string::npos) b = line.size();
+      f.push_back(line.substr(a, b - a));
+    }
+    if (lines.empty()) latency_column = static_cast<std::size_t>(std::find(f.begin(), f.end(), "latency_us") - f.begin());
+    std::string kept;
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      if (i != latency_column) kept.append(f[i]).append(",");
+    }
+    lines.push_back(kept);
+  }
+  EXPECT_LT(latency_column, lines.empty() ? 0 : lines.size());
+  return lines;
+}
+
+// The first line where two records differ, or "" when they are equal.
+std::string record_difference(const std::vector<std::string>& a, const std::vector<std::string>& b) {
+  if (a.size() != b.size()) return "rows: " + std::to_string(a.size()) + " vs " + std::to_string(b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i] != b[i]) return "line " + std::to_string(i + 1) + ":\n  " + a[i] + "\n  " + b[i];
+  }
+  return "";
+}
+
+// Rows whose diagnostics columns hold the applied law's internals (diag0 not empty).
+std::size_t rows_with_diagnostics(const fs::path& out) {
+  std::ifstream in(out / "signals.csv");
+  std::string line;
+  std::getline(in, line);
+  const std::size_t diag0 = static_cast<std::size_t>(std::count(line.begin(), line.begin() + static_cast<long>(line.find("diag0")), ','));
+  std::size_t n = 0;
+  while (std::getline(in, line)) {
+    std::size_t commas = 0, pos = 0;
+    while (commas < diag0 && (pos = line.find(',', pos)) != std::string::npos) {
+      ++commas;
+      ++pos;
+    }
+    if (pos < line.size() && line[pos] != ',') ++n;
+  }
+  return n;
 }
 
 void expect_sane(const RunResult& r, double max_rmse_m) {
@@ -170,19 +252,52 @@ TEST(HilRun, KilledControllerMakesThePlantBrakeToASafeStop) {
   EXPECT_GE(r.summary["safe_stops"].get<int>(), 1) << r.output;
 }
 
-// `hil swap` and `hil inject` act on a running run from another terminal, through DDS.
+// `hil swap` and `hil inject` act on a running run from another terminal, through DDS, finding it
+// by its name and by its results folder; while it runs, its pinned domain is refused to a second
+// run (naming the first), `hil ps` lists it, and a node of another run on its domain is named in
+// its summary and left out of its record.
 TEST(HilRun, SwapAndInjectFromAnotherTerminal) {
   const int domain = 58;
+  const std::string name = "hil-e2e-tools-" + std::to_string(::getpid());
+  const std::string run_id_prefix = name + ".";
+  std::unique_ptr<supervisor::Subprocess> stranger;
   const RunResult r = hil_run("spider4-tools.yaml", domain, "tools", [&](supervisor::Subprocess& launcher) {
     ASSERT_TRUE(launcher.wait_for_line("progress", 120s)) << launcher.transcript();
-    supervisor::Subprocess swap({HIL_LAUNCH, "--domain", std::to_string(domain), "swap", "--to", "rise_ff_ag"});
+    const fs::path second_out = fs::temp_directory_path() / ("hil-e2e-second-" + std::to_string(::getpid()));
+    fs::remove_all(second_out);
+    supervisor::Subprocess second({"/bin/sh", "-c",
+                                   std::string(HIL_LAUNCH) + " --domain " + std::to_string(domain) + " run " +
+                                       (kScenarios / "spider4-short.yaml").string() + " --out " + second_out.string() +
+                                       " 2>&1"});
+    EXPECT_EQ(second.wait(30s).value_or(-1), 2) << second.transcript();
+    EXPECT_NE(second.transcript().find("DDS domain 58 is in use by run '" + name + "'"), std::string::npos)
+        << second.transcript();
+    EXPECT_FALSE(fs::exists(second_out)) << "a refused run left a results folder";
+
+    supervisor::Subprocess ps({HIL_LAUNCH, "ps"});
+    ps.wait(30s);
+    EXPECT_NE(ps.transcript().find("58     " + name), std::string::npos) << ps.transcript();
+
+    stranger = std::make_unique<supervisor::Subprocess>(std::vector<std::string>{
+        HIL_CONTROLLER, "--robot", "spider4", "--law", "pid", "--name", "ctl-stranger", "--strength", "1", "--domain",
+        std::to_string(domain), "--run-id", "another-run.1", "--log-level", "warn"});
+
+    supervisor::Subprocess swap({HIL_LAUNCH, "swap", "--run", name, "--to", "rise_ff_ag"});
     EXPECT_EQ(swap.wait(30s).value_or(-1), 0) << swap.transcript();
-    supervisor::Subprocess inject({HIL_LAUNCH, "--domain", std::to_string(domain), "inject", "--force", "0", "0",
-                                   "300", "--duration", "0.2", "--dds", "cyclonedds"});
+    supervisor::Subprocess inject({HIL_LAUNCH, "inject", "--run", (fs::temp_directory_path() / name).string(),
+                                   "--force", "0", "0", "300", "--duration", "0.2", "--dds", "cyclonedds"});
     EXPECT_EQ(inject.wait(30s).value_or(-1), 0) << inject.transcript();
+    EXPECT_NE(inject.transcript().find("(domain 58)"), std::string::npos) << inject.transcript();
   });
+  if (stranger) stranger->signal(SIGKILL);
   EXPECT_EQ(r.status, 0) << r.output;
   ASSERT_FALSE(r.summary.is_null()) << r.output;
+  EXPECT_EQ(r.summary["domain"], domain);
+  EXPECT_EQ(r.summary["run_id"].get<std::string>().rfind(run_id_prefix, 0), 0U) << r.summary["run_id"];
+  ASSERT_EQ(r.summary["foreign_participants"].size(), 1U) << r.summary.dump(1);
+  EXPECT_EQ(r.summary["foreign_participants"][0]["node"], "ctl-stranger");
+  EXPECT_EQ(r.summary["foreign_participants"][0]["run_id"], "another-run.1");
+  EXPECT_FALSE(r.summary["nodes"].contains("ctl-stranger"));
   ASSERT_EQ(r.summary["swaps"].size(), 1U) << r.summary.dump(1);
   EXPECT_TRUE(r.summary["swaps"][0]["requested"].get<bool>());
   EXPECT_EQ(r.summary["swaps"][0]["to"], "ctl-rise");
@@ -192,6 +307,53 @@ TEST(HilRun, SwapAndInjectFromAnotherTerminal) {
     if (e["event"].get<std::string>().find("owner ctl-pid -> ctl-rise") != std::string::npos) owner_changed = true;
   }
   EXPECT_TRUE(owner_changed) << r.summary["events"].dump(1);
+}
+
+// Runs started side by side each get a domain of their own and give exactly the numbers of a
+// run alone: the same summary and the same record (apart from what the wall clock decides), with
+// a scheduled swap between two laws on two vendors and the diagnostics of the law that was applied.
+TEST(HilRun, ThreeRunsAtOnceGiveTheNumbersOfALoneRun) {
+  StartedRun lone_start = start_run("spider4-swap.yaml", kAnyDomain, "lone");
+  const RunResult lone = finish_run(lone_start);
+  ASSERT_EQ(lone.status, 0) << lone.output;
+  std::vector<StartedRun> started;
+  for (const char* tag : {"side-a", "side-b", "side-c"}) started.push_back(start_run("spider4-swap.yaml", kAnyDomain, tag));
+  // While they run, `hil ps` lists all three (each holds its domain from before its processes start).
+  for (auto& s : started) ASSERT_TRUE(s.launcher->wait_for_line("on DDS domain", 60s)) << s.launcher->transcript();
+  supervisor::Subprocess ps({HIL_LAUNCH, "ps"});
+  ps.wait(30s);
+  for (auto& s : started) EXPECT_NE(ps.transcript().find(s.out.filename().string()), std::string::npos) << ps.transcript();
+  std::vector<RunResult> side;
+  for (auto& s : started) side.push_back(finish_run(s));
+  std::set<int> domains;
+  const json expected = deterministic_part(lone.summary);
+  const auto expected_record = deterministic_record(lone);
+  for (const auto& r : side) {
+    ASSERT_EQ(r.status, 0) << r.output;
+    domains.insert(r.summary["domain"].get<int>());
+    EXPECT_EQ(deterministic_part(r.summary), expected) << r.summary.dump(1);
+    EXPECT_EQ(record_difference(expected_record, deterministic_record(r)), "") << r.out;
+    EXPECT_TRUE(r.summary["foreign_participants"].empty()) << r.summary.dump(1);
+  }
+  EXPECT_EQ(domains.size(), 3U);
+  ASSERT_EQ(lone.summary["swaps"].size(), 1U);
+  // Both laws' rows carry diagnostics: all but the first row (before any command was applied).
+  EXPECT_EQ(rows_with_diagnostics(lone.out) + 1, expected_record.size() - 1);
+}
+
+TEST(HilRun, TwoArrowRecordsWithASwapAreEqual) {
+  std::vector<StartedRun> started;
+  for (const char* tag : {"arrow-a", "arrow-b"}) started.push_back(start_run("arrow-swap.yaml", kAnyDomain, tag));
+  const RunResult a = finish_run(started[0]);
+  const RunResult b = finish_run(started[1]);
+  ASSERT_EQ(a.status, 0) << a.output;
+  ASSERT_EQ(b.status, 0) << b.output;
+  EXPECT_NE(a.summary["domain"], b.summary["domain"]);
+  EXPECT_EQ(deterministic_part(a.summary), deterministic_part(b.summary));
+  const auto record = deterministic_record(a);
+  EXPECT_EQ(record_difference(record, deterministic_record(b)), "");
+  ASSERT_EQ(a.summary["swaps"].size(), 1U);
+  EXPECT_EQ(rows_with_diagnostics(a.out) + 1, record.size() - 1);
 }
 
 TEST(HilRun, ScenarioErrorNamesTheKey) {
