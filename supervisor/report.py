@@ -153,6 +153,7 @@ def main(run_dir):
         f"- Result: **{'ok' if s.get('ok') else 'FAILED'}** {s.get('failure', '')}",
         f"- Robot: {robot}; program: `{s.get('program')}`; feed: {s.get('feed_mm_min') or 'as programmed'} mm/min",
         f"- Timing: {s.get('timing')}; seed {s.get('seed')}; vendors: {json.dumps(s.get('vendors'))}",
+        f"- Run id: `{s.get('run_id') or '-'}` on DDS domain {s.get('domain')}",
         "- Controllers: " + ", ".join(f"{c['name']} ({c['law']}, strength {c['strength']}, {c['dds']})"
                                       for c in s.get("controllers", [])),
         f"- Samples: {s.get('samples')} of {s.get('expected_samples')}; simulated {s.get('duration_s', 0):.3f} s "
@@ -199,6 +200,21 @@ def main(run_dir):
     if s.get("events"):
         lines += ["## Events", ""]
         for e in s["events"][:200]:
+            lines.append(f"- t = {e['time_s']:.4f} s: {e['event']}")
+        lines.append("")
+    if s.get("foreign_participants"):
+        lines += [f"## Participants of other runs on domain {s.get('domain')}", "",
+                  "Seen on this run's domain and left out of its record:", "",
+                  "| node | role | vendor | run id | first seen (simulated s) |", "|---|---|---|---|---|"]
+        for f in s["foreign_participants"]:
+            lines.append(f"| {f['node']} | {f['role']} | {f['vendor']} | {f['run_id'] or '(none)'} | "
+                         f"{f['seen_at_sim_time_s']:.3f} |")
+        lines.append("")
+    if s.get("observed_events"):
+        lines += ["## Observed as they happened", "",
+                  "Node states, requests from tools, strangers (times are where the run was when the "
+                  "supervisor saw them: they depend on the wall clock):", ""]
+        for e in s["observed_events"][:200]:
             lines.append(f"- t = {e['time_s']:.4f} s: {e['event']}")
         lines.append("")
     for title, png in plots:

@@ -796,6 +796,12 @@ class Supervisor {
                 static_cast<unsigned long long>(deadline_misses), static_cast<unsigned long long>(rejected),
                 static_cast<unsigned long long>(late), safe_stops_, static_cast<unsigned long long>(saturation_count_));
     std::printf("  command round trip p50 %.1f us, p99 %.1f us, max %.1f us\n", lat.p50, lat.p99, lat.max);
+    if (!foreign_.empty()) {
+      std::string names;
+      for (const auto& [key, f] : foreign_) names += (names.empty() ? "" : ", ") + key;
+      std::printf("  participants of other runs were on domain %d (run/node): %s\n", options_.node.domain_id,
+                  names.c_str());
+    }
     std::printf("  results in %s\n", options_.out.c_str());
     std::fflush(stdout);
     return ok ? 0 : 1;
