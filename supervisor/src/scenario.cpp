@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -35,6 +36,13 @@ class Mapping {
     if (at.Mark().line >= 0) os << ":" << at.Mark().line + 1;
     os << ": '" << key << "': expected " << expected;
     throw ScenarioError(os.str());
+  }
+
+  // Fails pointing at the key's value when the mapping has it, else at the mapping itself.
+  [[noreturn]] void fail_key(const std::string& key, const std::string& expected) const {
+    const YAML::Node v = node_[key];
+    if (v && v.Mark().line >= 0) fail_at(v, key_path(key), expected);
+    fail(key_path(key), expected);
   }
 
   std::string key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
@@ -113,6 +121,18 @@ class Mapping {
 
 const std::set<std::string> kVendors{"fastdds", "cyclonedds"};
 
+// The laws each robot has, in the order the controller lists them. The laws are defined in
+// controller/ (hil::controller::law_names in controller/src/factory.cpp, which make_law and
+// hil-controller's --law check use); hil_supervisor_core does not link the control laws, so this
+// is the reader's one copy of that list. A law added there must be added here.
+const std::map<std::string, std::vector<std::string>> kLaws{
+    {"arrow", {"pid", "pidff"}},
+    {"spider4", {"pid", "pid_ff", "rise", "rise_ff", "rise_ff_ag"}},
+};
+
+// Controller names travel in string<32> fields (idl/hil.idl: controller_id, applied_owner, ...).
+constexpr std::size_t kMaxNameLength = 32;
+
 std::string resolve(const std::string& p, const fs::path& base) {
   if (p.empty() || fs::path(p).is_absolute()) return p;
   if (fs::exists(base / p)) return fs::weakly_canonical(base / p).string();
@@ -146,21 +166,44 @@ void read_controllers(Mapping& m, Scenario& s) {
   const YAML::Node list = m.get("controllers");
   if (!list) return;
   if (!list.IsSequence() || list.size() == 0) m.fail_at(list, "controllers", "a non-empty list of controllers");
-  std::set<std::string> names;
+  const std::vector<std::string>& laws = kLaws.at(s.robot);
+  std::string law_list;
+  for (const auto& l : laws) law_list += (law_list.empty() ? "" : ", ") + l;
+  std::map<std::string, std::size_t> names;  // name -> index of the controller that has it
+  std::map<int, std::size_t> strengths;      // strength -> index
   for (std::size_t i = 0; i < list.size(); ++i) {
     Mapping c(list[i], m.file(), "controllers[" + std::to_string(i) + "]");
     ControllerSpec spec;
     c.read("law", spec.law, "a law name");
     if (spec.law.empty()) c.fail(c.key_path("law"), "a law name");
+    // A law the robot does not have would start the run and end it with the controller's exit 2.
+    if (std::find(laws.begin(), laws.end(), spec.law) == laws.end()) {
+      c.fail_key("law", "one of the laws of " + s.robot + ": " + law_list + " (got '" + spec.law + "')");
+    }
     spec.name = "ctl-" + spec.law;
     c.read("name", spec.name, "a node name");
-    c.read("strength", spec.strength, "an integer");
-    if (spec.strength < 0) c.fail_at(c.node()["strength"], c.key_path("strength"), "an integer >= 0");
+    c.read("strength", spec.strength, "a positive integer");
     c.read_choice("dds", spec.dds, kVendors);
     c.read("gains", spec.gains, "a gains file path");
     c.finish();
-    if (spec.name.size() > 32) c.fail(c.key_path("name"), "at most 32 characters");
-    if (!names.insert(spec.name).second) c.fail(c.key_path("name"), "a name no other controller has");
+    if (spec.name.empty()) c.fail_key("name", "a non-empty node name");
+    if (spec.name.size() > kMaxNameLength) {
+      c.fail_key("name", "a name of at most " + std::to_string(kMaxNameLength) + " characters (got " +
+                             std::to_string(spec.name.size()) + ": '" + spec.name + "')");
+    }
+    if (const auto [it, fresh] = names.emplace(spec.name, i); !fresh) {
+      c.fail_key("name", "a name no other controller has ('" + spec.name + "' is controllers[" +
+                             std::to_string(it->second) + "]'s)");
+    }
+    if (spec.strength <= 0) {
+      c.fail_key("strength", "a positive integer (got " + std::to_string(spec.strength) + ")");
+    }
+    // Exclusive ownership between equal strengths is decided by the middleware (by GUID), not by the user.
+    if (const auto [it, fresh] = strengths.emplace(spec.strength, i); !fresh) {
+      c.fail_key("strength", "a strength no other controller has (" + std::to_string(spec.strength) +
+                                 (c.node()["strength"] ? "" : ", the default,") + " is controllers[" +
+                                 std::to_string(it->second) + "]'s)");
+    }
     s.controllers.push_back(spec);
   }
 }
@@ -229,7 +272,11 @@ void read_swaps(Mapping& m, Scenario& s) {
     w.finish();
     const bool known = std::any_of(s.controllers.begin(), s.controllers.end(),
                                    [&](const ControllerSpec& c) { return c.name == sw.to; });
-    if (!known) w.fail(w.key_path("to"), "the name of one of the scenario's controllers (got '" + sw.to + "')");
+    if (!known) {
+      std::string list;
+      for (const auto& c : s.controllers) list += (list.empty() ? "" : ", ") + c.name;
+      w.fail_key("to", "the name of one of the scenario's controllers (" + list + "; got '" + sw.to + "')");
+    }
     if (!s.swaps.empty() && sw.at_s < s.swaps.back().at_s) {
       w.fail(w.key_path("at_s"), "a time not before the previous swap's (" + std::to_string(s.swaps.back().at_s) + " s)");
     }
@@ -262,7 +309,9 @@ Scenario load_scenario(const std::string& path) {
   const fs::path base = fs::path(path).parent_path();
   Mapping m(root, path, "");
   m.read("name", s.name, "a string");
-  m.read_choice("robot", s.robot, {"arrow", "spider4"});
+  std::set<std::string> robots;
+  for (const auto& [robot, laws] : kLaws) robots.insert(robot);
+  m.read_choice("robot", s.robot, robots);
   m.read("program", s.program, "a G-code file path");
   if (s.program.empty()) m.fail("program", "a G-code file path");
   s.program = resolve(s.program, base);

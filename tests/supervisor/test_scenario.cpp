@@ -39,15 +39,27 @@ std::string error_of(const std::string& text) {
   return "no error";
 }
 
-TEST(Scenario, ShippedScenariosLoad) {
-  const fs::path dir = fs::path(project_root()) / "supervisor" / "scenarios";
-  int n = 0;
-  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
-    if (entry.path().extension() != ".yaml" || entry.path().filename() == "sets.yaml") continue;
-    EXPECT_NO_THROW(load_scenario(entry.path().string())) << entry.path();
-    ++n;
+// Every scenario the project ships or its tests and deployment scripts run, so that a new check
+// in the reader cannot refuse one of them unnoticed.
+TEST(Scenario, AllShippedScenariosLoad) {
+  const fs::path root = project_root();
+  struct Folder {
+    fs::path dir;
+    int at_least;  // how many it holds today: a glob that finds none must not pass
+  };
+  const Folder folders[] = {{root / "supervisor" / "scenarios", 14},  // default.yaml and papers/
+                            {root / "tests" / "supervisor" / "scenarios", 7},
+                            {root / "tests" / "deploy", 3}};
+  for (const auto& [dir, at_least] : folders) {
+    int n = 0;
+    for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+      // papers/sets.yaml lists sets of scenarios; it is not one.
+      if (entry.path().extension() != ".yaml" || entry.path().filename() == "sets.yaml") continue;
+      EXPECT_NO_THROW(load_scenario(entry.path().string())) << entry.path();
+      ++n;
+    }
+    EXPECT_GE(n, at_least) << dir;
   }
-  EXPECT_GE(n, 14);
   const Scenario s = load_scenario(default_scenario_path());
   EXPECT_EQ(s.robot, "spider4");
   EXPECT_EQ(s.controllers.at(0).law, "rise_ff_ag");
@@ -116,6 +128,79 @@ TEST(Scenario, ErrorsNameFileLineAndKey) {
 
   e = error_of("robot: [spider4\n");
   EXPECT_NE(e.find("not valid YAML"), std::string::npos) << e;
+}
+
+// The refusals that used to let a run start and end with a controller's exit status. Each message
+// must name the file, the line of the offending value and the key path; `where` is "file:line: 'key'".
+void expect_refused(const std::string& text, const std::string& where, const std::string& also = "") {
+  const std::string e = error_of(text);
+  EXPECT_NE(e.find("bad.yaml:" + where), std::string::npos) << "wanted bad.yaml:" << where << "\n got: " << e;
+  if (!also.empty()) {
+    EXPECT_NE(e.find(also), std::string::npos) << "wanted " << also << "\n got: " << e;
+  }
+}
+
+const char* kHead = "robot: spider4\nprogram: planner/programs/spider4-milling.gcode\ncontrollers:\n";
+
+TEST(Scenario, RefusesALawTheRobotDoesNotHave) {
+  // ARROW has pid and pidff only; SPIDER4's laws are spelt pid_ff, not pidff.
+  expect_refused("robot: arrow\nprogram: planner/programs/arrow-pyramid.gcode\ncontrollers:\n"
+                 "  - {name: a, law: pidff, strength: 20}\n  - {name: b, law: rise, strength: 10}\n",
+                 "5: 'controllers[1].law'", "one of the laws of arrow: pid, pidff (got 'rise')");
+  expect_refused(std::string(kHead) + "  - name: a\n    law: pidff\n", "5: 'controllers[0].law'",
+                 "pid, pid_ff, rise, rise_ff, rise_ff_ag");
+  expect_refused(std::string(kHead) + "  - {law: rice}\n", "4: 'controllers[0].law'", "(got 'rice')");
+  // Every law each robot has is accepted.
+  for (const char* law : {"pid", "pid_ff", "rise", "rise_ff", "rise_ff_ag"}) {
+    EXPECT_NO_THROW(load_scenario(write_scenario("law.yaml", std::string(kHead) + "  - {law: " + law + "}\n"))) << law;
+  }
+  for (const char* law : {"pid", "pidff"}) {
+    EXPECT_NO_THROW(load_scenario(write_scenario(
+        "law.yaml", std::string("robot: arrow\nprogram: planner/programs/arrow-pyramid.gcode\ncontrollers:\n") +
+                        "  - {law: " + law + "}\n")))
+        << law;
+  }
+}
+
+TEST(Scenario, RefusesBadControllerNames) {
+  // Same name twice, given or defaulted (ctl-<law>).
+  expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: 20}\n  - {name: a, law: pid, strength: 10}\n",
+                 "5: 'controllers[1].name'", "'a' is controllers[0]'s");
+  expect_refused(std::string(kHead) + "  - {law: rise, strength: 20}\n  - {law: rise, strength: 10}\n",
+                 "5: 'controllers[1].name'", "'ctl-rise' is controllers[0]'s");
+  // Longer than the wire's string<32>; 32 is accepted.
+  expect_refused(std::string(kHead) + "  - {name: " + std::string(33, 'x') + ", law: rise}\n",
+                 "4: 'controllers[0].name'", "at most 32 characters");
+  EXPECT_NO_THROW(load_scenario(
+      write_scenario("name32.yaml", std::string(kHead) + "  - {name: " + std::string(32, 'x') + ", law: rise}\n")));
+  expect_refused(std::string(kHead) + "  - law: rise\n    name: \"\"\n", "5: 'controllers[0].name'", "non-empty");
+}
+
+TEST(Scenario, RefusesBadStrengths) {
+  expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: 0}\n", "4: 'controllers[0].strength'",
+                 "a positive integer");
+  expect_refused(std::string(kHead) + "  - law: rise\n    strength: -5\n", "5: 'controllers[0].strength'",
+                 "a positive integer");
+  expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: 2.5}\n", "4: 'controllers[0].strength'",
+                 "a positive integer");
+  expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: strong}\n", "4: 'controllers[0].strength'",
+                 "a positive integer");
+  // Equal strengths: which one owns the command topic would be the middleware's choice.
+  expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: 20}\n  - {name: b, law: pid, strength: 20}\n",
+                 "5: 'controllers[1].strength'", "20 is controllers[0]'s");
+  // Both left at the default strength (10) is the same mistake.
+  expect_refused(std::string(kHead) + "  - {name: a, law: rise}\n  - {name: b, law: pid}\n",
+                 "5: 'controllers[1].strength'", "10, the default, is controllers[0]'s");
+}
+
+TEST(Scenario, RefusesASwapToNoController) {
+  expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: 20}\n  - {name: b, law: pid, strength: 10}\n"
+                 "swaps:\n  - {at_s: 1.0, to: b}\n  - at_s: 2.0\n    to: c\n",
+                 "9: 'swaps[1].to'", "(a, b; got 'c')");
+  // A swap names a controller, not a law.
+  expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: 20}\n  - {name: b, law: pid, strength: 10}\n"
+                 "swaps: [{at_s: 1.0, to: pid}]\n",
+                 "6: 'swaps[0].to'", "got 'pid'");
 }
 
 }  // namespace

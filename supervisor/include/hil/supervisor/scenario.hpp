@@ -1,6 +1,11 @@
 #pragma once
 // A HIL run as its user writes it (YAML). Every key is checked: an unknown key or a bad value
-// is an error naming the file, the key path and what was expected.
+// is an error naming the file, the line, the key path and what was expected. Checked up front, so
+// that a run the processes would refuse never starts: each controller's law is one the robot has;
+// controller names are non-empty, at most 32 characters (the wire's bound) and unique; strengths
+// are positive and unique (exclusive ownership between equal strengths is the middleware's pick);
+// a swap names one of the scenario's controllers. Not checked here: that the program lies inside
+// the robot's workspace (that needs the planner and the robot models).
 
 #include <array>
 #include <optional>
@@ -16,9 +21,9 @@ class ScenarioError : public std::runtime_error {
 };
 
 struct ControllerSpec {
-  std::string name;        // node name on the wire
+  std::string name;        // node name on the wire: 1 to 32 characters, unique; default ctl-<law>
   std::string law;         // pid, pidff (ARROW); pid, pid_ff, rise, rise_ff, rise_ff_ag (SPIDER4)
-  int strength = 10;       // exclusive-ownership strength at start
+  int strength = 10;       // exclusive-ownership strength at start: > 0, unique among the controllers
   std::string dds = "fastdds";
   std::string gains;       // gains file; empty: the shipped controller/gains/<robot>/<law>.yaml
 };
