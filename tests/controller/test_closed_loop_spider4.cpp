@@ -38,7 +38,24 @@ std::unique_ptr<plant::PlantSimulator> Spider4Loop::sim;
 testing::ReferenceMotion Spider4Loop::motion;
 std::map<std::string, testing::LoopResult> Spider4Loop::results;
 
+// What each law gives on this motion, measured on 2026-12-16 (Release, x86-64; the same to the last
+// printed digit on two runs: in-process and deterministic). A law is held to twice its figure; a
+// figure below half of it is a failure too, since a loop that measured no error (or the reference
+// against itself) would otherwise pass. A change beyond either bound is to be explained, then
+// re-measured here.
+struct Measured {
+  double rmse_joint;   // rad
+  double final_error;  // rad
+};
+const std::map<std::string, Measured> kMeasured{
+    {"pid", {3.1974e-03, 1.116e-03}},        {"pid_ff", {6.8718e-04, 4.801e-04}},
+    {"rise", {9.6795e-05, 3.091e-05}},       {"rise_ff", {2.8642e-05, 2.708e-05}},
+    {"rise_ff_ag", {2.5068e-05, 2.610e-05}},
+};
+constexpr double kMargin = 2.0;
+
 TEST_F(Spider4Loop, EveryLawConvergesOnTheReferenceMotion) {
+  ASSERT_EQ(kMeasured.size(), law_names("spider4").size()) << "a law without a measured figure";
   for (const std::string& name : law_names("spider4")) {
     const auto law = make_law("spider4", name, "", *nominal);
     const testing::LoopResult r = testing::run_closed_loop(*sim, *law, *nominal, motion, 3.0, 0, 4);
@@ -47,8 +64,11 @@ TEST_F(Spider4Loop, EveryLawConvergesOnTheReferenceMotion) {
                 name.c_str(), r.rmse_joint, r.final_error, r.max_force_ratio, r.saturated_samples,
                 r.safe_stop ? "  SAFE STOP" : "");
     EXPECT_FALSE(r.safe_stop) << name;
-    EXPECT_LT(r.rmse_joint, 2e-2) << name;
-    EXPECT_LT(r.final_error, 2e-2) << name;
+    const Measured& m = kMeasured.at(name);
+    EXPECT_LT(r.rmse_joint, kMargin * m.rmse_joint) << name;
+    EXPECT_GT(r.rmse_joint, m.rmse_joint / kMargin) << name;
+    EXPECT_LT(r.final_error, kMargin * m.final_error) << name;
+    EXPECT_GT(r.final_error, m.final_error / kMargin) << name;
   }
   // The papers' ordering of tracking errors, on the simulated machine (same process: ctest runs
   // every test in its own).

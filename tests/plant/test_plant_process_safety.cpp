@@ -119,8 +119,12 @@ TEST(PlantProcess, SilentControllerBrakesToSafeStopAndRearmClearsIt) {
 
   // Not answering, the plant keeps stepping, braking to rest, without waiting for commands.
   answering = false;
-  const auto until = Clock::now() + 400ms;
+  ASSERT_FALSE(rec.truths.empty());
+  const std::uint64_t before_window = rec.truths.back().sequence_number;
+  const auto window_start = Clock::now();
+  const auto until = window_start + 400ms;
   answer_lockstep(side, *writer, "test-ctl", pd, steps, rec, hook, [&] { return Clock::now() > until; });
+  const double window_s = std::chrono::duration<double>(Clock::now() - window_start).count();
   std::uint64_t first_flagged = steps;
   for (const auto& t : rec.truths) {
     if (t.flags & wire::kFlagSafeStop) {
@@ -138,10 +142,20 @@ TEST(PlantProcess, SilentControllerBrakesToSafeStopAndRearmClearsIt) {
   ASSERT_FALSE(rec.truths.empty());
   const auto& braked = rec.truths.back();
   const std::uint64_t steps_in_stop = braked.sequence_number - first_flagged;
-  std::printf("safe stop at step %llu; %llu steps in 0.4 s of wall while braking; |v| now %.3g\n",
+  // Truths come in behind the status: the window may open before the latch's step is seen.
+  const std::uint64_t steps_in_window = braked.sequence_number - std::max(before_window, first_flagged);
+  // A plant that still waited for an answer in safe stop would spend kStepTimeout on each step: at
+  // most window_s / kStepTimeout + 1 steps in the window (2 for 0.4 s and 0.5 s). Ask for 4 times
+  // that. The bound is kept this low on purpose: a plant that does not wait free-runs (hundreds to
+  // thousands of steps in 0.4 s, fewer on a loaded machine), and how many is not what is tested.
+  const double waiting_plant_steps = window_s / kStepTimeout + 1.0;
+  std::printf("safe stop at step %llu; %llu steps since, %llu of them in %.3f s of wall while braking "
+              "(a waiting plant: at most %.1f); |v| now %.3g\n",
               static_cast<unsigned long long>(first_flagged), static_cast<unsigned long long>(steps_in_stop),
+              static_cast<unsigned long long>(steps_in_window), window_s, waiting_plant_steps,
               braked.pose_velocity.norm());
-  EXPECT_GT(steps_in_stop, 4 * static_cast<std::uint64_t>(0.4 / kStepTimeout)) << "the plant waited in safe stop";
+  EXPECT_GE(window_s, 0.4);
+  EXPECT_GT(static_cast<double>(steps_in_window), 4.0 * waiting_plant_steps) << "the plant waited in safe stop";
   EXPECT_LT(braked.joint_velocities.cwiseAbs().maxCoeff(), 1e-3) << "not braked to rest";
   EXPECT_NE(rec.joint_states.back().flags & wire::kFlagSafeStop, 0U);
   EXPECT_TRUE(reference.robot().workspace_violation(braked.pose).empty());
