@@ -158,8 +158,11 @@ std::size_t ReferenceBuffer::insert(const wire::TrajectoryChunk& chunk) noexcept
       continue;
     }
     if (k - floor_ >= slots_.size()) {
-      ++overflowed_;
-      continue;
+      if (anchored_) {
+        ++overflowed_;
+        continue;
+      }
+      drop_before(k - slots_.size() + 1);  // a late joiner's history: keep the newest
     }
     const std::size_t slot = static_cast<std::size_t>(k & mask_);
     to_reference(chunk.samples[i], slots_[slot]);
@@ -177,6 +180,11 @@ const Reference* ReferenceBuffer::find(std::uint64_t k) const noexcept {
 }
 
 void ReferenceBuffer::advance_to(std::uint64_t k) noexcept {
+  anchored_ = true;
+  drop_before(k);
+}
+
+void ReferenceBuffer::drop_before(std::uint64_t k) noexcept {
   if (k <= floor_) return;
   // Invalidate the slots passed over (at most the whole ring once).
   const std::uint64_t count = std::min<std::uint64_t>(k - floor_, slots_.size());
@@ -464,6 +472,8 @@ bool ControllerNode::housekeeping() {
                         std::numeric_limits<std::int32_t>::max(), loop_->command().strength);
           break;
         }
+        // The supervisor repeats a swap until the plant applies it: once is enough here.
+        if (loop_->command().strength == static_cast<std::uint32_t>(v)) break;
         try {
           const auto previous = loop_->command().strength;
           commands_->set_strength(static_cast<std::int32_t>(v));
@@ -508,6 +518,12 @@ bool ControllerNode::housekeeping() {
       spdlog::info("state {} -> {}", dds::state_name(before), dds::state_name(node_.status().state));
     }
     node_.publish_status(false);
+  }
+  if (!keep_running) {
+    // Leaving on request: say so, so that a supervisor's record of a retired controller ends DONE.
+    update_status();
+    node_.status().state = wire::NodeState::done;
+    node_.publish_status(true);
   }
   return keep_running;
 }

@@ -105,12 +105,15 @@ class ReferenceBuffer {
   ReferenceBuffer(std::size_t capacity, int actuators, int pose);
 
   // Real-time safe. Stores the chunk's samples with index >= the current step; returns how many.
-  // Samples beyond the ring's reach (current step + capacity) are counted as overflowed.
+  // Samples beyond the ring's reach (current step + capacity) are counted as overflowed, once the
+  // first step was answered (advance_to). Before, the current step is unknown: a controller that
+  // joins a run late is handed the trajectory's history from anywhere in the plan, and the ring
+  // keeps its newest samples (the plant's step is at most a planner horizon behind them).
   std::size_t insert(const wire::TrajectoryChunk& chunk) noexcept;
   // Real-time safe. Sample k, or the plan's last sample once k is past the end; nullptr if
   // sample k has not arrived (or was dropped).
   [[nodiscard]] const Reference* find(std::uint64_t k) const noexcept;
-  // Real-time safe. Drops every sample before k.
+  // Real-time safe. Drops every sample before k; k is the current step from now on.
   void advance_to(std::uint64_t k) noexcept;
 
   [[nodiscard]] std::size_t capacity() const noexcept { return slots_.size(); }
@@ -126,6 +129,8 @@ class ReferenceBuffer {
 
  private:
   static constexpr std::uint64_t kNone = ~std::uint64_t{0};
+  void drop_before(std::uint64_t k) noexcept;
+  bool anchored_ = false;            // a step was answered: floor_ is the plant's step
   std::vector<Reference> slots_;
   std::vector<std::uint64_t> tags_;  // global index stored in each slot, kNone if empty
   std::uint64_t mask_ = 0;

@@ -3,6 +3,7 @@
 //   hil-launch node [--run RUN] plant|planner|controller|supervisor OPTIONS...   (one process, on this host)
 //   hil-launch ps                                   (the runs going on this machine)
 //   hil-launch swap [--run RUN] --to LAW|NAME
+//   hil-launch retire [--run RUN] NAME [--force]
 //   hil-launch inject [--run RUN] --force FX FY FZ [--torque MX MY MZ] --duration S
 //   hil-launch compare DIR...
 // Each run holds a DDS domain of its own (supervisor/include/hil/supervisor/run_registry.hpp);
@@ -351,6 +352,7 @@ int tool_send(const std::string& vendor, const ToolTarget& target, wire::RunCont
   auto w = p->create_writer(dds::topics::run_control, dds::profiles::run_control());
   auto status = p->create_reader(dds::topics::node_status, dds::profiles::node_status());
   const std::string done = "request " + std::to_string(rc.id) + " done";
+  const std::string refused = "request " + std::to_string(rc.id) + " refused";
   bool supervisor_seen = false;
   const auto end = Clock::now() + 15s;
   while (Clock::now() < end) {
@@ -361,6 +363,10 @@ int tool_send(const std::string& vendor, const ToolTarget& target, wire::RunCont
       if (s.message.find(done) != std::string::npos) {
         std::printf("hil: %s\n", s.message.c_str());
         return 0;
+      }
+      if (s.message.find(refused) != std::string::npos) {
+        std::fprintf(stderr, "hil: %s\n", s.message.c_str());
+        return 1;
       }
     }
     if (supervisor_seen) w->write(rc);
@@ -531,6 +537,16 @@ int main(int argc, char** argv) {
   swap_cmd->add_option("--run", run_arg, run_help);
   swap_cmd->add_option("--dds", vendor, "vendor of this tool")->capture_default_str();
 
+  std::string retiree;
+  bool force_retire = false;
+  auto* retire_cmd = app.add_subcommand("retire", "stop a controller of the running run cleanly (not the owner, unless forced)");
+  retire_cmd->add_option("name", retiree, "controller name")->required();
+  retire_cmd->add_flag("--force", force_retire,
+                       "even if it owns the plant: the strongest other controller takes over, or the plant brakes to a "
+                       "safe stop");
+  retire_cmd->add_option("--run", run_arg, run_help);
+  retire_cmd->add_option("--dds", vendor, "vendor of this tool")->capture_default_str();
+
   std::vector<double> force{0, 0, 0}, torque{0, 0, 0};
   double duration = 0.5;
   auto* inject_cmd = app.add_subcommand("inject", "apply a contact wrench to the running plant now");
@@ -571,6 +587,14 @@ int main(int argc, char** argv) {
         const auto r = supervisor::find_run(node_run);
         if (!has_domain) args.insert(args.end(), {"--domain", std::to_string(r.domain)});
         if (std::find(args.begin(), args.end(), "--run-id") == args.end()) args.insert(args.end(), {"--run-id", r.run_id});
+        // A controller joining a run drives the run's robot at the run's timing, unless told otherwise.
+        if (role == "controller") {
+          const auto sc = supervisor::load_scenario(r.scenario);
+          const auto absent = [&](const char* opt) { return std::find(args.begin(), args.end(), opt) == args.end(); };
+          if (absent("--robot")) args.insert(args.end(), {"--robot", sc.robot});
+          if (absent("--timing")) args.insert(args.end(), {"--timing", sc.timing});
+          if (absent("--step-timeout")) args.insert(args.end(), {"--step-timeout", fmt_double(sc.step_timeout_s)});
+        }
         std::fprintf(stderr, "hil node: %s joins run %s on DDS domain %d\n", role.c_str(), r.name.c_str(), r.domain);
       } else if (explicit_domain && !has_domain) {
         // An explicit --domain before `node` counts for the process too.
@@ -589,6 +613,15 @@ int main(int argc, char** argv) {
       rc.command = wire::RunCommandKind::swap;
       rc.target = "supervisor";
       rc.argument = to;
+      return tool_send(vendor, tool_target(run_arg, explicit_domain), rc);
+    }
+    if (*retire_cmd) {
+      wire::RunControl rc;
+      rc.id = static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
+      rc.command = wire::RunCommandKind::retire;
+      rc.target = "supervisor";
+      rc.argument = retiree;
+      rc.value = force_retire ? 1.0 : 0.0;
       return tool_send(vendor, tool_target(run_arg, explicit_domain), rc);
     }
     if (*inject_cmd) return inject(vendor, tool_target(run_arg, explicit_domain), force, torque, duration);

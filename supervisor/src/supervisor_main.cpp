@@ -409,6 +409,9 @@ class Supervisor {
       for (const auto& sw : scenario_.swaps) top = std::max(top, sw.strength);
       strengths_[name] = top + 10;
       send(wire::RunCommandKind::swap, name, strengths_[name]);
+      // Run control is volatile: a controller that joined late may not have matched our writer
+      // yet. Said again until the plant applies the new owner (the controller acts on it once).
+      pending_swap_ = PendingSwap{name, command_id_, Clock::now(), Clock::now()};
     } else {
       strengths_[name] = scheduled_strength;
     }
@@ -424,6 +427,23 @@ class Supervisor {
     spdlog::info("t={:.3f} s: swap {} -> {}", sim_time_, owner_, name);
   }
 
+  void repeat_pending_swap() {
+    if (!pending_swap_) return;
+    if (owner_ == pending_swap_->to) {
+      pending_swap_.reset();
+      return;
+    }
+    const auto now = Clock::now();
+    if (now - pending_swap_->first_sent > 10s) {
+      spdlog::warn("swap to {}: the plant still applies {} 10 s after the request", pending_swap_->to, owner_);
+      observed_events_.push_back({sim_time_, "swap to " + pending_swap_->to + " did not take effect within 10 s"});
+      pending_swap_.reset();
+    } else if (now - pending_swap_->last_sent > 200ms) {
+      send(wire::RunCommandKind::swap, pending_swap_->to, strengths_[pending_swap_->to], {}, pending_swap_->id);
+      pending_swap_->last_sent = now;
+    }
+  }
+
   bool supervise() {
     auto last_progress = Clock::now();
     auto last_truth = Clock::now();
@@ -432,6 +452,7 @@ class Supervisor {
       poll_trajectory();
       poll_commands();
       poll_requests();
+      repeat_pending_swap();
       node_.status().state = wire::NodeState::running;
       node_.status().sim_time = sim_time_;
       node_.status().samples = truth_samples_;
@@ -484,17 +505,105 @@ class Supervisor {
 
   void progress() {
     const double wall = std::chrono::duration<double>(Clock::now() - started_).count();
-    std::printf("progress t=%.2f/%.2f s sim (%.0f%%), %.1f s wall, owner %s, rmse %.2f um\n", sim_time_, duration_,
-                100.0 * sim_time_ / std::max(duration_, 1e-9), wall, owner_.c_str(), metrics_.rmse_cartesian() * 1e6);
+    std::string standby;
+    for (const auto& [name, rec] : nodes_) {
+      if (rec.last.role == wire::NodeRole::controller && rec.last.state == wire::NodeState::standby &&
+          !retired_.count(name)) {
+        standby += (standby.empty() ? "" : " ") + name;
+      }
+    }
+    std::printf("progress t=%.2f/%.2f s sim (%.0f%%), %.1f s wall, owner %s, standby [%s], rmse %.2f um\n", sim_time_,
+                duration_, 100.0 * sim_time_ / std::max(duration_, 1e-9), wall, owner_.c_str(), standby.c_str(),
+                metrics_.rmse_cartesian() * 1e6);
     std::fflush(stdout);
   }
 
   // Ours: the same run id, or no run id and a name this run expects (a process started by hand in
   // node mode). Another run's nodes carry their own run id, whatever their names.
+  // A controller without a run id is someone joining this run by hand (the domain is the run's
+  // own): admitted as a hot standby, to be swapped to.
   bool of_this_run(const wire::NodeStatus& s) const {
     if (!s.run_id.empty()) return s.run_id == options_.node.run_id;
-    if (s.node == node_.name()) return true;
+    if (s.node == node_.name() || s.role == wire::NodeRole::controller) return true;
     return std::find(options_.expect.begin(), options_.expect.end(), s.node) != options_.expect.end();
+  }
+
+  bool in_scenario(const std::string& name) const {
+    return std::any_of(scenario_.controllers.begin(), scenario_.controllers.end(),
+                       [&](const supervisor::ControllerSpec& c) { return c.name == name; });
+  }
+
+  // A controller that joined the run: logged and recorded once, when first seen.
+  void note_joined(const wire::NodeStatus& s) {
+    if (s.role != wire::NodeRole::controller || in_scenario(s.node) || joined_.count(s.node)) return;
+    joined_[s.node] = {s, sim_time_};
+    spdlog::info("controller '{}' joined the run at t = {:.3f} s ({}, {})", s.node, sim_time_, s.vendor, s.message);
+    observed_events_.push_back({sim_time_, "controller " + s.node + " joined (" + s.vendor + ", " + s.message + ")"});
+  }
+
+  // The controllers of the run: the scenario's and those that joined it.
+  bool is_controller(const std::string& name) const { return in_scenario(name) || joined_.count(name) > 0; }
+
+  void answer_request(const wire::RunControl& rc, bool done, const std::string& what) {
+    node_.status().message = "request " + std::to_string(rc.id) + (done ? " done: " : " refused: ") + what;
+    node_.publish_status(true);
+    if (!done) spdlog::warn("{}", node_.status().message);
+  }
+
+  // hil swap: to a controller by name or by the law a scenario controller runs; a controller that
+  // joined must be tracking (a hot standby) before it may take the plant.
+  void request_swap(const wire::RunControl& rc) {
+    std::string to = rc.argument;
+    for (const auto& c : scenario_.controllers) {
+      if (c.law == rc.argument) to = c.name;
+    }
+    if (!is_controller(to)) {
+      answer_request(rc, false, "no controller named or running law '" + rc.argument + "'");
+      return;
+    }
+    const auto it = nodes_.find(to);
+    const auto state = it == nodes_.end() ? wire::NodeState::starting : it->second.last.state;
+    if (state != wire::NodeState::standby && state != wire::NodeState::running) {
+      answer_request(rc, false, to + " is " + dds::state_name(state) + ", not yet tracking the plant as a standby");
+      return;
+    }
+    if (to == owner_) {
+      answer_request(rc, true, to + " already owns the plant");
+      return;
+    }
+    swap_to(to, true);
+    answer_request(rc, true, "swap to " + to);
+  }
+
+  // hil retire: stop a controller cleanly. The owner only when forced, and then the strongest
+  // other controller takes over, or, with none, the plant's watchdog brakes it to a safe stop.
+  void request_retire(const wire::RunControl& rc) {
+    const std::string& name = rc.argument;
+    if (!is_controller(name)) {
+      answer_request(rc, false, "no controller named '" + name + "'");
+      return;
+    }
+    if (retired_.count(name)) {
+      answer_request(rc, true, name + " was retired already");
+      return;
+    }
+    std::optional<std::string> successor;
+    for (const auto& [n, strength] : strengths_) {
+      if (n == name || retired_.count(n)) continue;
+      if (!successor || strength > strengths_.at(*successor)) successor = n;
+    }
+    for (const auto& [n, j] : joined_) {
+      if (n != name && !retired_.count(n) && !successor) successor = n;
+    }
+    const std::string then = successor ? *successor + " takes over" : "no controller is left: the plant's watchdog brakes it to a safe stop";
+    if (name == owner_ && rc.value < 0.5) {
+      answer_request(rc, false, name + " owns the plant; retire it with --force (then " + then + ")");
+      return;
+    }
+    retired_.insert(name);
+    send(wire::RunCommandKind::shutdown, name, 0);
+    observed_events_.push_back({sim_time_, "retire " + name + (name == owner_ ? " (the owner, forced: " + then + ")" : "")});
+    answer_request(rc, true, "retire " + name + (name == owner_ ? "; " + then : ""));
   }
 
   void note_foreign(const wire::NodeStatus& s) {
@@ -515,6 +624,7 @@ class Supervisor {
         note_foreign(s);
         continue;
       }
+      note_joined(s);
       auto& rec = nodes_[s.node];
       if (rec.last.state != s.state && !rec.last.node.empty()) {
         observed_events_.push_back(
@@ -553,17 +663,9 @@ class Supervisor {
       // Tools repeat a request (their writer may match us late); act on each id once.
       if (rc.target == node_.name() && !handled_requests_.insert(rc.id).second) continue;
       if (rc.command == wire::RunCommandKind::swap && rc.target == node_.name()) {
-        std::string to = rc.argument;
-        for (const auto& c : scenario_.controllers) {
-          if (c.law == rc.argument) to = c.name;
-        }
-        if (!strengths_.count(to)) {
-          spdlog::warn("hil swap: no controller named or running law '{}'", rc.argument);
-          continue;
-        }
-        swap_to(to, true);
-        node_.status().message = "request " + std::to_string(rc.id) + " done: swap to " + to;
-        node_.publish_status(true);
+        request_swap(rc);
+      } else if (rc.command == wire::RunCommandKind::retire && rc.target == node_.name()) {
+        request_retire(rc);
       } else if (rc.command == wire::RunCommandKind::shutdown) {
         failure_ = "shut down by request";
       }
@@ -776,6 +878,18 @@ class Supervisor {
                          {"seen_at_sim_time_s", f.seen_at_sim_time}});
     }
     summary["foreign_participants"] = foreign;
+    json joined = json::array();
+    for (const auto& [name, j] : joined_) {
+      const auto it = nodes_.find(name);
+      joined.push_back({{"name", name},
+                        {"vendor", j.first.vendor},
+                        {"joined_at_sim_time_s", j.seen_at_sim_time},
+                        {"law", laws_.count(name) ? json(laws_.at(name)) : json(nullptr)},
+                        {"announced", j.first.message},
+                        {"retired", retired_.count(name) > 0},
+                        {"state", it == nodes_.end() ? "?" : dds::state_name(it->second.last.state)}});
+    }
+    summary["joined_controllers"] = joined;
     summary["wall_clock_keys"] = json::array();
     for (const auto k : supervisor::kWallClockSummaryKeys) summary["wall_clock_keys"].push_back(std::string(k));
     summary["wall_clock_csv_columns"] = json::array();
@@ -843,6 +957,14 @@ class Supervisor {
   std::vector<EventRecord> events_;           // from the plant's record: the same on every lockstep run
   std::vector<EventRecord> observed_events_;  // as the wall clock brought them: node states, requests
   std::map<std::string, ForeignRecord> foreign_;
+  std::map<std::string, ForeignRecord> joined_;  // controllers that joined the run, by name
+  std::set<std::string> retired_;
+  struct PendingSwap {
+    std::string to;
+    std::uint64_t id;
+    Clock::time_point first_sent, last_sent;
+  };
+  std::optional<PendingSwap> pending_swap_;
   std::vector<double> latency_us_;
   std::deque<std::pair<double, double>> recent_errors_;  // (time, Cartesian error) of the last swap window
   wire::ActuatorValues previous_command_;

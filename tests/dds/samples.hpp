@@ -97,7 +97,7 @@ inline void make(wire::ContactWrench& s, std::uint64_t seed, int k) {
 }
 inline void make(wire::RunControl& s, std::uint64_t seed, int k) {
   s.id = seed + static_cast<std::uint64_t>(k);
-  s.command = static_cast<wire::RunCommandKind>(k % 7);
+  s.command = static_cast<wire::RunCommandKind>(k % 8);
   s.target = text(wire::kNameLength, seed, k);
   s.argument = text(k == 0 ? wire::kArgumentLength : 40, seed, k);
   s.value = value(seed, k, 29);

@@ -102,8 +102,9 @@ RunResult hil_run(const std::string& scenario, int domain, const std::string& ta
 // The summary without what the wall clock decides (the keys the supervisor names, which must be
 // exactly these: a key moved into that list would hide a difference from this test).
 json deterministic_part(json summary) {
-  const std::set<std::string> wall_clock{"wall_time_s", "latency_us", "deadline_misses", "nodes",
-                                         "observed_events", "foreign_participants", "run_id", "domain"};
+  const std::set<std::string> wall_clock{"wall_time_s",     "latency_us",           "deadline_misses",
+                                         "nodes",           "observed_events",      "foreign_participants",
+                                         "joined_controllers", "run_id",            "domain"};
   EXPECT_EQ(summary["wall_clock_keys"].get<std::set<std::string>>(), wall_clock);
   for (const auto& k : wall_clock) summary.erase(k);
   return summary;
@@ -355,6 +356,84 @@ TEST(HilRun, TwoArrowRecordsWithASwapAreEqual) {
   ASSERT_EQ(a.summary["swaps"].size(), 1U);
   EXPECT_EQ(rows_with_diagnostics(a.out) + 1, record.size() - 1);
 }
+
+// Runs a tool until the supervisor confirms it (a controller that just joined needs a moment
+// before it tracks as a standby and may be swapped to); returns the last transcript.
+std::string until_done(const std::vector<std::string>& argv, std::chrono::seconds within) {
+  const auto end = std::chrono::steady_clock::now() + within;
+  std::string last;
+  while (std::chrono::steady_clock::now() < end) {
+    supervisor::Subprocess tool({"/bin/sh", "-c", [&] {
+                                   std::string line;
+                                   for (const auto& a : argv) line += "'" + a + "' ";
+                                   return line + "2>&1";
+                                 }()});
+    const int status = tool.wait(30s).value_or(-1);
+    last = tool.transcript();
+    if (status == 0) return last;
+    std::this_thread::sleep_for(300ms);
+  }
+  ADD_FAILURE() << "not confirmed within " << within.count() << " s: " << last;
+  return last;
+}
+
+// A controller binary the scenario does not name joins the running run (`hil node --run`), tracks
+// as a hot standby, takes the plant over bumplessly on `hil swap`, and the one it replaced is
+// retired; retiring the owner is refused unless forced, saying who would take over.
+void late_joiner_takes_over(const std::string& vendor, const std::string& tag) {
+  const std::string name = "hil-e2e-" + tag + "-" + std::to_string(::getpid());
+  std::unique_ptr<supervisor::Subprocess> joiner;
+  const RunResult r = hil_run("spider4-tools.yaml", kAnyDomain, tag, [&](supervisor::Subprocess& launcher) {
+    ASSERT_TRUE(launcher.wait_for_line("progress", 120s)) << launcher.transcript();
+    joiner = std::make_unique<supervisor::Subprocess>(std::vector<std::string>{
+        HIL_LAUNCH, "node", "--run", name, "controller", "--law", "rise_ff", "--name", "ctl-new", "--strength", "5",
+        "--dds", vendor, "--log-level", "warn"});
+    const std::string swapped = until_done({HIL_LAUNCH, "swap", "--run", name, "--to", "ctl-new"}, 60s);
+    EXPECT_NE(swapped.find("done: swap to ctl-new"), std::string::npos) << swapped;
+    // The old owner is a standby now: it may go. The new owner may not, unless forced.
+    const std::string retired = until_done({HIL_LAUNCH, "retire", "--run", name, "ctl-pid"}, 30s);
+    EXPECT_NE(retired.find("done: retire ctl-pid"), std::string::npos) << retired;
+    supervisor::Subprocess refused({"/bin/sh", "-c", std::string(HIL_LAUNCH) + " retire --run " + name + " ctl-new 2>&1"});
+    EXPECT_EQ(refused.wait(30s).value_or(-1), 1) << refused.transcript();
+    EXPECT_NE(refused.transcript().find("refused: ctl-new owns the plant; retire it with --force (then ctl-rise takes over)"),
+              std::string::npos)
+        << refused.transcript();
+  });
+  ASSERT_TRUE(joiner);
+  // The joiner leaves with the run (RUN_SHUTDOWN), cleanly.
+  EXPECT_EQ(joiner->wait(30s).value_or(-1), 0) << joiner->transcript();
+  EXPECT_EQ(r.status, 0) << r.output;
+  ASSERT_FALSE(r.summary.is_null()) << r.output;
+  ASSERT_EQ(r.summary["joined_controllers"].size(), 1U) << r.summary.dump(1);
+  EXPECT_EQ(r.summary["joined_controllers"][0]["name"], "ctl-new");
+  EXPECT_EQ(r.summary["joined_controllers"][0]["law"], "rise_ff");
+  EXPECT_EQ(r.summary["joined_controllers"][0]["vendor"], vendor);
+  EXPECT_TRUE(r.summary["foreign_participants"].empty()) << r.summary.dump(1);
+  ASSERT_EQ(r.summary["swaps"].size(), 1U) << r.summary.dump(1);
+  const json& sw = r.summary["swaps"][0];
+  EXPECT_EQ(sw["to"], "ctl-new");
+  EXPECT_TRUE(sw["requested"].get<bool>());
+  ASSERT_FALSE(sw["effective_time_s"].is_null()) << sw.dump();
+  // Bumpless: the hot standby was tracking; the error after the hand-over stays within the error
+  // before it plus 10 µm (as for the scenario's own controllers), and no step was late.
+  EXPECT_LT(sw["peak_cartesian_error_m"].get<double>(), sw["peak_cartesian_error_before_m"].get<double>() + 1e-5)
+      << sw.dump();
+  EXPECT_EQ(r.summary["late_commands"], 0);
+  EXPECT_EQ(r.summary["safe_stops"], 0);
+  bool retired = false;
+  for (const auto& e : r.summary["observed_events"]) {
+    if (e["event"] == "retire ctl-pid") retired = true;
+  }
+  EXPECT_TRUE(retired) << r.summary["observed_events"].dump(1);
+  bool owner_changed = false;
+  for (const auto& e : r.summary["events"]) {
+    if (e["event"].get<std::string>().find("-> ctl-new") != std::string::npos) owner_changed = true;
+  }
+  EXPECT_TRUE(owner_changed) << r.summary["events"].dump(1);
+}
+
+TEST(HilRun, ALateCycloneControllerJoinsTakesOverAndTheOldOneRetires) { late_joiner_takes_over("cyclonedds", "join-cyclone"); }
+TEST(HilRun, ALateFastDdsControllerJoinsTakesOverAndTheOldOneRetires) { late_joiner_takes_over("fastdds", "join-fast"); }
 
 TEST(HilRun, ScenarioErrorNamesTheKey) {
   const fs::path bad = fs::temp_directory_path() / "hil-bad-scenario.yaml";

@@ -128,7 +128,8 @@ enum class RunCommandKind : std::int32_t {
   swap,
   rearm,
   shutdown,
-  set_strength
+  set_strength,
+  retire
 };
 
 struct RunControl {

@@ -11,10 +11,11 @@ namespace hil::supervisor {
 // Top-level keys of summary.json whose values come from the wall clock or the machine: how long
 // the run took, round-trip latencies and the middleware's deadline counters, the nodes' last
 // status (its counters and messages), what was observed as it happened (node state changes,
-// requests from tools, participants of other runs), and where the run happened (its id, domain).
-inline constexpr std::array<std::string_view, 8> kWallClockSummaryKeys{
+// requests from tools, participants of other runs, controllers that joined), and where the run
+// happened (its id, domain).
+inline constexpr std::array<std::string_view, 9> kWallClockSummaryKeys{
     "wall_time_s", "latency_us", "deadline_misses", "nodes", "observed_events", "foreign_participants",
-    "run_id", "domain"};
+    "joined_controllers", "run_id", "domain"};
 
 // Columns of signals.csv measured on the wall clock: the command round trip of the step.
 inline constexpr std::array<std::string_view, 1> kWallClockCsvColumns{"latency_us"};
