@@ -429,15 +429,20 @@ class Supervisor {
 
   void repeat_pending_swap() {
     if (!pending_swap_) return;
-    if (owner_ == pending_swap_->to) {
+    const auto swap_over = [&] {
       pending_swap_.reset();
+      if (retire_after_swap_) send(wire::RunCommandKind::shutdown, *retire_after_swap_, 0);
+      retire_after_swap_.reset();
+    };
+    if (owner_ == pending_swap_->to) {
+      swap_over();
       return;
     }
     const auto now = Clock::now();
     if (now - pending_swap_->first_sent > 10s) {
       spdlog::warn("swap to {}: the plant still applies {} 10 s after the request", pending_swap_->to, owner_);
       observed_events_.push_back({sim_time_, "swap to " + pending_swap_->to + " did not take effect within 10 s"});
-      pending_swap_.reset();
+      swap_over();
     } else if (now - pending_swap_->last_sent > 200ms) {
       send(wire::RunCommandKind::swap, pending_swap_->to, strengths_[pending_swap_->to], {}, pending_swap_->id);
       pending_swap_->last_sent = now;
@@ -601,7 +606,14 @@ class Supervisor {
       return;
     }
     retired_.insert(name);
-    send(wire::RunCommandKind::shutdown, name, 0);
+    if (name == owner_ && successor) {
+      // Hand the plant over first, as a requested swap (bumpless, and in lockstep no step waits
+      // for an owner that is gone), then stop the old owner once the plant applies the new one.
+      swap_to(*successor, true);
+      retire_after_swap_ = name;
+    } else {
+      send(wire::RunCommandKind::shutdown, name, 0);
+    }
     observed_events_.push_back({sim_time_, "retire " + name + (name == owner_ ? " (the owner, forced: " + then + ")" : "")});
     answer_request(rc, true, "retire " + name + (name == owner_ ? "; " + then : ""));
   }
@@ -965,6 +977,7 @@ class Supervisor {
     Clock::time_point first_sent, last_sent;
   };
   std::optional<PendingSwap> pending_swap_;
+  std::optional<std::string> retire_after_swap_;  // a forced retirement waiting for its hand-over
   std::vector<double> latency_us_;
   std::deque<std::pair<double, double>> recent_errors_;  // (time, Cartesian error) of the last swap window
   wire::ActuatorValues previous_command_;

@@ -379,7 +379,8 @@ std::string until_done(const std::vector<std::string>& argv, std::chrono::second
 
 // A controller binary the scenario does not name joins the running run (`hil node --run`), tracks
 // as a hot standby, takes the plant over bumplessly on `hil swap`, and the one it replaced is
-// retired; retiring the owner is refused unless forced, saying who would take over.
+// retired; retiring the owner is refused unless forced, saying who would take over, and forced,
+// the strongest one left takes over without a late step or a safe stop.
 void late_joiner_takes_over(const std::string& vendor, const std::string& tag) {
   const std::string name = "hil-e2e-" + tag + "-" + std::to_string(::getpid());
   std::unique_ptr<supervisor::Subprocess> joiner;
@@ -398,9 +399,13 @@ void late_joiner_takes_over(const std::string& vendor, const std::string& tag) {
     EXPECT_NE(refused.transcript().find("refused: ctl-new owns the plant; retire it with --force (then ctl-rise takes over)"),
               std::string::npos)
         << refused.transcript();
+    // Forced: the strongest one left (ctl-rise) takes over, in the same lockstep run.
+    std::this_thread::sleep_for(1s);  // the transient of the swap is measured over 0.5 s simulated
+    const std::string forced = until_done({HIL_LAUNCH, "retire", "--run", name, "ctl-new", "--force"}, 30s);
+    EXPECT_NE(forced.find("done: retire ctl-new; ctl-rise takes over"), std::string::npos) << forced;
   });
   ASSERT_TRUE(joiner);
-  // The joiner leaves with the run (RUN_SHUTDOWN), cleanly.
+  // The joiner left when it was retired, cleanly.
   EXPECT_EQ(joiner->wait(30s).value_or(-1), 0) << joiner->transcript();
   EXPECT_EQ(r.status, 0) << r.output;
   ASSERT_FALSE(r.summary.is_null()) << r.output;
@@ -409,15 +414,19 @@ void late_joiner_takes_over(const std::string& vendor, const std::string& tag) {
   EXPECT_EQ(r.summary["joined_controllers"][0]["law"], "rise_ff");
   EXPECT_EQ(r.summary["joined_controllers"][0]["vendor"], vendor);
   EXPECT_TRUE(r.summary["foreign_participants"].empty()) << r.summary.dump(1);
-  ASSERT_EQ(r.summary["swaps"].size(), 1U) << r.summary.dump(1);
-  const json& sw = r.summary["swaps"][0];
-  EXPECT_EQ(sw["to"], "ctl-new");
-  EXPECT_TRUE(sw["requested"].get<bool>());
-  ASSERT_FALSE(sw["effective_time_s"].is_null()) << sw.dump();
-  // Bumpless: the hot standby was tracking; the error after the hand-over stays within the error
-  // before it plus 10 µm (as for the scenario's own controllers), and no step was late.
-  EXPECT_LT(sw["peak_cartesian_error_m"].get<double>(), sw["peak_cartesian_error_before_m"].get<double>() + 1e-5)
-      << sw.dump();
+  // The swap to the joiner, then the forced retirement's hand-over to the strongest one left.
+  ASSERT_EQ(r.summary["swaps"].size(), 2U) << r.summary.dump(1);
+  EXPECT_EQ(r.summary["swaps"][0]["to"], "ctl-new");
+  EXPECT_EQ(r.summary["swaps"][1]["from"], "ctl-new");
+  EXPECT_EQ(r.summary["swaps"][1]["to"], "ctl-rise");
+  for (const json& sw : r.summary["swaps"]) {
+    EXPECT_TRUE(sw["requested"].get<bool>());
+    ASSERT_FALSE(sw["effective_time_s"].is_null()) << sw.dump();
+    // Bumpless: the hot standby was tracking; the error after the hand-over stays within the error
+    // before it plus 10 µm (as for the scenario's own controllers), and no step was late.
+    EXPECT_LT(sw["peak_cartesian_error_m"].get<double>(), sw["peak_cartesian_error_before_m"].get<double>() + 1e-5)
+        << sw.dump();
+  }
   EXPECT_EQ(r.summary["late_commands"], 0);
   EXPECT_EQ(r.summary["safe_stops"], 0);
   bool retired = false;
@@ -430,6 +439,11 @@ void late_joiner_takes_over(const std::string& vendor, const std::string& tag) {
     if (e["event"].get<std::string>().find("-> ctl-new") != std::string::npos) owner_changed = true;
   }
   EXPECT_TRUE(owner_changed) << r.summary["events"].dump(1);
+  bool successor = false;
+  for (const auto& e : r.summary["events"]) {
+    if (e["event"] == "owner ctl-new -> ctl-rise") successor = true;
+  }
+  EXPECT_TRUE(successor) << r.summary["events"].dump(1);
 }
 
 TEST(HilRun, ALateCycloneControllerJoinsTakesOverAndTheOldOneRetires) { late_joiner_takes_over("cyclonedds", "join-cyclone"); }
