@@ -607,23 +607,18 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "hil node: cannot start %s: %s\n", path.c_str(), std::strerror(errno));
       return 2;
     }
-    if (*swap_cmd) {
+    // A request to the run's supervisor, with an id it acts on once however often it is repeated.
+    const auto ask_supervisor = [&](wire::RunCommandKind kind, const std::string& argument, double value) {
       wire::RunControl rc;
       rc.id = static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
-      rc.command = wire::RunCommandKind::swap;
+      rc.command = kind;
       rc.target = "supervisor";
-      rc.argument = to;
+      rc.argument = argument;
+      rc.value = value;
       return tool_send(vendor, tool_target(run_arg, explicit_domain), rc);
-    }
-    if (*retire_cmd) {
-      wire::RunControl rc;
-      rc.id = static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
-      rc.command = wire::RunCommandKind::retire;
-      rc.target = "supervisor";
-      rc.argument = retiree;
-      rc.value = force_retire ? 1.0 : 0.0;
-      return tool_send(vendor, tool_target(run_arg, explicit_domain), rc);
-    }
+    };
+    if (*swap_cmd) return ask_supervisor(wire::RunCommandKind::swap, to, 0.0);
+    if (*retire_cmd) return ask_supervisor(wire::RunCommandKind::retire, retiree, force_retire ? 1.0 : 0.0);
     if (*inject_cmd) return inject(vendor, tool_target(run_arg, explicit_domain), force, torque, duration);
     if (*compare_cmd) return compare(dirs);
     if (*reproduce_cmd) return reproduce(set_name, set_out, pinned_domain, log_level);

@@ -1,5 +1,7 @@
 #include "hil/supervisor/scenario.hpp"
 
+#include "hil/controller/law.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -121,14 +123,8 @@ class Mapping {
 
 const std::set<std::string> kVendors{"fastdds", "cyclonedds"};
 
-// The laws each robot has, in the order the controller lists them. The laws are defined in
-// controller/ (hil::controller::law_names in controller/src/factory.cpp, which make_law and
-// hil-controller's --law check use); hil_supervisor_core does not link the control laws, so this
-// is the reader's one copy of that list. A law added there must be added here.
-const std::map<std::string, std::vector<std::string>> kLaws{
-    {"arrow", {"pid", "pidff"}},
-    {"spider4", {"pid", "pid_ff", "rise", "rise_ff", "rise_ff_ag"}},
-};
+// The robots; the laws each has are the controller's own list (hil::controller::law_names).
+const std::set<std::string> kRobots{"arrow", "spider4"};
 
 // Controller names travel in string<32> fields (idl/hil.idl: controller_id, applied_owner, ...).
 constexpr std::size_t kMaxNameLength = 32;
@@ -166,7 +162,7 @@ void read_controllers(Mapping& m, Scenario& s) {
   const YAML::Node list = m.get("controllers");
   if (!list) return;
   if (!list.IsSequence() || list.size() == 0) m.fail_at(list, "controllers", "a non-empty list of controllers");
-  const std::vector<std::string>& laws = kLaws.at(s.robot);
+  const std::vector<std::string> laws = controller::law_names(s.robot);
   std::string law_list;
   for (const auto& l : laws) law_list += (law_list.empty() ? "" : ", ") + l;
   std::map<std::string, std::size_t> names;  // name -> index of the controller that has it
@@ -309,9 +305,7 @@ Scenario load_scenario(const std::string& path) {
   const fs::path base = fs::path(path).parent_path();
   Mapping m(root, path, "");
   m.read("name", s.name, "a string");
-  std::set<std::string> robots;
-  for (const auto& [robot, laws] : kLaws) robots.insert(robot);
-  m.read_choice("robot", s.robot, robots);
+  m.read_choice("robot", s.robot, kRobots);
   m.read("program", s.program, "a G-code file path");
   if (s.program.empty()) m.fail("program", "a G-code file path");
   s.program = resolve(s.program, base);

@@ -76,12 +76,28 @@ metrics() {  # SUMMARY -> the accuracy figures, exactly as recorded
 print(" ".join(repr(s[k]) for k in ("samples","rmse_cartesian_m","rmse_joint","mse_cartesian_m","mse_joint","max_cartesian_error_m","saturation_count")))' "$1"
 }
 
+# What could make two lockstep runs differ, as each run recorded it.
+explain() {  # SUMMARY
+  python3 -c 'import json,sys; s=json.load(open(sys.argv[1]))
+ctl=[n for n in s["nodes"] if n.startswith("ctl")]
+print("late", s["late_commands"], "rejected", s["rejected_commands"], "without desired", s["samples_without_desired"],
+      "safe stops", s["safe_stops"], "foreign", [f["node"] + "/" + f["run_id"] for f in s.get("foreign_participants", [])],
+      "events", s["events"], "controller:", [s["nodes"][c]["message"][:160] for c in ctl], "plant:", s["nodes"]["plant"]["message"])' "$1"
+}
+
 same_numbers() {  # LABEL ONE_HOST_OUT TWO_HOSTS_OUT
-  local a b
+  local a b kept
   a=$(metrics "$2/summary.json") b=$(metrics "$3/summary.json")
   echo "$1: one host: $a"
   echo "$1: two hosts: $b"
-  [ "$a" = "$b" ] || fail "$1: the run across hosts differs from the one-host run"
+  if [ "$a" != "$b" ]; then
+    echo "  one host:  $(explain "$2/summary.json")" >&2
+    echo "  two hosts: $(explain "$3/summary.json")" >&2
+    # Kept for whoever looks next (the work folder goes on exit).
+    kept=${TMPDIR:-/tmp}/hil-two-hosts-differed-$name
+    mkdir -p "$kept" && cp -r "$2" "$3" "$kept/" && echo "  both runs kept in $kept" >&2
+    fail "$1: the run across hosts differs from the one-host run"
+  fi
 }
 
 dropped() { "$TWO_HOSTS" dropped --name "$name"; }
