@@ -59,7 +59,9 @@ def scenario(path, robot, pairing, duration):
         f"controllers:\n"
         f"  - {{name: ctl, law: {law}, strength: 20, dds: {controller_vendor}}}\n"
         f"plant: {{dds: {plant_vendor}, watchdog_periods: 2000}}\n"
-        f"vendors: {{planner: {plant_vendor}, supervisor: {plant_vendor}}}\n")
+        f"vendors: {{planner: {plant_vendor}, supervisor: {plant_vendor}}}\n"
+        # Measured, not judged: the late share is a figure of the table here.
+        f"verdict: {{max_late_share: 1.0}}\n")
 
 
 def run_case(case_dir, scen, placement, domain):

@@ -150,7 +150,8 @@ def main(run_dir):
     lines = [
         f"# HIL run: {os.path.basename(os.path.abspath(run_dir))}",
         "",
-        f"- Result: **{'ok' if s.get('ok') else 'FAILED'}** {s.get('failure', '')}",
+        f"- Result: **{'ok' if s.get('ok') else 'FAILED'}** "
+        + "; ".join(s.get("verdict", {}).get("reasons", []) or [s.get("failure", "")]),
         f"- Robot: {robot}; program: `{s.get('program')}`; feed: {s.get('feed_mm_min') or 'as programmed'} mm/min",
         f"- Timing: {s.get('timing')}; seed {s.get('seed')}; vendors: {json.dumps(s.get('vendors'))}",
         f"- Run id: `{s.get('run_id') or '-'}` on DDS domain {s.get('domain')}",

@@ -71,6 +71,7 @@ double feed_override(const supervisor::Scenario& s) {
 
 struct Child {
   std::string name;
+  std::string role;
   std::unique_ptr<supervisor::Subprocess> process;
 };
 
@@ -219,7 +220,7 @@ int run(const std::string& scenario_path, std::string out, std::optional<int> pi
     supervisor::Subprocess::Options o;
     o.capture_stdout = false;
     o.stderr_file = (fs::path(out) / "logs" / (c.name + ".log")).string();
-    children.push_back({c.name, std::make_unique<supervisor::Subprocess>(c.argv, o)});
+    children.push_back({c.name, c.role, std::make_unique<supervisor::Subprocess>(c.argv, o)});
   }
   if (!external.empty()) {
     std::printf("hil run: waiting up to %.0f s for the external process(es) to appear on domain %d\n", wait_external_s,
@@ -268,7 +269,15 @@ int run(const std::string& scenario_path, std::string out, std::optional<int> pi
         std::fprintf(stderr, "hil run: %s exited with status %d (log: %s/logs/%s.log)\n", c.name.c_str(), code,
                      out.c_str(), c.name.c_str());
         // Status 0 is a node leaving after RUN_SHUTDOWN; anything else is a death during the run.
-        if (code != 0 && !first_death) {
+        // A dead controller with another one still running is a failover, which the run rides
+        // through (the plant records who it applies; the verdict names the change).
+        const bool standby_left =
+            c.role == "controller" && std::any_of(children.begin(), children.end(), [&](Child& other) {
+              return other.role == "controller" && other.name != c.name && other.process->running();
+            });
+        if (code != 0 && standby_left) {
+          std::fprintf(stderr, "hil run: controller %s died; the run goes on with the others\n", c.name.c_str());
+        } else if (code != 0 && !first_death) {
           first_death = Clock::now();
           first_dead = c.name;
         }

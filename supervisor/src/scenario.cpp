@@ -336,6 +336,16 @@ Scenario load_scenario(const std::string& path) {
   if (s.controllers.empty()) m.fail("controllers", "at least one controller");
   read_disturbances(m, s);
   read_swaps(m, s);
+  if (const YAML::Node verdict = m.get("verdict")) {
+    Mapping v(verdict, path, "verdict");
+    v.read("max_late_share", s.verdict.max_late_share, "a share of the steps (0 to 1)");
+    if (!(s.verdict.max_late_share >= 0.0 && s.verdict.max_late_share <= 1.0)) {
+      v.fail_at(verdict["max_late_share"], "verdict.max_late_share", "a share of the steps from 0 to 1");
+    }
+    v.read("allow_unrequested_owner_changes", s.verdict.allow_unrequested_owner_changes, "true or false");
+    v.read("max_lost_samples", s.verdict.max_lost_samples, "a whole number of samples");
+    v.finish();
+  }
   m.finish();
   return s;
 }

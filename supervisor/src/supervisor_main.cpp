@@ -702,6 +702,10 @@ class Supervisor {
   }
 
   void record(const wire::PlantTruth& t) {
+    if (truth_samples_ > 0 && t.sequence_number > last_truth_sequence_ + 1) {
+      lost_truths_ += t.sequence_number - last_truth_sequence_ - 1;
+    }
+    last_truth_sequence_ = t.sequence_number;
     ++truth_samples_;
     sim_time_ = t.sim_time;
     // At the step the controllers hand over (the first at or after the scheduled time, as they
@@ -729,6 +733,16 @@ class Supervisor {
     }
     if (t.applied_owner != owner_) {
       if (!owner_.empty()) events_.push_back({t.sim_time, "owner " + owner_ + " -> " + t.applied_owner});
+      // Asked for: a swap (scheduled, requested, or a forced retirement's hand-over) to it.
+      const bool asked = owner_.empty() || std::any_of(swaps_.begin(), swaps_.end(), [&](const SwapRecord& sw) {
+                           return !sw.effective && sw.to == t.applied_owner;
+                         });
+      if (!asked) {
+        ++unrequested_owner_changes_;
+        if (unrequested_owner_changes_ <= 20) {
+          unrequested_changes_.push_back(owner_ + " -> " + t.applied_owner + " at t = " + std::to_string(t.sim_time) + " s");
+        }
+      }
       owner_ = t.applied_owner;
       // The hand-over is measured from the step the plant first applies the new owner: the
       // window before it is the old owner's, the window after it the transient.
@@ -907,12 +921,47 @@ class Supervisor {
     summary["wall_clock_csv_columns"] = json::array();
     for (const auto c : supervisor::kWallClockCsvColumns) summary["wall_clock_csv_columns"].push_back(std::string(c));
     const bool finite = std::isfinite(metrics_.rmse_cartesian()) && std::isfinite(metrics_.rmse_joint());
-    const bool ok = completed && finite && safe_stops_ == 0 && failure_.empty() && metrics_.samples() > 0;
+    // A run that completed can still have been degraded (thresholds: the scenario's `verdict`).
+    std::vector<std::string> reasons;
+    if (!completed || !failure_.empty()) reasons.push_back(failure_.empty() ? "the run did not complete" : failure_);
+    if (!finite) reasons.push_back("the tracking error is not finite");
+    if (metrics_.samples() == 0) reasons.push_back("no sample had a desired value to compare with");
+    if (safe_stops_ > 0) reasons.push_back(std::to_string(safe_stops_) + " safe stop(s) of the plant");
+    const auto& v = scenario_.verdict;
+    const double late_share = expected_steps_ > 0 ? static_cast<double>(late) / static_cast<double>(expected_steps_) : 0.0;
+    if (late_share > v.max_late_share) {
+      char text[160];
+      std::snprintf(text, sizeof text, "%llu late step(s), %.2f %% of %llu, over verdict.max_late_share %.2f %%",
+                    static_cast<unsigned long long>(late), 100.0 * late_share,
+                    static_cast<unsigned long long>(expected_steps_), 100.0 * v.max_late_share);
+      reasons.push_back(text);
+    }
+    if (unrequested_owner_changes_ > 0 && !v.allow_unrequested_owner_changes) {
+      std::string list;
+      for (const auto& c : unrequested_changes_) list += (list.empty() ? "" : "; ") + c;
+      reasons.push_back(std::to_string(unrequested_owner_changes_) +
+                        " ownership change(s) no swap or retirement asked for (" + list +
+                        (unrequested_owner_changes_ > unrequested_changes_.size() ? "; ..." : "") + ")");
+    }
+    if (lost_truths_ > v.max_lost_samples) {
+      reasons.push_back(std::to_string(lost_truths_) + " plant record(s) never reached the supervisor, over verdict.max_lost_samples " +
+                        std::to_string(v.max_lost_samples));
+    }
+    const bool ok = reasons.empty();
+    summary["unrequested_owner_changes"] = unrequested_owner_changes_;
+    summary["lost_samples"] = lost_truths_;
+    summary["late_share"] = late_share;
+    summary["verdict"] = {{"max_late_share", v.max_late_share},
+                          {"allow_unrequested_owner_changes", v.allow_unrequested_owner_changes},
+                          {"max_lost_samples", v.max_lost_samples},
+                          {"reasons", reasons}};
     summary["ok"] = ok;
     summary["failure"] = failure_;
     std::ofstream(fs::path(options_.out) / "summary.json") << summary.dump(2) << "\n";
 
-    std::printf("\n%s: %s\n", scenario_.name.c_str(), ok ? "ok" : ("FAILED: " + failure_).c_str());
+    std::string why;
+    for (const auto& r : reasons) why += (why.empty() ? "" : "; ") + r;
+    std::printf("\n%s: %s\n", scenario_.name.c_str(), ok ? "ok" : ("FAILED: " + why).c_str());
     std::printf("  robot %s, law %s, %s, %llu samples, %.3f s simulated\n", scenario_.robot.c_str(),
                 scenario_.controllers.front().law.c_str(), scenario_.timing.c_str(),
                 static_cast<unsigned long long>(truth_samples_), sim_time_);
@@ -966,6 +1015,10 @@ class Supervisor {
   std::vector<SwapRecord> swaps_;
   std::size_t next_scheduled_swap_ = 0;
   std::uint64_t truths_without_desired_ = 0;  // not in the metrics: reported
+  std::uint64_t last_truth_sequence_ = 0;
+  std::uint64_t lost_truths_ = 0;             // gaps in the plant's record as it arrived
+  std::uint64_t unrequested_owner_changes_ = 0;
+  std::vector<std::string> unrequested_changes_;  // the first few, for the summary
   std::vector<EventRecord> events_;           // from the plant's record: the same on every lockstep run
   std::vector<EventRecord> observed_events_;  // as the wall clock brought them: node states, requests
   std::map<std::string, ForeignRecord> foreign_;

@@ -253,6 +253,32 @@ TEST(HilRun, KilledControllerMakesThePlantBrakeToASafeStop) {
   EXPECT_GE(r.summary["safe_stops"].get<int>(), 1) << r.output;
 }
 
+// Lockstep failover: the owner is SIGKILLed with a hot standby running. The standby's commands
+// are applied, the plant never brakes, the run completes, and the verdict says that ownership
+// changed without anybody asking.
+TEST(HilRun, AKilledOwnerIsReplacedByItsStandbyAndTheVerdictSaysSo) {
+  const std::string name = "hil-e2e-failover-" + std::to_string(::getpid());
+  const RunResult r = hil_run("spider4-tools.yaml", kAnyDomain, "failover", [&](supervisor::Subprocess& launcher) {
+    ASSERT_TRUE(launcher.wait_for_line("progress", 120s)) << launcher.transcript();
+    // "[h]il" keeps the pattern from matching the shell that runs pkill; the run id names this run.
+    const std::string cmd = "pkill -KILL -f '[h]il-controller.*--name ctl-pid .*--run-id " + name + "[.]'";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+  });
+  EXPECT_EQ(r.status, 1) << r.output;
+  ASSERT_FALSE(r.summary.is_null()) << r.output;
+  EXPECT_EQ(r.summary["samples"], r.summary["expected_samples"]);
+  EXPECT_EQ(r.summary["safe_stops"], 0);
+  EXPECT_FALSE(r.summary["ok"].get<bool>());
+  EXPECT_EQ(r.summary["unrequested_owner_changes"], 1);
+  const auto reasons = r.summary["verdict"]["reasons"];
+  ASSERT_EQ(reasons.size(), 1U) << reasons.dump(1);
+  EXPECT_NE(reasons[0].get<std::string>().find("1 ownership change(s) no swap or retirement asked for (ctl-pid -> ctl-rise"),
+            std::string::npos)
+      << reasons.dump(1);
+  // At most the step whose answer the dead owner never sent waited the step timeout.
+  EXPECT_LE(r.summary["late_commands"].get<int>(), 1);
+}
+
 // `hil swap` and `hil inject` act on a running run from another terminal, through DDS, finding it
 // by its name and by its results folder; while it runs, its pinned domain is refused to a second
 // run (naming the first), `hil ps` lists it, and a node of another run on its domain is named in

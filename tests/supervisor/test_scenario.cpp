@@ -205,3 +205,28 @@ TEST(Scenario, RefusesASwapToNoController) {
 
 }  // namespace
 }  // namespace hil::supervisor
+
+namespace hil::supervisor {
+namespace {
+
+TEST(Scenario, VerdictThresholdsHaveStatedDefaultsAndAreChecked) {
+  const Scenario d = load_scenario(write_scenario("verdict-default.yaml", std::string(kGood)));
+  EXPECT_EQ(d.verdict.max_late_share, 0.01);
+  EXPECT_FALSE(d.verdict.allow_unrequested_owner_changes);
+  EXPECT_EQ(d.verdict.max_lost_samples, 0U);
+  const Scenario s = load_scenario(write_scenario(
+      "verdict.yaml", std::string(kGood) +
+                          "verdict: {max_late_share: 0.25, allow_unrequested_owner_changes: true, max_lost_samples: 3}\n"));
+  EXPECT_EQ(s.verdict.max_late_share, 0.25);
+  EXPECT_TRUE(s.verdict.allow_unrequested_owner_changes);
+  EXPECT_EQ(s.verdict.max_lost_samples, 3U);
+  const std::string share = error_of(std::string(kGood) + "verdict: {max_late_share: 1.5}\n");
+  EXPECT_NE(share.find("bad.yaml:9: 'verdict.max_late_share': expected a share of the steps from 0 to 1"),
+            std::string::npos)
+      << share;
+  const std::string key = error_of(std::string(kGood) + "verdict: {max_late: 0.1}\n");
+  EXPECT_NE(key.find("verdict.max_late"), std::string::npos) << key;
+}
+
+}  // namespace
+}  // namespace hil::supervisor

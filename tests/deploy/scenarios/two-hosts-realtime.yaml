@@ -10,4 +10,6 @@ settle_s: 0.1
 controllers:
   - {name: ctl-target, law: pid_ff, strength: 20, dds: cyclonedds}
 plant: {dds: fastdds, watchdog_periods: 2000}
+# Measured, not judged: the test accounts for every step instead (two_hosts_run.sh).
+verdict: {max_late_share: 1.0}
 vendors: {planner: fastdds, supervisor: fastdds}

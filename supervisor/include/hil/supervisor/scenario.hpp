@@ -8,6 +8,7 @@
 // the robot's workspace (that needs the planner and the robot models).
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -56,6 +57,13 @@ struct SwapSpec {
   int strength = 0;  // not read: 10 above every strength before it (controllers' and earlier swaps')
 };
 
+// When a run that completed still counts as failed (`ok: false` in summary.json, with reasons).
+struct VerdictSpec {
+  double max_late_share = 0.01;            // steps whose answer came late (held command), of all steps
+  bool allow_unrequested_owner_changes = false;  // an owner change no swap or retirement asked for
+  std::uint64_t max_lost_samples = 0;      // plant records the supervisor never received
+};
+
 struct Scenario {
   std::string file;              // where it was read from (for messages)
   std::string name;
@@ -80,6 +88,7 @@ struct Scenario {
   std::optional<bool> friction;                // false: friction off
   std::optional<int> watchdog_periods;         // silent periods before the plant's safe stop
   MillingSpec milling;
+  VerdictSpec verdict;
   std::vector<WrenchEvent> wrenches;
   std::vector<SwapSpec> swaps;
 };
