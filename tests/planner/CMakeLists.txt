@@ -1,11 +1,21 @@
 # Planner tests. The shared programs live in ../shared/programs beside the checkout (also in CI).
 set(HIL_SHARED_PROGRAMS_DIR ${CMAKE_SOURCE_DIR}/../shared/programs)
+# A clone without it: the tests that read it skip (tests/support/shared_programs.hpp), the fuzz
+# corpus goes without it.
+set(HIL_SHARED_CORPUS)
+if(EXISTS ${HIL_SHARED_PROGRAMS_DIR})
+  set(HIL_SHARED_CORPUS ${HIL_SHARED_PROGRAMS_DIR})
+else()
+  message(STATUS "No ${HIL_SHARED_PROGRAMS_DIR}: the tests of the shared programs will skip")
+endif()
 
 hil_add_gtest(test_planner_gcode SOURCES test_gcode.cpp LIBS hil_planner LABELS unit planner)
 target_compile_definitions(test_planner_gcode PRIVATE HIL_SHARED_PROGRAMS_DIR="${HIL_SHARED_PROGRAMS_DIR}")
+target_include_directories(test_planner_gcode PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 
 hil_add_gtest(test_planner_plan SOURCES test_plan.cpp LIBS hil_planner LABELS unit planner)
 target_compile_definitions(test_planner_plan PRIVATE HIL_SHARED_PROGRAMS_DIR="${HIL_SHARED_PROGRAMS_DIR}")
+target_include_directories(test_planner_plan PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 
 hil_add_gtest(test_planner_trajectory SOURCES test_trajectory.cpp LIBS hil_planner LABELS unit planner)
 
@@ -53,10 +63,10 @@ endif()
 if(HIL_PLANNER_LIBFUZZER)
   add_test(NAME planner_fuzz_gcode
            COMMAND ${HIL_PLANNER_FUZZ_EXE} -max_total_time=10 -timeout=5 -rss_limit_mb=2048 -print_final_stats=1
-                   ${HIL_PLANNER_FUZZ_CORPUS} ${CMAKE_SOURCE_DIR}/planner/programs ${HIL_SHARED_PROGRAMS_DIR})
+                   ${HIL_PLANNER_FUZZ_CORPUS} ${CMAKE_SOURCE_DIR}/planner/programs ${HIL_SHARED_CORPUS})
 else()
   add_test(NAME planner_fuzz_gcode
-           COMMAND ${HIL_PLANNER_FUZZ_EXE} ${CMAKE_SOURCE_DIR}/planner/programs ${HIL_SHARED_PROGRAMS_DIR})
+           COMMAND ${HIL_PLANNER_FUZZ_EXE} ${CMAKE_SOURCE_DIR}/planner/programs ${HIL_SHARED_CORPUS})
 endif()
 set_tests_properties(planner_fuzz_gcode PROPERTIES LABELS "fuzz;planner" TIMEOUT 120)
 

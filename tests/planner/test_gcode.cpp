@@ -1,6 +1,8 @@
 // G-code reader: modal state, units, arcs in every plane, refusals with file/line/column/word.
 #include "hil/planner/gcode.hpp"
 
+#include "shared_programs.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -111,7 +113,8 @@ TEST(Gcode, FullCircleAndHelix) {
 }
 
 TEST(Gcode, SharedCircleProgramRuns) {
-  const auto p = read_gcode_file(std::string(HIL_SHARED_PROGRAMS_DIR) + "/cncjs-circle.gcode");
+  HIL_SHARED_PROGRAM(file, "cncjs-circle.gcode");
+  const auto p = read_gcode_file(file);
   ASSERT_EQ(p.moves.size(), 7u);
   for (int i = 1; i <= 4; ++i) {
     EXPECT_EQ(p.moves[static_cast<std::size_t>(i)].kind, MoveKind::arc);
@@ -122,7 +125,8 @@ TEST(Gcode, SharedCircleProgramRuns) {
 }
 
 TEST(Gcode, SharedXzArcProgramRuns) {
-  const auto p = read_gcode_file(std::string(HIL_SHARED_PROGRAMS_DIR) + "/cncjs-arc-xz-plane.gcode");
+  HIL_SHARED_PROGRAM(file, "cncjs-arc-xz-plane.gcode");
+  const auto p = read_gcode_file(file);
   ASSERT_EQ(p.moves.size(), 2u);
   EXPECT_EQ(p.moves[1].plane, hil::planner::ArcPlane::zx);
   EXPECT_NEAR(p.moves[1].radius, 0.020, 1e-12);
@@ -131,7 +135,7 @@ TEST(Gcode, SharedXzArcProgramRuns) {
 }
 
 TEST(Gcode, SharedHelicalProgramIsRefusedAtCutterCompensation) {
-  const std::string file = std::string(HIL_SHARED_PROGRAMS_DIR) + "/cncjs-helical-thread-milling.gcode";
+  HIL_SHARED_PROGRAM(file, "cncjs-helical-thread-milling.gcode");
   try {
     (void)read_gcode_file(file);
     FAIL() << "G42 must be refused";

@@ -4,6 +4,8 @@
 #include "hil/planner/plan.hpp"
 
 #include <Eigen/Geometry>
+#include "shared_programs.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -266,7 +268,8 @@ TEST(Plan, IncrementalInchProgramEndsWhereTheMovesAddUp) {
 
 TEST(Plan, SharedProgramsPlanAndArcsStayOnTheirCircles) {
   for (const char* name : {"cncjs-circle.gcode", "cncjs-arc-xz-plane.gcode"}) {
-    const GcodeProgram prog = read_gcode_file(std::string(HIL_SHARED_PROGRAMS_DIR) + "/" + name);
+    HIL_SHARED_PROGRAM(file, name);
+    const GcodeProgram prog = read_gcode_file(file);
     const auto plan = plan_program(prog, test_parameters());
     EXPECT_LE(plan->max_deviation(), 5e-6) << name;
     PathSampler sampler(plan);

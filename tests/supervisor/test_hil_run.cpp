@@ -279,6 +279,33 @@ TEST(HilRun, AKilledOwnerIsReplacedByItsStandbyAndTheVerdictSaysSo) {
   EXPECT_LE(r.summary["late_commands"].get<int>(), 1);
 }
 
+// Ctrl-C in the launcher's terminal: every process of the run ends, and what was recorded so far
+// is kept (summary.json says the run was interrupted, signals.csv holds the steps made).
+TEST(HilRun, CtrlCStopsEveryProcessAndKeepsTheResultsSoFar) {
+  const std::string name = "hil-e2e-ctrl-c-" + std::to_string(::getpid());
+  const std::string mine = "pgrep -f '[-]-run-id " + name + "[.]' > /dev/null";
+  const RunResult r = hil_run("spider4-long.yaml", kAnyDomain, "ctrl-c", [&](supervisor::Subprocess& launcher) {
+    ASSERT_TRUE(launcher.wait_for_line("progress", 120s)) << launcher.transcript();
+    ASSERT_EQ(std::system(mine.c_str()), 0) << "no process of the run found";
+    launcher.signal(SIGINT);
+  });
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_EQ(std::system(mine.c_str()), 256) << "a process of the run outlived its launcher";
+  ASSERT_FALSE(r.summary.is_null()) << r.output;
+  EXPECT_FALSE(r.summary["ok"].get<bool>());
+  EXPECT_EQ(r.summary["failure"], "interrupted");
+  const auto samples = r.summary["samples"].get<std::uint64_t>();
+  EXPECT_GT(samples, 0U);
+  EXPECT_LT(samples, r.summary["expected_samples"].get<std::uint64_t>());
+  // The record holds the steps made, at most 1 kHz: every third of SPIDER4's 2.5 kHz steps.
+  std::ifstream csv(r.out / "signals.csv");
+  std::size_t rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_GE(rows, samples / 3);
+  EXPECT_LE(rows, samples / 3 + 2);
+  EXPECT_TRUE(fs::exists(r.out / "report.md"));
+}
+
 // `hil swap` and `hil inject` act on a running run from another terminal, through DDS, finding it
 // by its name and by its results folder; while it runs, its pinned domain is refused to a second
 // run (naming the first), `hil ps` lists it, and a node of another run on its domain is named in

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -13,7 +15,8 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string write_scenario(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / "hil-scenario-tests";
+  // One folder per process: ctest runs the tests of this file side by side, each in its own.
+  const fs::path dir = fs::temp_directory_path() / ("hil-scenario-tests-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path p = dir / name;
   std::ofstream(p) << text;
