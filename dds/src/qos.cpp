@@ -71,6 +71,12 @@ QosProfile torque_command(const LoopTiming& timing, std::int32_t strength) {
   return p;
 }
 
+QosProfile torque_command_ownership_reader(const LoopTiming& timing) {
+  QosProfile p = torque_command(timing, 0);
+  p.deadline.reset();
+  return p;
+}
+
 QosProfile plant_truth() {
   QosProfile p;
   p.reliability = Reliability::reliable;

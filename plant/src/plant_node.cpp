@@ -279,7 +279,7 @@ PlantNode::PlantNode(const PlantOptions& options, const dds::NodeOptions& node_o
   joint_writer_ = p.create_writer(dds::topics::joint_state, dds::profiles::joint_state(timing_));
   truth_writer_ = p.create_writer(dds::topics::plant_truth, dds::profiles::plant_truth());
   command_reader_ = p.create_reader(
-      dds::topics::torque_command, dds::profiles::torque_command(timing_, 0),
+      dds::topics::torque_command, dds::profiles::torque_command_ownership_reader(timing_),
       [](const dds::Event& e) {
         if (e.kind == dds::EventKind::liveliness_changed) {
           spdlog::info("torque commands: {} live writer(s) ({:+d})", e.total, e.change);

@@ -279,6 +279,22 @@ TEST(HilRun, AKilledOwnerIsReplacedByItsStandbyAndTheVerdictSaysSo) {
   EXPECT_LE(r.summary["late_commands"].get<int>(), 1);
 }
 
+// Real time, a hot standby, Fast DDS everywhere: late answers are held and counted, never a reason
+// to hand the plant over; the owner changes at the scheduled swap. The bound is generous (a real
+// stall of the owner longer than the 50 ms lease is a legitimate change, and this machine is
+// shared): the flapping it guards against was about 430 changes a second.
+TEST(HilRun, RealTimeOwnershipChangesOnlyAtTheSwap) {
+  const RunResult r = hil_run("spider4-realtime-standby.yaml", kAnyDomain, "rt-standby");
+  ASSERT_FALSE(r.summary.is_null()) << r.output;
+  EXPECT_EQ(r.summary["safe_stops"], 0) << r.output;
+  EXPECT_LE(r.summary["unrequested_owner_changes"].get<int>(), 2) << r.summary["verdict"].dump(1);
+  ASSERT_EQ(r.summary["swaps"].size(), 1U) << r.summary.dump(1);
+  EXPECT_FALSE(r.summary["swaps"][0]["effective_time_s"].is_null()) << r.summary["swaps"].dump(1);
+  std::printf("real time, Fast DDS hot standby: %d unrequested owner change(s), %d late of %d steps\n",
+              r.summary["unrequested_owner_changes"].get<int>(), r.summary["late_commands"].get<int>(),
+              r.summary["expected_samples"].get<int>());
+}
+
 // Ctrl-C in the launcher's terminal: every process of the run ends, and what was recorded so far
 // is kept (summary.json says the run was interrupted, signals.csv holds the steps made).
 TEST(HilRun, CtrlCStopsEveryProcessAndKeepsTheResultsSoFar) {

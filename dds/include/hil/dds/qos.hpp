@@ -54,6 +54,15 @@ namespace profiles {
 QosProfile joint_state(const LoopTiming& timing);
 // Controllers → plant: exclusive ownership; the plant applies the strongest live writer.
 QosProfile torque_command(const LoopTiming& timing, std::int32_t strength);
+// The plant's reader of torque commands, the one that decides ownership: as torque_command, but
+// it requests no deadline. A Fast DDS 2.9 reader hands an exclusive instance to the next writer
+// whenever the owner misses the requested deadline, and in real time a loaded machine misses it
+// all the time: measured, SPIDER4 at 2.5 kHz with a hot standby on Fast DDS, about 1,300 owner
+// changes in 3 s and a 10-16 mm RMSE. Without a requested deadline, ownership moves only on
+// strength (a swap) and liveliness (a dead or stopped owner, after the lease); a late answer is
+// the plant's to count and hold, which it does. Writers still offer their deadline and count
+// their own misses (compatible: an infinite request accepts any offer).
+QosProfile torque_command_ownership_reader(const LoopTiming& timing);
 // Plant → supervisor, for metrics: nothing may be lost, so the plant is flow-controlled.
 QosProfile plant_truth();
 // Planner → controllers: the whole plan, also for a controller that joins late (a swap).
