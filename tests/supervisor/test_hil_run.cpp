@@ -424,6 +424,21 @@ TEST(HilRun, TwoArrowRecordsWithASwapAreEqual) {
   EXPECT_EQ(record_difference(record, deterministic_record(b)), "");
   ASSERT_EQ(a.summary["swaps"].size(), 1U);
   EXPECT_EQ(rows_with_diagnostics(a.out) + 1, record.size() - 1);
+  // `hil compare` puts both runs in one table, with the figures of their summaries.
+  supervisor::Subprocess compare({HIL_LAUNCH, "compare", a.out.string(), b.out.string()});
+  ASSERT_EQ(compare.wait(30s).value_or(-1), 0) << compare.transcript();
+  for (const RunResult* r : {&a, &b}) {
+    char figures[128];
+    std::snprintf(figures, sizeof figures, "%12.3f %12.3f %12.6g %12.6g",
+                  r->summary["rmse_cartesian_m"].get<double>() * 1e6, r->summary["mse_cartesian_m"].get<double>() * 1e6,
+                  r->summary["rmse_joint"].get<double>(), r->summary["mse_joint"].get<double>());
+    const std::string line = r->out.filename().string();
+    const auto at = compare.transcript().find(line);
+    ASSERT_NE(at, std::string::npos) << compare.transcript();
+    const std::string row = compare.transcript().substr(at, compare.transcript().find('\n', at) - at);
+    EXPECT_NE(row.find(figures), std::string::npos) << row << "\nexpected " << figures;
+    EXPECT_NE(row.find("arrow"), std::string::npos) << row;
+  }
 }
 
 // Runs a tool until the supervisor confirms it (a controller that just joined needs a moment
