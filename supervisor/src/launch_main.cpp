@@ -45,12 +45,14 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 
-std::string timestamp() {
+// The local time now, in a strftime format.
+std::string local_time(const char* format) {
   const std::time_t now = std::time(nullptr);
   std::ostringstream os;
-  os << std::put_time(std::localtime(&now), "%Y%m%d-%H%M%S");
+  os << std::put_time(std::localtime(&now), format);
   return os.str();
 }
+std::string timestamp() { return local_time("%Y%m%d-%H%M%S"); }
 
 std::string fmt_double(double v) {
   std::ostringstream os;
@@ -85,12 +87,17 @@ struct NodeCommand {
   std::vector<std::string> argv;
 };
 
+// The node options every process of a run gets (dds::add_node_options).
+std::vector<std::string> node_options(const std::string& vendor, int domain, const std::string& name,
+                                      const std::string& log_level, const std::string& run_id) {
+  return {"--dds", vendor, "--domain", std::to_string(domain), "--name", name, "--log-level", log_level,
+          "--run-id", run_id};
+}
+
 std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain, const std::string& run_id,
                                        const std::string& log_level) {
-  const std::string dom = std::to_string(domain);
   const auto common = [&](const std::string& vendor, const std::string& name) {
-    return std::vector<std::string>{"--dds",  vendor, "--domain",  dom,      "--name",
-                                    name,     "--log-level", log_level, "--run-id", run_id};
+    return node_options(vendor, domain, name, log_level, run_id);
   };
   const bool wrenches = s.milling.enabled || !s.wrenches.empty();
   std::vector<NodeCommand> commands;
@@ -147,13 +154,6 @@ std::string shell_line(const std::vector<std::string>& words) {
   return line;
 }
 
-std::string iso_time() {
-  const std::time_t now = std::time(nullptr);
-  std::ostringstream os;
-  os << std::put_time(std::localtime(&now), "%Y-%m-%dT%H:%M:%S");
-  return os.str();
-}
-
 // The run's domain, held until the launcher and every process it started have exited: the
 // pinned one (--domain, HIL_DOMAIN_ID, the scenario's `domain`), else the first free one.
 supervisor::DomainLease lease_domain(const supervisor::Scenario& s, const std::string& out,
@@ -165,7 +165,7 @@ supervisor::DomainLease lease_domain(const supervisor::Scenario& s, const std::s
   info.pid = ::getpid();
   info.scenario = fs::absolute(s.file).string();
   info.out = fs::absolute(out).string();
-  info.started = iso_time();
+  info.started = local_time("%Y-%m-%dT%H:%M:%S");
   info.supervisor_dds = s.supervisor_dds;
   if (!pinned_domain && s.domain) pinned_domain = s.domain;
   return pinned_domain ? supervisor::DomainLease::pinned(*pinned_domain, info)
@@ -229,9 +229,7 @@ int run(const std::string& scenario_path, std::string out, std::optional<int> pi
   std::fflush(stdout);
   std::vector<std::string> sup_argv{node_binary("supervisor"), "--scenario", s.file, "--out", out};
   {
-    const std::vector<std::string> c{"--dds",       s.supervisor_dds, "--domain", std::to_string(domain),
-                                     "--name",      "supervisor",     "--log-level", log_level,
-                                     "--run-id",    run_id};
+    const std::vector<std::string> c = node_options(s.supervisor_dds, domain, "supervisor", log_level, run_id);
     sup_argv.insert(sup_argv.end(), c.begin(), c.end());
     if (!external.empty()) sup_argv.insert(sup_argv.end(), {"--discovery-timeout", fmt_double(wait_external_s)});
   }

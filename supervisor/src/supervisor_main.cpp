@@ -64,9 +64,9 @@ struct EventRecord {
   std::string what;
 };
 
-// A node on the run's domain that is not of this run: another run's (its run id differs) or a
-// process started by hand under a name the scenario does not have.
-struct ForeignRecord {
+// A node seen on the run's domain, as it first showed itself: one of another run, or a controller
+// that joined this one.
+struct Sighting {
   wire::NodeStatus first;
   double seen_at_sim_time = 0;
 };
@@ -523,10 +523,9 @@ class Supervisor {
     std::fflush(stdout);
   }
 
-  // Ours: the same run id, or no run id and a name this run expects (a process started by hand in
-  // node mode). Another run's nodes carry their own run id, whatever their names.
-  // A controller without a run id is someone joining this run by hand (the domain is the run's
-  // own): admitted as a hot standby, to be swapped to.
+  // Ours: the same run id; or no run id and a name this run expects, or a controller (someone
+  // joining this run by hand: the domain is the run's own; admitted as a hot standby). Another
+  // run's nodes carry their own run id, whatever their names.
   bool of_this_run(const wire::NodeStatus& s) const {
     if (!s.run_id.empty()) return s.run_id == options_.node.run_id;
     if (s.node == node_.name() || s.role == wire::NodeRole::controller) return true;
@@ -1021,8 +1020,8 @@ class Supervisor {
   std::vector<std::string> unrequested_changes_;  // the first few, for the summary
   std::vector<EventRecord> events_;           // from the plant's record: the same on every lockstep run
   std::vector<EventRecord> observed_events_;  // as the wall clock brought them: node states, requests
-  std::map<std::string, ForeignRecord> foreign_;
-  std::map<std::string, ForeignRecord> joined_;  // controllers that joined the run, by name
+  std::map<std::string, Sighting> foreign_;
+  std::map<std::string, Sighting> joined_;  // controllers that joined the run, by name
   std::set<std::string> retired_;
   struct PendingSwap {
     std::string to;
