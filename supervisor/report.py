@@ -17,6 +17,18 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
+
+def scheduling_text(sched):
+    """What the launcher asked for the run's processes and what the machine granted."""
+    if not sched:
+        return "not recorded (processes not started by hil run)"
+    text = sched.get("asked", "")
+    if sched.get("refused"):
+        text += "; refused: " + "; ".join(sched["refused"])
+    elif sched.get("fifo_priority", 0) > 0:
+        text += "; granted"
+    return text
+
 def load_signals(path):
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
@@ -181,6 +193,7 @@ def main(run_dir):
         "|---|---|",
         f"| command round trip p50 / p99 / p99.9 / max | {lat.get('p50', 0):.1f} / {lat.get('p99', 0):.1f} / "
         f"{lat.get('p999', 0):.1f} / {lat.get('max', 0):.1f} µs |",
+        f"| scheduling | {scheduling_text(s.get('scheduling'))} |",
         f"| deadline misses (all nodes) | {s.get('deadline_misses')} |",
         f"| late commands | {s.get('late_commands')} |",
         f"| rejected commands | {s.get('rejected_commands')} |",

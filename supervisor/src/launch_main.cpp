@@ -94,8 +94,77 @@ std::vector<std::string> node_options(const std::string& vendor, int domain, con
           "--run-id", run_id};
 }
 
+// The scheduling a real-time run's processes get: what the scenario asks
+// (`realtime_scheduling`), cut down to what this launcher may grant. Lockstep runs ask for
+// nothing: their numbers do not depend on it.
+// Every process the launcher starts gets SCHED_FIFO, not only the plant and the controllers:
+// the plant's records flow-control it through the supervisor's reliable reader, so a starved
+// supervisor stalls the plant. Measured here (SPIDER4 at 2.5 kHz, two controllers, Fast DDS;
+// the run alone takes most of both cores): plant and controllers on SCHED_FIFO 20 with the
+// supervisor on normal scheduling, the supervisor lost the plant 0.41 s into the run ("plant
+// fell silent"); the whole run on SCHED_FIFO 20, beside two busy loops, tracked to 14.2 um.
+// The memory lock is asked of the plant and the controllers, which have the option.
+struct Scheduling {
+  int fifo_priority = 0;     // granted SCHED_FIFO priority; 0: normal scheduling
+  bool lock_memory = false;  // mlockall granted (and asked of the processes)
+  std::vector<int> cpus;     // granted placement; empty: the kernel's
+  std::string report;        // what was asked, granted and refused, for the terminal
+  nlohmann::json record;     // the same for summary.json
+};
+
+Scheduling plan_scheduling(const supervisor::Scenario& s) {
+  Scheduling out;
+  const auto& spec = s.realtime_scheduling;
+  if (s.timing != "realtime" || spec.policy == "other") {
+    out.report = s.timing != "realtime" ? "" : "real-time scheduling: none asked (realtime_scheduling.policy: other)";
+    out.record = {{"asked", s.timing != "realtime" ? "nothing (lockstep)" : "nothing (policy other)"},
+                  {"fifo_priority", 0}, {"memory_locked", false}, {"cpus", nlohmann::json::array()},
+                  {"refused", nlohmann::json::array()}};
+    return out;
+  }
+  const supervisor::SchedulingProbe probe = supervisor::probe_scheduling(spec.priority, spec.lock_memory, spec.cpus);
+  std::vector<std::string> granted, refused;
+  const std::string fifo = "SCHED_FIFO priority " + std::to_string(spec.priority);
+  if (probe.fifo.empty()) {
+    out.fifo_priority = spec.priority;
+    granted.push_back(fifo);
+  } else {
+    refused.push_back(fifo + ": " + probe.fifo);
+  }
+  if (spec.lock_memory) {
+    if (probe.memory_lock.empty()) {
+      out.lock_memory = true;
+      granted.push_back("memory locked (plant, controllers)");
+    } else {
+      refused.push_back("memory lock: " + probe.memory_lock);
+    }
+  }
+  std::string cpu_list;
+  for (const int c : spec.cpus) cpu_list += (cpu_list.empty() ? "" : ",") + std::to_string(c);
+  if (!spec.cpus.empty()) {
+    if (probe.cpus.empty()) {
+      out.cpus = spec.cpus;
+      granted.push_back("on CPUs " + cpu_list);
+    } else {
+      refused.push_back("CPUs " + cpu_list + ": " + probe.cpus);
+    }
+  }
+  const auto join = [](const std::vector<std::string>& v) {
+    std::string t;
+    for (const auto& x : v) t += (t.empty() ? "" : ", ") + x;
+    return t;
+  };
+  out.report = "real-time scheduling of the run's processes: " +
+               (granted.empty() ? std::string("normal scheduling") : join(granted)) +
+               (refused.empty() ? "" : "; refused: " + join(refused));
+  out.record = {{"asked", fifo + (spec.lock_memory ? ", memory locked" : "") + (cpu_list.empty() ? "" : ", CPUs " + cpu_list)},
+                {"fifo_priority", out.fifo_priority}, {"memory_locked", out.lock_memory}, {"cpus", out.cpus},
+                {"refused", refused}};
+  return out;
+}
+
 std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain, const std::string& run_id,
-                                       const std::string& log_level) {
+                                       const std::string& log_level, const Scheduling& sched) {
   const auto common = [&](const std::string& vendor, const std::string& name) {
     return node_options(vendor, domain, name, log_level, run_id);
   };
@@ -110,6 +179,8 @@ std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain
     if (s.friction && !*s.friction) a.push_back("--no-friction");
     if (s.watchdog_periods) a.insert(a.end(), {"--watchdog-periods", std::to_string(*s.watchdog_periods)});
     if (wrenches) a.push_back("--wait-wrench-horizon");
+    // The plant's own report of its stepping thread's scheduling and memory lock.
+    if (sched.fifo_priority > 0) a.insert(a.end(), {"--rt-priority", std::to_string(sched.fifo_priority)});
     auto c = common(s.plant_dds, "plant");
     a.insert(a.end(), c.begin(), c.end());
     commands.push_back({"plant", "plant", a});
@@ -126,6 +197,10 @@ std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain
                                "--strength", std::to_string(ctl.strength), "--timing", s.timing,
                                "--step-timeout", fmt_double(s.step_timeout_s)};
     if (!ctl.gains.empty()) a.insert(a.end(), {"--gains", ctl.gains});
+    if (sched.fifo_priority > 0) {
+      a.insert(a.end(), {"--rt-policy", "fifo", "--rt-priority", std::to_string(sched.fifo_priority)});
+    }
+    if (sched.lock_memory) a.push_back("--lock-memory");
     // Every controller gets the whole schedule: the loser withholds its answer at the swap step.
     for (const auto& sw : s.swaps) {
       a.insert(a.end(), {"--swap-at", fmt_double(sw.at_s) + ":" + sw.to + ":" + std::to_string(sw.strength)});
@@ -192,7 +267,8 @@ int run(const std::string& scenario_path, std::string out, std::optional<int> pi
   }
   const int domain = lease->info().domain;
   const std::string& run_id = lease->info().run_id;
-  const std::vector<NodeCommand> commands = node_commands(s, domain, run_id, log_level);
+  const Scheduling sched = plan_scheduling(s);
+  const std::vector<NodeCommand> commands = node_commands(s, domain, run_id, log_level, sched);
   for (const auto& name : external) {
     const bool known = std::any_of(commands.begin(), commands.end(), [&](const NodeCommand& c) { return c.name == name; });
     if (!known) {
@@ -207,6 +283,7 @@ int run(const std::string& scenario_path, std::string out, std::optional<int> pi
   std::ofstream(fs::path(out) / supervisor::kRunFile) << supervisor::to_json(lease->info());
   std::printf("hil run: %s (%s, %s, %s) on DDS domain %d -> %s\n", s.name.c_str(), s.robot.c_str(),
               s.controllers.front().law.c_str(), s.timing.c_str(), domain, out.c_str());
+  if (!sched.report.empty()) std::printf("%s\n", sched.report.c_str());
 
   std::vector<Child> children;
   for (const auto& c : commands) {
@@ -220,6 +297,8 @@ int run(const std::string& scenario_path, std::string out, std::optional<int> pi
     supervisor::Subprocess::Options o;
     o.capture_stdout = false;
     o.stderr_file = (fs::path(out) / "logs" / (c.name + ".log")).string();
+    o.fifo_priority = sched.fifo_priority;
+    o.cpus = sched.cpus;
     children.push_back({c.name, c.role, std::make_unique<supervisor::Subprocess>(c.argv, o)});
   }
   if (!external.empty()) {
@@ -232,9 +311,12 @@ int run(const std::string& scenario_path, std::string out, std::optional<int> pi
     const std::vector<std::string> c = node_options(s.supervisor_dds, domain, "supervisor", log_level, run_id);
     sup_argv.insert(sup_argv.end(), c.begin(), c.end());
     if (!external.empty()) sup_argv.insert(sup_argv.end(), {"--discovery-timeout", fmt_double(wait_external_s)});
+    sup_argv.insert(sup_argv.end(), {"--scheduling", sched.record.dump()});
   }
   supervisor::Subprocess::Options so;
   so.stderr_file = (fs::path(out) / "logs" / "supervisor.log").string();
+  so.fifo_priority = sched.fifo_priority;
+  so.cpus = sched.cpus;
   auto sup = std::make_unique<supervisor::Subprocess>(sup_argv, so);
 
   // Relay the supervisor's progress and summary; notice processes that die on their own.

@@ -346,6 +346,19 @@ Scenario load_scenario(const std::string& path) {
     v.read("max_lost_samples", s.verdict.max_lost_samples, "a whole number of samples");
     v.finish();
   }
+  if (const YAML::Node sched = m.get("realtime_scheduling")) {
+    Mapping r(sched, path, "realtime_scheduling");
+    auto& rs = s.realtime_scheduling;
+    r.read_choice("policy", rs.policy, {"fifo", "other"});
+    r.read("priority", rs.priority, "a SCHED_FIFO priority, 1 to 98");
+    if (rs.priority < 1 || rs.priority > 98) r.fail_key("priority", "a SCHED_FIFO priority, 1 to 98");
+    r.read("lock_memory", rs.lock_memory, "true or false");
+    r.read("cpus", rs.cpus, "a list of CPU numbers");
+    if (std::any_of(rs.cpus.begin(), rs.cpus.end(), [](int c) { return c < 0; })) {
+      r.fail_key("cpus", "CPU numbers of 0 or more");
+    }
+    r.finish();
+  }
   m.finish();
   return s;
 }

@@ -1,6 +1,8 @@
 #include "hil/supervisor/subprocess.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
+#include <sys/mman.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -53,12 +55,22 @@ Subprocess::Subprocess(const std::vector<std::string>& argv, const Options& opti
     if (stderr_fd < 0) throw std::runtime_error("Subprocess: cannot open " + options.stderr_file);
   }
 
+  cpu_set_t cpu_set;
+  CPU_ZERO(&cpu_set);
+  for (const int c : options.cpus) {
+    if (c >= 0 && c < CPU_SETSIZE) CPU_SET(static_cast<std::size_t>(c), &cpu_set);
+  }
+  sched_param fifo{};
+  fifo.sched_priority = options.fifo_priority;
+
   pid_ = fork();
   if (pid_ < 0) throw std::runtime_error("Subprocess: fork failed for " + name_ + ": " + std::strerror(errno));
   if (pid_ == 0) {
     if (options.new_process_group) setpgid(0, 0);
     if (options.capture_stdout) dup2(pipe_fds[1], STDOUT_FILENO);
     if (stderr_fd >= 0) dup2(stderr_fd, STDERR_FILENO);
+    if (options.fifo_priority > 0) (void)sched_setscheduler(0, SCHED_FIFO, &fifo);
+    if (!options.cpus.empty()) (void)sched_setaffinity(0, sizeof cpu_set, &cpu_set);
     execvpe(args[0], args.data(), envp.data());
     const char msg[] = "Subprocess: exec failed\n";
     (void)!write(STDERR_FILENO, msg, sizeof msg - 1);
@@ -153,6 +165,56 @@ std::optional<int> Subprocess::wait(std::chrono::milliseconds timeout) {
   while (fill_buffer(std::chrono::milliseconds(50))) {
   }
   return status_;
+}
+
+}  // namespace hil::supervisor
+
+namespace hil::supervisor {
+
+SchedulingProbe probe_scheduling(int fifo_priority, bool lock_memory, const std::vector<int>& cpus) {
+  // The child reports three errno values (0: granted or not asked) through a pipe.
+  int fds[2];
+  SchedulingProbe out;
+  if (pipe2(fds, O_CLOEXEC) != 0) {
+    out.fifo = out.memory_lock = out.cpus = std::string("cannot probe: pipe: ") + std::strerror(errno);
+    return out;
+  }
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  for (const int c : cpus) {
+    if (c >= 0 && c < CPU_SETSIZE) CPU_SET(static_cast<std::size_t>(c), &set);
+  }
+  sched_param param{};
+  param.sched_priority = fifo_priority;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    int errors[3] = {0, 0, 0};
+    if (fifo_priority > 0 && sched_setscheduler(0, SCHED_FIFO, &param) != 0) errors[0] = errno;
+    if (lock_memory && mlockall(MCL_CURRENT) != 0) errors[1] = errno;
+    if (!cpus.empty() && sched_setaffinity(0, sizeof set, &set) != 0) errors[2] = errno;
+    (void)!write(fds[1], errors, sizeof errors);
+    _exit(0);
+  }
+  ::close(fds[1]);
+  int errors[3] = {0, 0, 0};
+  const bool read_all = pid > 0 && ::read(fds[0], errors, sizeof errors) == static_cast<ssize_t>(sizeof errors);
+  ::close(fds[0]);
+  if (pid > 0) waitpid(pid, nullptr, 0);
+  if (!read_all) {
+    out.fifo = out.memory_lock = out.cpus = "cannot probe: the probing child did not report";
+    return out;
+  }
+  if (errors[0] != 0) out.fifo = std::string(std::strerror(errors[0])) + " (needs root, CAP_SYS_NICE or RLIMIT_RTPRIO)";
+  if (errors[1] != 0) out.memory_lock = std::string(std::strerror(errors[1])) + " (needs CAP_IPC_LOCK or a larger RLIMIT_MEMLOCK)";
+  if (errors[2] != 0) {
+    std::string list;
+    for (const int c : cpus) {
+      if (!list.empty()) list += ',';
+      list += std::to_string(c);
+    }
+    out.cpus = std::string(std::strerror(errors[2])) + " (CPUs " + list + " are not all online and allowed)";
+  }
+  return out;
 }
 
 }  // namespace hil::supervisor

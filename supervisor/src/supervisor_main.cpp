@@ -42,6 +42,7 @@ struct Options {
   std::string out = "results/run";
   double discovery_timeout_s = 60.0;
   std::vector<std::string> expect;  // nodes that must be READY before the start
+  std::string scheduling;           // JSON: the real-time scheduling the launcher got for the run
 };
 
 struct NodeRecord {
@@ -915,6 +916,7 @@ class Supervisor {
                         {"state", it == nodes_.end() ? "?" : dds::state_name(it->second.last.state)}});
     }
     summary["joined_controllers"] = joined;
+    summary["scheduling"] = options_.scheduling.empty() ? json(nullptr) : json::parse(options_.scheduling, nullptr, false);
     summary["wall_clock_keys"] = json::array();
     for (const auto k : supervisor::kWallClockSummaryKeys) summary["wall_clock_keys"].push_back(std::string(k));
     summary["wall_clock_csv_columns"] = json::array();
@@ -1062,6 +1064,8 @@ int main(int argc, char** argv) {
   app.add_option("--discovery-timeout", options.discovery_timeout_s, "seconds to wait for every node")
       ->capture_default_str();
   app.add_option("--expect", options.expect, "nodes that must be ready (default: plant, planner, controllers)");
+  app.add_option("--scheduling", options.scheduling,
+                 "JSON: the real-time scheduling the launcher got for the plant and controllers (kept in summary.json)");
   CLI11_PARSE(app, argc, argv);
   dds::setup_logging(options.node);
   dds::install_stop_handlers();

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <algorithm>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <set>
 #include <thread>
@@ -70,11 +71,14 @@ struct StartedRun {
   fs::path out;
 };
 
-StartedRun start_run(const std::string& scenario, int domain, const std::string& tag) {
+// `prefix`: a command the launcher runs under (setpriv, to run it unprivileged).
+StartedRun start_run(const std::string& scenario, int domain, const std::string& tag,
+                     const std::vector<std::string>& prefix = {}) {
   StartedRun s;
   s.out = fs::temp_directory_path() / ("hil-e2e-" + tag + "-" + std::to_string(::getpid()));
   fs::remove_all(s.out);
-  std::vector<std::string> argv{HIL_LAUNCH};
+  std::vector<std::string> argv = prefix;
+  argv.push_back(HIL_LAUNCH);
   if (domain != kAnyDomain) argv.insert(argv.end(), {"--domain", std::to_string(domain)});
   argv.insert(argv.end(), {"run", (kScenarios / scenario).string(), "--out", s.out.string(), "--log-level", "warn"});
   s.launcher = std::make_unique<supervisor::Subprocess>(argv);
@@ -93,8 +97,9 @@ RunResult finish_run(StartedRun& s) {
 
 // Tests that pin a domain use their own (tests/CMakeLists.txt), so that tests side by side never meet.
 RunResult hil_run(const std::string& scenario, int domain, const std::string& tag,
-            const std::function<void(supervisor::Subprocess&)>& during = {}) {
-  StartedRun s = start_run(scenario, domain, tag);
+            const std::function<void(supervisor::Subprocess&)>& during = {},
+            const std::vector<std::string>& prefix = {}) {
+  StartedRun s = start_run(scenario, domain, tag, prefix);
   if (during) during(*s.launcher);
   return finish_run(s);
 }
@@ -104,7 +109,8 @@ RunResult hil_run(const std::string& scenario, int domain, const std::string& ta
 json deterministic_part(json summary) {
   const std::set<std::string> wall_clock{"wall_time_s",     "latency_us",           "deadline_misses",
                                          "nodes",           "observed_events",      "foreign_participants",
-                                         "joined_controllers", "run_id",            "domain"};
+                                         "joined_controllers", "run_id",            "domain",
+                                         "scheduling"};
   EXPECT_EQ(summary["wall_clock_keys"].get<std::set<std::string>>(), wall_clock);
   for (const auto& k : wall_clock) summary.erase(k);
   return summary;
@@ -283,16 +289,58 @@ TEST(HilRun, AKilledOwnerIsReplacedByItsStandbyAndTheVerdictSaysSo) {
 // to hand the plant over; the owner changes at the scheduled swap. The bound is generous (a real
 // stall of the owner longer than the 50 ms lease is a legitimate change, and this machine is
 // shared): the flapping it guards against was about 430 changes a second.
+// Whether the machine lets the run track depends on the scheduling it got: on normal scheduling
+// a loaded 2-core machine stalls the plant's loop for 8-12 ms at a time (measured here with two
+// busy loops beside the run), long enough for RISE at 2.5 kHz to leave the workspace. With
+// SCHED_FIFO granted (the launcher's default where it may) the same load did no harm, so the
+// tracking is checked only then.
 TEST(HilRun, RealTimeOwnershipChangesOnlyAtTheSwap) {
   const RunResult r = hil_run("spider4-realtime-standby.yaml", kAnyDomain, "rt-standby");
   ASSERT_FALSE(r.summary.is_null()) << r.output;
-  EXPECT_EQ(r.summary["safe_stops"], 0) << r.output;
   EXPECT_LE(r.summary["unrequested_owner_changes"].get<int>(), 2) << r.summary["verdict"].dump(1);
   ASSERT_EQ(r.summary["swaps"].size(), 1U) << r.summary.dump(1);
-  EXPECT_FALSE(r.summary["swaps"][0]["effective_time_s"].is_null()) << r.summary["swaps"].dump(1);
+  const json& sched = r.summary["scheduling"];
+  ASSERT_TRUE(sched.is_object()) << r.summary.dump(1);
+  // What the launcher reports must be what this machine grants (asked independently).
+  const bool fifo_here = std::system("chrt -f 20 true > /dev/null 2>&1") == 0;
+  EXPECT_EQ(sched["fifo_priority"].get<int>() > 0, fifo_here) << sched.dump(1);
+  if (sched["fifo_priority"].get<int>() > 0) {
+    EXPECT_NE(r.output.find("real-time scheduling of the run's processes: SCHED_FIFO priority 20"), std::string::npos)
+        << r.output;
+    EXPECT_EQ(r.summary["safe_stops"], 0) << r.output;
+    EXPECT_FALSE(r.summary["swaps"][0]["effective_time_s"].is_null()) << r.summary["swaps"].dump(1);
+  } else {
+    std::printf("SCHED_FIFO refused here (%s): tracking not checked\n", sched["refused"].dump().c_str());
+  }
   std::printf("real time, Fast DDS hot standby: %d unrequested owner change(s), %d late of %d steps\n",
               r.summary["unrequested_owner_changes"].get<int>(), r.summary["late_commands"].get<int>(),
               r.summary["expected_samples"].get<int>());
+}
+
+// A launcher that may not grant real-time scheduling says so, asks nothing of its processes and
+// runs on normal scheduling; the record says what was refused. Unprivileged: the capabilities and
+// limits that grant SCHED_FIFO and mlockall dropped, as an ordinary user has them.
+TEST(HilRun, RefusedRealTimeSchedulingIsReportedAndTheRunGoesOn) {
+  const std::vector<std::string> unprivileged{"setpriv", "--bounding-set=-sys_nice,-ipc_lock",
+                                              "--inh-caps=-sys_nice,-ipc_lock", "prlimit", "--rtprio=0:0",
+                                              "--memlock=65536:65536"};
+  const RunResult r = hil_run("spider4-realtime-standby.yaml", kAnyDomain, "rt-refused", {}, unprivileged);
+  ASSERT_FALSE(r.summary.is_null()) << r.output;
+  const json& sched = r.summary["scheduling"];
+  EXPECT_EQ(sched["fifo_priority"], 0) << sched.dump(1);
+  EXPECT_EQ(sched["memory_locked"], false) << sched.dump(1);
+  ASSERT_EQ(sched["refused"].size(), 2U) << sched.dump(1);
+  EXPECT_EQ(sched["refused"][0].get<std::string>().rfind("SCHED_FIFO priority 20: Operation not permitted", 0), 0U)
+      << sched.dump(1);
+  EXPECT_EQ(sched["refused"][1].get<std::string>().rfind("memory lock: ", 0), 0U) << sched.dump(1);
+  EXPECT_NE(r.output.find("real-time scheduling of the run's processes: normal scheduling; refused: SCHED_FIFO"),
+            std::string::npos)
+      << r.output;
+  // Nothing real-time was asked of the processes (their logs would report a refusal otherwise).
+  std::ifstream plant_log(r.out / "logs" / "plant.log");
+  const std::string plant_text((std::istreambuf_iterator<char>(plant_log)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(plant_text.find("SCHED_FIFO"), std::string::npos) << plant_text;
+  EXPECT_EQ(r.summary["samples"], r.summary["expected_samples"]) << r.output;
 }
 
 // Ctrl-C in the launcher's terminal: every process of the run ends, and what was recorded so far

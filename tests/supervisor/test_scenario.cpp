@@ -231,5 +231,26 @@ TEST(Scenario, VerdictThresholdsHaveStatedDefaultsAndAreChecked) {
   EXPECT_NE(key.find("verdict.max_late"), std::string::npos) << key;
 }
 
+TEST(Scenario, RealTimeSchedulingHasStatedDefaultsAndIsChecked) {
+  const Scenario d = load_scenario(write_scenario("sched-default.yaml", std::string(kGood)));
+  EXPECT_EQ(d.realtime_scheduling.policy, "fifo");
+  EXPECT_EQ(d.realtime_scheduling.priority, 20);
+  EXPECT_TRUE(d.realtime_scheduling.lock_memory);
+  EXPECT_TRUE(d.realtime_scheduling.cpus.empty());
+  const Scenario s = load_scenario(write_scenario(
+      "sched.yaml", std::string(kGood) + "realtime_scheduling: {policy: fifo, priority: 40, lock_memory: false, cpus: [1]}\n"));
+  EXPECT_EQ(s.realtime_scheduling.priority, 40);
+  EXPECT_FALSE(s.realtime_scheduling.lock_memory);
+  EXPECT_EQ(s.realtime_scheduling.cpus, std::vector<int>{1});
+  const std::string prio = error_of(std::string(kGood) + "realtime_scheduling: {priority: 99}\n");
+  EXPECT_NE(prio.find("bad.yaml:9: 'realtime_scheduling.priority': expected a SCHED_FIFO priority, 1 to 98"),
+            std::string::npos)
+      << prio;
+  const std::string policy = error_of(std::string(kGood) + "realtime_scheduling: {policy: rr}\n");
+  EXPECT_NE(policy.find("'realtime_scheduling.policy'"), std::string::npos) << policy;
+  const std::string cpus = error_of(std::string(kGood) + "realtime_scheduling: {cpus: [-1]}\n");
+  EXPECT_NE(cpus.find("'realtime_scheduling.cpus': expected CPU numbers of 0 or more"), std::string::npos) << cpus;
+}
+
 }  // namespace
 }  // namespace hil::supervisor

@@ -12,10 +12,10 @@ namespace hil::supervisor {
 // the run took, round-trip latencies and the middleware's deadline counters, the nodes' last
 // status (its counters and messages), what was observed as it happened (node state changes,
 // requests from tools, participants of other runs, controllers that joined), and where the run
-// happened (its id, domain).
-inline constexpr std::array<std::string_view, 9> kWallClockSummaryKeys{
+// happened (its id, domain, the real-time scheduling the machine granted).
+inline constexpr std::array<std::string_view, 10> kWallClockSummaryKeys{
     "wall_time_s", "latency_us", "deadline_misses", "nodes", "observed_events", "foreign_participants",
-    "joined_controllers", "run_id", "domain"};
+    "joined_controllers", "run_id", "domain", "scheduling"};
 
 // Columns of signals.csv measured on the wall clock: the command round trip of the step.
 inline constexpr std::array<std::string_view, 1> kWallClockCsvColumns{"latency_us"};

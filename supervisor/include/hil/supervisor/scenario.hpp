@@ -64,6 +64,16 @@ struct VerdictSpec {
   std::uint64_t max_lost_samples = 0;      // plant records the supervisor never received
 };
 
+// How the launcher schedules the processes of a real-time run (lockstep runs do not depend on
+// scheduling and ask for none). Asked for only where the launcher may (root or
+// CAP_SYS_NICE); what was granted and what was refused is printed and kept in summary.json.
+struct SchedulingSpec {
+  std::string policy = "fifo";  // fifo: SCHED_FIFO for every thread of the run's processes; other: none
+  int priority = 20;            // SCHED_FIFO priority, 1 to 98 (99 is left to the kernel's own threads)
+  bool lock_memory = true;      // mlockall in the plant and the controllers
+  std::vector<int> cpus;        // pin the run's processes to these CPUs; empty: the kernel places them
+};
+
 struct Scenario {
   std::string file;              // where it was read from (for messages)
   std::string name;
@@ -89,6 +99,7 @@ struct Scenario {
   std::optional<int> watchdog_periods;         // silent periods before the plant's safe stop
   MillingSpec milling;
   VerdictSpec verdict;
+  SchedulingSpec realtime_scheduling;
   std::vector<WrenchEvent> wrenches;
   std::vector<SwapSpec> swaps;
 };

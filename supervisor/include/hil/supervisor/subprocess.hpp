@@ -18,6 +18,11 @@ class Subprocess {
     bool capture_stdout = true;    // otherwise the child inherits the parent's stdout
     std::string stderr_file;       // empty: inherit the parent's stderr
     bool new_process_group = true; // so a Ctrl-C at the terminal reaches the launcher first
+    // Set in the child before exec, so every thread the program starts (the middleware's
+    // receive threads too) inherits them. A refusal leaves the child on normal scheduling:
+    // ask probe_scheduling() first to know.
+    int fifo_priority = 0;         // > 0: SCHED_FIFO at this priority
+    std::vector<int> cpus;         // non-empty: the CPUs the child may run on
   };
 
   // Throws std::runtime_error naming the program if it cannot be started.
@@ -51,5 +56,13 @@ class Subprocess {
   std::optional<int> status_;
   bool eof_ = false;
 };
+
+// What this process may ask for its children, tried in a forked child so that nothing here
+// changes: SCHED_FIFO at `fifo_priority` (if > 0), mlockall (if `lock_memory`), placement on
+// `cpus` (if any). Each is empty when granted (or not asked), else why it was refused.
+struct SchedulingProbe {
+  std::string fifo, memory_lock, cpus;
+};
+SchedulingProbe probe_scheduling(int fifo_priority, bool lock_memory, const std::vector<int>& cpus);
 
 }  // namespace hil::supervisor
