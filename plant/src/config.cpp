@@ -97,6 +97,11 @@ void check_vector(const std::string& field, std::vector<double>& v, const std::v
 
 }  // namespace
 
+int default_watchdog_periods(double period_s, bool realtime) {
+  if (!realtime) return PlantConfig{}.watchdog_periods;
+  return static_cast<int>(std::ceil(kRealtimeWatchdogS / period_s - 1e-9));
+}
+
 PlantConfig default_plant_config(const hil::robots::RobotInfo& info) {
   PlantConfig c;
   c.robot = info.name;

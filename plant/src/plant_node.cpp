@@ -157,8 +157,9 @@ void add_plant_options(CLI::App& app, PlantOptions& o) {
                  "realtime: SCHED_FIFO priority 1-99 of the stepping thread, memory locked (0: normal scheduling)")
       ->check(CLI::Range(0, 99))
       ->capture_default_str();
-  app.add_option("--watchdog-periods", o.watchdog_periods, "safe stop after this many periods without a command")
-      ->check(CLI::Range(1, 1'000'000))
+  app.add_option("--watchdog-periods", o.watchdog_periods,
+                 "safe stop after this many periods without a command (0: 5 in lockstep, 25 ms of periods in realtime)")
+      ->check(CLI::Range(0, 1'000'000))
       ->capture_default_str();
 }
 
@@ -179,7 +180,8 @@ PlantConfig make_plant_config(const PlantOptions& o) {
   c.friction.enabled = !o.no_friction;
   c.encoder.noise_counts.assign(static_cast<std::size_t>(info.actuators), o.encoder_noise_counts);
   c.encoder.seed = o.seed;
-  c.watchdog_periods = o.watchdog_periods;
+  c.watchdog_periods =
+      o.watchdog_periods > 0 ? o.watchdog_periods : default_watchdog_periods(info.period_s, o.timing == "realtime");
   if (!o.start_pose.empty() && static_cast<int>(o.start_pose.size()) != info.dof) {
     std::string names;
     for (const auto& n : info.pose_names) names += (names.empty() ? "" : ",") + n;
@@ -819,9 +821,11 @@ void PlantNode::update_status(bool force) {
 std::string PlantNode::counters_text() {
   const auto& c = state_.counters;
   const auto& s = node_.status();
-  return fmt::format("late {}, rejected {}, saturated {}, stale {}, safe stops {}, deadline missed offered {} requested {}",
+  // The longest silence is what a watchdog must ride through (periods without a fresh command).
+  return fmt::format("late {}, rejected {}, saturated {}, stale {}, safe stops {}, longest silence {} periods, "
+                     "deadline missed offered {} requested {}",
                      late_, c.commands_rejected_non_finite + c.commands_rejected_size, c.commands_saturated, stale_,
-                     c.safe_stops, s.offered_deadline_missed, s.requested_deadline_missed);
+                     c.safe_stops, c.longest_silence, s.offered_deadline_missed, s.requested_deadline_missed);
 }
 
 void PlantNode::finish_run(std::uint64_t steps) {

@@ -50,7 +50,7 @@ struct PlantOptions {
   bool no_friction = false;
   bool wait_wrench_horizon = false;
   std::vector<double> start_pose;  // operational coordinates (m, rad); empty: home
-  int watchdog_periods = 5;
+  int watchdog_periods = 0;  // 0: the default for the timing (default_watchdog_periods)
   int rt_priority = 0;  // realtime: SCHED_FIFO priority of the stepping thread (0: normal scheduling)
 };
 

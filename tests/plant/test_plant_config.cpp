@@ -195,5 +195,14 @@ TEST(PlantSimulatorConstruction, WarnsWhenTheWatchdogIsShorterThanOneAndAHalfPer
   EXPECT_EQ(warnings, 1);
 }
 
+// Real time: a watchdog of 25 ms whatever the rate (ARROW 5 kHz, SPIDER4 2.5 kHz); lockstep keeps
+// the 5 periods of the config (there a silent period is a whole step timeout).
+TEST(PlantConfigDefaults, TheRealTimeWatchdogIsATimeAndLockstepKeepsFivePeriods) {
+  EXPECT_EQ(default_watchdog_periods(0.0002, true), 125);
+  EXPECT_EQ(default_watchdog_periods(0.0004, true), 63);  // 25.2 ms: never shorter than 25 ms
+  EXPECT_EQ(default_watchdog_periods(0.0002, false), 5);
+  EXPECT_EQ(default_watchdog_periods(0.0004, false), PlantConfig{}.watchdog_periods);
+}
+
 }  // namespace
 }  // namespace hil::plant

@@ -65,6 +65,7 @@ struct PlantConfig {
   // a timeout shorter than 1.5 periods is warned about, since one late sample would trip it).
   // 5 periods = 1 ms on ARROW, 2 ms on SPIDER4. Only accepted commands feed the watchdog, and it
   // runs only once a first command has been accepted (before that the plant holds the machine).
+  // The plant process's default in real time is longer (kRealtimeWatchdogS).
   int watchdog_periods = 5;
   // The machine is reported at rest when every |q̇_i| is below this many encoder counts per period.
   double rest_counts_per_period = 0.5;
@@ -74,6 +75,17 @@ struct PlantConfig {
 
 // Defaults for a robot, with every per-actuator vector filled (see config.cpp for the sources).
 // Throws std::invalid_argument for a robot it does not know.
+// The plant process's watchdog in real time when none is given: a time, not a count, sized to
+// what a shared machine does. Measured on this 2-core VM with the launcher's SCHED_FIFO 20
+// (./hil bench realtime, 4 s per case, two rounds, every vendor pairing): the longest run of
+// periods without a fresh command was 3-24 periods (at most 9.6 ms) on SPIDER4 and 5-20 periods
+// (at most 4 ms) on ARROW, except ARROW with Fast DDS on both sides at 5 kHz, which overloads the
+// machine (53-293 periods: the kernel's real-time throttling stalls for 50 ms). The 5 periods
+// of lockstep would have tripped in all but two of those cases.
+inline constexpr double kRealtimeWatchdogS = 0.025;
+// Lockstep: watchdog_periods' default (5); real time: the periods that make kRealtimeWatchdogS.
+int default_watchdog_periods(double period_s, bool realtime);
+
 PlantConfig default_plant_config(const hil::robots::RobotInfo& info);
 
 // Fills empty per-actuator vectors with the robot's defaults and checks every field.
