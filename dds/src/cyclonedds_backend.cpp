@@ -234,34 +234,34 @@ class CycloneReader final : public Reader<T> {
   ~CycloneReader() override {
     dds_set_listener(reader_, nullptr);
     dds_delete(reader_);
+    dds_sample_free(&sample_, Types<T>::descriptor(), DDS_FREE_CONTENTS);
+    dds_sample_free(&peek_, Types<T>::descriptor(), DDS_FREE_CONTENTS);
   }
 
+  // Into a sample of our own rather than a loan: Cyclone frees a loaned sample's sequences when
+  // the loan returns and mallocs them again at the next take (2 per JointState, about 4.6 per
+  // trajectory sample, measured at malloc), whereas a buffer it is given keeps its sequences'
+  // capacity from one take to the next. One take at a time per reader, as everywhere here.
   bool take(T& out, SampleInfo* info) override {
     for (;;) {
-      void* samples[1] = {nullptr};
+      void* samples[1] = {&sample_};
       dds_sample_info_t infos[1];
       const dds_return_t n = dds_take(reader_, samples, infos, 1, 1);
       if (n <= 0) return false;
-      const bool valid = infos[0].valid_data;
-      if (valid) {
-        from_vendor(*static_cast<const typename Types<T>::Sample*>(samples[0]), out);
+      if (infos[0].valid_data) {
+        from_vendor(sample_, out);
         if (info != nullptr) info->source_timestamp_ns = infos[0].source_timestamp;
+        return true;
       }
-      dds_return_loan(reader_, samples, n);
-      if (valid) return true;
     }
   }
   bool wait(std::chrono::nanoseconds timeout) override {
     return signal_.wait(timeout, [this] {
-      // Anything still in the cache has not been taken yet. Peek without taking.
-      void* samples[1] = {nullptr};
+      // Anything still in the cache has not been taken yet. Peek without taking (into a buffer
+      // of our own, for the reason given at take()).
+      void* samples[1] = {&peek_};
       dds_sample_info_t infos[1];
-      const dds_return_t n = dds_read_mask(reader_, samples, infos, 1, 1, DDS_ANY_STATE);
-      if (n > 0) {
-        dds_return_loan(reader_, samples, n);
-        return true;
-      }
-      return false;
+      return dds_read_mask(reader_, samples, infos, 1, 1, DDS_ANY_STATE) > 0;
     });
   }
   ReaderStatus status() const override { return counters_.snapshot(); }
@@ -310,6 +310,8 @@ class CycloneReader final : public Reader<T> {
   detail::ReaderCounters counters_;
   detail::DataSignal signal_;
   dds_entity_t reader_ = 0;
+  typename Types<T>::Sample sample_{};  // what take() deserializes into; its sequences keep their capacity
+  typename Types<T>::Sample peek_{};    // the same for wait()'s peek
 };
 
 }  // namespace

@@ -1,35 +1,16 @@
-// step() and track() of every law perform no heap allocation: global operator new is replaced
-// by a counting one for this executable.
+// step() and track() of every law perform no heap allocation, counted at malloc
+// (tests/support/malloc_limiter.hpp), where Eigen's allocations are seen too.
 #include "hil/controller/arrow_pid.hpp"
 #include "hil/controller/law.hpp"
 #include "hil/controller/spider4_laws.hpp"
 #include "linear_test_robot.hpp"
 
+#include "malloc_limiter.hpp"
+
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
 #include <new>
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t& t) noexcept { return operator new(size, t); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace hil::controller {
 namespace {
@@ -46,7 +27,7 @@ long allocations_during(const ControlLaw& law, const Eigen::MatrixXd& J, int sam
   r.xdd = PoseVector::Zero(m);
   Measurement meas;
   ActuatorVector applied = ActuatorVector::Zero(J.rows());
-  const long before = g_allocations.load();
+  const hil::test::MallocLimiter limiter;
   for (int k = 0; k < samples; ++k) {
     const double t = k * law.sample_period();
     for (int j = 0; j < m; ++j) {
@@ -67,14 +48,24 @@ long allocations_during(const ControlLaw& law, const Eigen::MatrixXd& J, int sam
     }
   }
   law.reset(*state);
-  return g_allocations.load() - before;
+  return limiter.count();
 }
 
+// The limiter sees operator new and an Eigen heap temporary (Eigen calls malloc, not new).
 TEST(NoAllocation, CounterSeesAllocations) {
-  const long before = g_allocations.load();
-  auto* p = new double[16];
-  delete[] p;
-  EXPECT_EQ(g_allocations.load() - before, 1);
+  long after_new = 0, after_eigen = 0;
+  Eigen::VectorXd temporary;
+  {
+    const hil::test::MallocLimiter limiter;
+    double* volatile p = new double[16];  // volatile: the pair cannot be elided
+    delete[] p;
+    after_new = limiter.count();
+    temporary = Eigen::VectorXd::Ones(32) * 2.0;
+    after_eigen = limiter.count();
+  }
+  EXPECT_EQ(after_new, 1);
+  EXPECT_EQ(after_eigen, 2);
+  EXPECT_EQ(temporary.sum(), 64.0);
 }
 
 TEST(NoAllocation, ArrowLaws) {
@@ -132,17 +123,21 @@ TEST(NoAllocation, RealModelsAndShippedGains) {
       robots::actuator_motion(*robot, r.x, r.xd, r.xdd, r.q, r.qd, r.qdd);
       Measurement m{0.0, r.q};
       ActuatorVector applied = ActuatorVector::Zero(r.q.size());
-      const long before = g_allocations.load();
-      for (int k = 0; k < 5000; ++k) {
-        m.time_s = k * law->sample_period();
-        m.q[0] = r.q[0] + 1e-6 * (k % 5);
-        if (k % 2 == 0) {
-          applied = law->step(*state, m, r).force;
-        } else {
-          law->track(*state, m, r, applied);
+      long allocations = 0;
+      {
+        const hil::test::MallocLimiter limiter;
+        for (int k = 0; k < 5000; ++k) {
+          m.time_s = k * law->sample_period();
+          m.q[0] = r.q[0] + 1e-6 * (k % 5);
+          if (k % 2 == 0) {
+            applied = law->step(*state, m, r).force;
+          } else {
+            law->track(*state, m, r, applied);
+          }
         }
+        allocations = limiter.count();
       }
-      EXPECT_EQ(g_allocations.load() - before, 0) << robot_name << " " << name;
+      EXPECT_EQ(allocations, 0) << robot_name << " " << name;
     }
   }
 }

@@ -4,9 +4,8 @@
 //  - the whole per-sample path of the node, ControllerNode::serve_pending (take the JointState
 //    from DDS, find its trajectory sample, answer, write the TorqueCommand to DDS) and the chunk
 //    intake, run in-process on real DDS, with each vendor.
-// Global operator new is replaced by one that counts the allocations of the calling thread
-// while counting is switched on, so the middleware's own threads (receive, discovery) are not
-// mistaken for the loop.
+// Allocations are counted at malloc for the calling thread only (tests/support/malloc_limiter.hpp),
+// so the middleware's own threads (receive, discovery) are not mistaken for the loop.
 #include "controller_node.hpp"
 
 #include "hil/dds/participant.hpp"
@@ -14,59 +13,16 @@
 #include "hil/dds/topics.hpp"
 #include "hil/robots/robot.hpp"
 
+#include "malloc_limiter.hpp"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <new>
 #include <thread>
 
-namespace {
-thread_local bool t_counting = false;
-thread_local long t_allocations = 0;
-
-struct CountAllocations {
-  CountAllocations() {
-    t_allocations = 0;
-    t_counting = true;
-  }
-  ~CountAllocations() { t_counting = false; }
-  long count() const { return t_allocations; }
-};
-}  // namespace
-
-// GCC sees free() of a pointer from this operator new once both are inlined into a caller and
-// warns of a mismatch; the pair is matched by construction (malloc/free underneath both).
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void* operator new(std::size_t size) {
-  if (t_counting) ++t_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  if (t_counting) ++t_allocations;
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t& t) noexcept { return operator new(size, t); }
-void* operator new(std::size_t size, std::align_val_t al) {
-  if (t_counting) ++t_allocations;
-  if (void* p = std::aligned_alloc(static_cast<std::size_t>(al), (size + static_cast<std::size_t>(al) - 1) &
-                                                                     ~(static_cast<std::size_t>(al) - 1)))
-    return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size, std::align_val_t al) { return operator new(size, al); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+using CountAllocations = hil::test::MallocLimiter;
 
 namespace hil::controller {
 namespace {
@@ -263,12 +219,12 @@ TEST_P(NodeNoAllocationOverDds, ServePendingAndIntake) {
               static_cast<double>(write_allocations) / counted, static_cast<double>(intake_allocations) / counted);
   EXPECT_EQ(answer_allocations, 0) << "taking the joint state, finding the reference and running the law";
   EXPECT_EQ(intake_allocations, 0) << "taking chunks into the ring";
-  if (vendor == dds::Vendor::cyclonedds) {
-    EXPECT_EQ(write_allocations, 0) << "Cyclone DDS writes without allocating";
-  }
-  // Fast DDS 2.9 in its default configuration allocates inside DataWriter::write (about 10 per
-  // sample, also with the reader in another process): measured and printed above, not asserted,
-  // since it is the vendor's and the DDS layer's configuration, not this node's code.
+  // Both vendors allocate inside write, seen only since the count is taken at malloc: Fast DDS
+  // 2.9 in its default configuration about 11 per sample, Cyclone DDS 0.10 two (the serialized
+  // sample it builds for every write; only write loans on shared memory would avoid them).
+  // Measured and printed above, not asserted: the vendor's code, not this node's. Taking was
+  // allocating too on Cyclone DDS (2 per joint state, 4.6 per trajectory sample, from loans
+  // whose sequences it frees on return) until the DDS layer took into buffers of its own.
   EXPECT_EQ(commands_received, kSamples) << "every answer reached the test's reader";
   EXPECT_EQ(received.answers_sequence, kSamples - 1);
   EXPECT_EQ(received.controller_id, "ctl-alloc");

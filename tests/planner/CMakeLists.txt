@@ -61,8 +61,11 @@ else()
   set(HIL_PLANNER_LIBFUZZER OFF)
 endif()
 if(HIL_PLANNER_LIBFUZZER)
+  # -timeout is per input and catches a hang, not a slow plan: a 949-byte mutant of
+  # spider4-free-motion.gcode plans in 1.8 s on this instrumented build (60 times its seed, in the
+  # spline's refinement against the path tolerance) and passed 5 s under a loaded ctest -j2.
   add_test(NAME planner_fuzz_gcode
-           COMMAND ${HIL_PLANNER_FUZZ_EXE} -max_total_time=10 -timeout=5 -rss_limit_mb=2048 -print_final_stats=1
+           COMMAND ${HIL_PLANNER_FUZZ_EXE} -max_total_time=10 -timeout=30 -rss_limit_mb=2048 -print_final_stats=1
                    ${HIL_PLANNER_FUZZ_CORPUS} ${CMAKE_SOURCE_DIR}/planner/programs ${HIL_SHARED_CORPUS})
 else()
   add_test(NAME planner_fuzz_gcode

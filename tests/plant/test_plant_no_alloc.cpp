@@ -1,47 +1,21 @@
-// The real-time calls never touch the heap (Drake's limit_malloc idea): every operator new in
-// this executable is counted while a guard is active.
+// The real-time calls never touch the heap: every malloc of the test's thread is counted while a
+// limiter is alive (tests/support/malloc_limiter.hpp), operator new's and Eigen's alike.
 
 #include "hil/plant/plant.hpp"
 #include "plant_test_support.hpp"
 
+#include "malloc_limiter.hpp"
+
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
 #include <limits>
 #include <new>
 
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// GCC sees free() of a pointer from this operator new once both are inlined into a caller and
-// warns of a mismatch; here the pair is matched by construction (malloc/free underneath both).
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return ::operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-
 namespace hil::plant::test {
 namespace {
 
-struct CountAllocations {
-  CountAllocations() {
-    g_allocations = 0;
-    g_counting = true;
-  }
-  ~CountAllocations() { g_counting = false; }
-  [[nodiscard]] long count() const { return g_allocations.load(); }
-};
+using CountAllocations = hil::test::MallocLimiter;
 
 class PlantNoAlloc : public testing::TestWithParam<std::string> {};
 

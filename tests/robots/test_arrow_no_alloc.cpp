@@ -1,54 +1,28 @@
-// The ARROW evaluations a plant or controller step calls make no heap allocation. Eigen
-// allocates with malloc, not operator new, so this executable interposes malloc itself (glibc
-// exports the real allocator as __libc_malloc) and counts calls while a flag is up.
+// The ARROW evaluations a plant or controller step calls make no heap allocation, counted at
+// malloc (tests/support/malloc_limiter.hpp), where Eigen's allocations are seen too.
 
 #include "hil/robots/arrow.hpp"
 
+#include "malloc_limiter.hpp"
+
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstddef>
-
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* p, std::size_t size);
-}
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-void note() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-extern "C" {
-void* malloc(std::size_t size) {
-  note();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) {
-  note();
-  return __libc_calloc(count, size);
-}
-void* realloc(void* p, std::size_t size) {
-  note();
-  return __libc_realloc(p, size);
-}
-}
 
 namespace hil::robots {
 namespace {
 
 TEST(ArrowNoAlloc, CountingSeesAnAllocation) {
   // The counter itself must work, or the test below proves nothing.
-  g_allocations = 0;
-  g_counting = true;
-  const Eigen::MatrixXd m = Eigen::MatrixXd::Ones(20, 20);
-  g_counting = false;
-  EXPECT_GT(g_allocations.load(), 0);
+  long allocations = 0;
+  Eigen::MatrixXd m;
+  {
+    const test::MallocLimiter limiter;
+    m = Eigen::MatrixXd::Ones(20, 20);
+    allocations = limiter.count();
+  }
+  EXPECT_GT(allocations, 0);
   EXPECT_EQ(m.sum(), 400.0);
 }
 
@@ -65,29 +39,31 @@ TEST(ArrowNoAlloc, KinematicsDynamicsAndForceDistributionDoNotAllocate) {
   Wrench w;
   w << 10, 20, 30, 1, 2, 3;
   double sink = 0.0;
-  g_allocations = 0;
-  g_counting = true;
-  for (int k = 0; k < 1000; ++k) {
-    const double t = 2e-4 * k;
-    x[0] = 0.2 * std::sin(t);
-    x[3] = 0.3 * std::sin(2 * t);
-    xd << 0.1, 0.2, -0.1, 0.5, 0.3;
-    xdd << 1, -2, 3, 4, 5;
-    robot.inverse_kinematics(x, q);
-    robot.inverse_jacobian(x, J);
-    robot.inverse_jacobian_derivative(x, xd, Jd);
-    robot.dynamics(x, xd, dyn);
-    robot.wrench_to_operational(x, w, tau);
-    forward_dynamics(robot, x, xd, q, tau, back);
-    inverse_dynamics(robot, x, xd, xdd, tau, force);
-    actuator_motion(robot, x, xd, xdd, q, qd, qdd);
-    robot.parallel_module_dynamics(x, xd, pm);
-    robot.parallel_module_jacobian_pinv(x, star);
-    sink += robot.kinetic_energy(x, xd) + robot.potential_energy(x) + robot.tool_position(x).sum() +
-            robot.turntable_torques(1.0)[0] + robot.singularity_margins(x).min() + force.sum() + back.sum();
+  long allocations = 0;
+  {
+    const test::MallocLimiter limiter;
+    for (int k = 0; k < 1000; ++k) {
+      const double t = 2e-4 * k;
+      x[0] = 0.2 * std::sin(t);
+      x[3] = 0.3 * std::sin(2 * t);
+      xd << 0.1, 0.2, -0.1, 0.5, 0.3;
+      xdd << 1, -2, 3, 4, 5;
+      robot.inverse_kinematics(x, q);
+      robot.inverse_jacobian(x, J);
+      robot.inverse_jacobian_derivative(x, xd, Jd);
+      robot.dynamics(x, xd, dyn);
+      robot.wrench_to_operational(x, w, tau);
+      forward_dynamics(robot, x, xd, q, tau, back);
+      inverse_dynamics(robot, x, xd, xdd, tau, force);
+      actuator_motion(robot, x, xd, xdd, q, qd, qdd);
+      robot.parallel_module_dynamics(x, xd, pm);
+      robot.parallel_module_jacobian_pinv(x, star);
+      sink += robot.kinetic_energy(x, xd) + robot.potential_energy(x) + robot.tool_position(x).sum() +
+              robot.turntable_torques(1.0)[0] + robot.singularity_margins(x).min() + force.sum() + back.sum();
+    }
+    allocations = limiter.count();
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(allocations, 0);
   EXPECT_TRUE(std::isfinite(sink));
 }
 
