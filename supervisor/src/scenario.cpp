@@ -102,7 +102,10 @@ class Mapping {
   // Every key not consumed is unknown.
   void finish() const {
     for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
+      // A key that is a list, a mapping or null (`[a]: 1`, `~: 1`) has no name: as<std::string>
+      // would throw yaml-cpp's BadConversion, which names no file.
+      if (!kv.first.IsScalar()) fail_at(kv.first, path_.empty() ? "the scenario" : path_, "keys that are plain names");
+      const std::string key = kv.first.Scalar();
       if (seen_.count(key) == 0) {
         std::string list;
         for (const auto& s : seen_) list += (list.empty() ? "" : ", ") + s;
@@ -345,6 +348,11 @@ Scenario load_scenario(const std::string& path) {
     v.read("allow_unrequested_owner_changes", s.verdict.allow_unrequested_owner_changes, "true or false");
     v.read("max_lost_samples", s.verdict.max_lost_samples, "a whole number of samples");
     v.finish();
+  }
+  if (const YAML::Node record = m.get("record")) {
+    Mapping r(record, path, "record");
+    r.read("every_step", s.record.every_step, "true or false");
+    r.finish();
   }
   if (const YAML::Node sched = m.get("realtime_scheduling")) {
     Mapping r(sched, path, "realtime_scheduling");

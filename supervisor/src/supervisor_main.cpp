@@ -20,6 +20,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -781,8 +782,11 @@ class Supervisor {
   }
 
   void write_csv(const wire::PlantTruth& t, const wire::TrajectorySample& d) {
-    const auto every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1e-3 / desired_.step())));
-    if (t.sequence_number % every != 0) return;  // at most 1 kHz in the file; metrics use every sample
+    // At most 1 kHz in the file unless the scenario asks for every step; metrics use every sample.
+    const auto every = scenario_.record.every_step
+                           ? std::uint64_t{1}
+                           : std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1e-3 / desired_.step())));
+    if (t.sequence_number % every != 0) return;
     if (!csv_header_) {
       csv_header_ = true;
       csv_ << "t,owner";
@@ -792,7 +796,7 @@ class Supervisor {
       csv_ << ",fx,fy,fz,mx,my,mz,latency_us,flags";
       for (int i = 0; i < wire::kMaxDiagnostics; ++i) csv_ << ",diag" << i;
       csv_ << "\n";
-      csv_.precision(10);
+      csv_.precision(scenario_.record.every_step ? std::numeric_limits<double>::max_digits10 : 10);
     }
     csv_ << t.sim_time << "," << t.applied_owner;
     for (Eigen::Index i = 0; i < d.pose.size(); ++i) csv_ << "," << d.pose[i] << "," << t.pose[i];

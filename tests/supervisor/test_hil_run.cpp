@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <memory>
 #include <set>
 #include <thread>
@@ -184,11 +185,104 @@ void expect_sane(const RunResult& r, double max_rmse_m) {
   EXPECT_GT(r.summary["latency_us"]["samples"].get<double>(), 0.0);
 }
 
+// The papers' criteria recomputed from signals.csv alone (a scenario with record.every_step:
+// every step the supervisor counts, 17 significant digits), written from the papers' equations
+// rather than from the supervisor's metrics code. The desired and actual columns are the same
+// doubles the supervisor subtracted, summed in the same order, so the agreement is to rounding.
+struct Criteria {
+  std::size_t rows = 0;
+  double rmse_cartesian = 0, mse_cartesian = 0, rmse_joint = 0, mse_joint = 0, max_cartesian = 0;
+  double rmse_rotational_deg = 0, rmse_turntable = 0;  // ARROW only
+};
+
+Criteria criteria_from_record(const fs::path& out, const std::string& robot) {
+  std::ifstream in(out / "signals.csv");
+  std::string line;
+  std::getline(in, line);
+  std::map<std::string, std::size_t> column;
+  {
+    std::size_t i = 0;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1, ++i) {
+      b = line.find(',', a);
+      if (b == std::string::npos) b = line.size();
+      column[line.substr(a, b - a)] = i;
+    }
+  }
+  const auto error = [&](const std::vector<double>& f, const std::string& stem) {
+    return f.at(column.at(stem + "_des")) - f.at(column.at(stem + "_act"));
+  };
+  const auto named = [](char axis, int i) { return std::string(1, axis).append(std::to_string(i)); };
+  // ARROW (Saied et al.): eq. 55 over x, y, z; eq. 56 over θz, θx (pose 3, 4); eq. 57 over the 6
+  // linear actuators; eq. 58 over the 2 turntable motors. SPIDER4 (Escorcia-Hernández et al.):
+  // eq. 57 over x, y, z; eq. 58 over motors 1-4; eq. 59-60 their MSE, the mean summed |error|.
+  const bool arrow = robot == "arrow";
+  const int joints = arrow ? 6 : 4;
+  double sum_c = 0, abs_c = 0, sum_j = 0, abs_j = 0, sum_r = 0, sum_t = 0;
+  Criteria c;
+  while (std::getline(in, line)) {
+    std::vector<double> f;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+      b = line.find(',', a);
+      if (b == std::string::npos) b = line.size();
+      const std::string cell = line.substr(a, b - a);
+      f.push_back(cell.empty() || f.size() == 1 ? 0.0 : std::stod(cell));  // column 1: the owner's name
+    }
+    ++c.rows;
+    double cart_sq = 0;
+    for (int i = 0; i < 3; ++i) {
+      const double e = error(f, named('x', i));
+      cart_sq += e * e;
+      abs_c += std::abs(e);
+    }
+    sum_c += cart_sq;
+    c.max_cartesian = std::max(c.max_cartesian, std::sqrt(cart_sq));
+    for (int i = 0; i < joints; ++i) {
+      const double e = error(f, named('q', i));
+      sum_j += e * e;
+      abs_j += std::abs(e);
+    }
+    if (arrow) {
+      for (int i : {3, 4}) sum_r += std::pow(error(f, named('x', i)), 2);
+      for (int i : {6, 7}) sum_t += std::pow(error(f, named('q', i)), 2);
+    }
+  }
+  const double n = static_cast<double>(c.rows);
+  c.rmse_cartesian = std::sqrt(sum_c / n);
+  c.mse_cartesian = abs_c / n;
+  c.rmse_joint = std::sqrt(sum_j / n);
+  c.mse_joint = abs_j / n;
+  c.rmse_rotational_deg = std::sqrt(sum_r / n) * 180.0 / 3.14159265358979323846;
+  c.rmse_turntable = std::sqrt(sum_t / n);
+  return c;
+}
+
+void expect_summary_matches_record(const RunResult& r) {
+  const std::string robot = r.summary["robot"].get<std::string>();
+  const Criteria c = criteria_from_record(r.out, robot);
+  // Which samples count: every step with a desired sample, and no other.
+  EXPECT_EQ(c.rows, r.summary["samples"].get<std::size_t>() - r.summary["samples_without_desired"].get<std::size_t>());
+  EXPECT_EQ(r.summary["samples_without_desired"], 0);
+  const auto near = [&](const char* key, double recomputed) {
+    const double reported = r.summary[key].get<double>();
+    EXPECT_NEAR(recomputed, reported, 1e-12 * std::abs(reported)) << key;
+  };
+  near("rmse_cartesian_m", c.rmse_cartesian);
+  near("mse_cartesian_m", c.mse_cartesian);
+  near("rmse_joint", c.rmse_joint);
+  near("mse_joint", c.mse_joint);
+  near("max_cartesian_error_m", c.max_cartesian);
+  if (robot == "arrow") {
+    near("rmse_rotational_deg", c.rmse_rotational_deg);
+    near("rmse_turntable_joint_rad", c.rmse_turntable);
+  }
+}
+
 TEST(HilRun, Spider4ShortLockstepRun) {
   const RunResult r = hil_run("spider4-short.yaml", 50, "spider4");
   EXPECT_EQ(r.status, 0) << r.output;
   expect_sane(r, 1e-3);
   EXPECT_GT(r.summary["milling_segments"].get<int>(), 0);
+  expect_summary_matches_record(r);
 }
 
 TEST(HilRun, ArrowShortLockstepRun) {
@@ -196,6 +290,25 @@ TEST(HilRun, ArrowShortLockstepRun) {
   EXPECT_EQ(r.status, 0) << r.output;
   expect_sane(r, 1e-3);
   EXPECT_TRUE(r.summary.contains("rmse_rotational_deg"));
+  expect_summary_matches_record(r);
+}
+
+// The README's headline figures (the default run, supervisor/scenarios/default.yaml, "Measured
+// figures"), pinned to the digits printed there: lockstep makes them a function of the scenario, so
+// a change that moves them is a change to the model, a law, the planner or the record, to be
+// explained in the README and here. About 35 s of wall time on this machine.
+TEST(HilRun, TheDefaultRunGivesTheReadmeFigures) {
+  const RunResult r = hil_run(fs::path(HIL_TEST_SOURCE_DIR).parent_path().parent_path() / "supervisor" / "scenarios" /
+                                  "default.yaml",
+                              kAnyDomain, "default");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.summary["samples"], 88895);
+  EXPECT_NEAR(r.summary["rmse_cartesian_m"].get<double>(), 217.643e-6, 0.0005e-6);
+  EXPECT_NEAR(r.summary["rmse_joint"].get<double>(), 7.12243e-4, 0.000005e-4);
+  EXPECT_NEAR(r.summary["max_cartesian_error_m"].get<double>(), 3191.268e-6, 0.0005e-6);
+  EXPECT_EQ(r.summary["safe_stops"], 0);
+  EXPECT_EQ(r.summary["late_commands"], 0);
+  EXPECT_GT(r.summary["milling_segments"].get<int>(), 0);
 }
 
 // Lockstep numbers do not depend on which vendor each process runs.

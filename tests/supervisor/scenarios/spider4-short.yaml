@@ -15,3 +15,5 @@ disturbances:
     tool_diameter_mm: 6
     stock_min_mm: [-50, -50, -20]
     stock_max_mm: [50, 50, 0]
+# Every step in signals.csv, round-trip exact: the tests recompute the papers' criteria from it.
+record: {every_step: true}

@@ -74,6 +74,13 @@ struct SchedulingSpec {
   std::vector<int> cpus;        // pin the run's processes to these CPUs; empty: the kernel places them
 };
 
+// What signals.csv holds. By default at most 1 kHz with 10 significant digits (a record to plot
+// and read); every_step: every step the criteria count, with 17 digits (round-trip exact), so
+// that the papers' criteria can be recomputed from the file alone.
+struct RecordSpec {
+  bool every_step = false;
+};
+
 struct Scenario {
   std::string file;              // where it was read from (for messages)
   std::string name;
@@ -100,6 +107,7 @@ struct Scenario {
   MillingSpec milling;
   VerdictSpec verdict;
   SchedulingSpec realtime_scheduling;
+  RecordSpec record;
   std::vector<WrenchEvent> wrenches;
   std::vector<SwapSpec> swaps;
 };
