@@ -25,6 +25,7 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using nlohmann::json;
 
+constexpr double kPi = 3.14159265358979323846;
 const fs::path kScenarios = fs::path(HIL_TEST_SOURCE_DIR) / "scenarios";
 
 struct RunResult {
@@ -251,7 +252,7 @@ Criteria criteria_from_record(const fs::path& out, const std::string& robot) {
   c.mse_cartesian = abs_c / n;
   c.rmse_joint = std::sqrt(sum_j / n);
   c.mse_joint = abs_j / n;
-  c.rmse_rotational_deg = std::sqrt(sum_r / n) * 180.0 / 3.14159265358979323846;
+  c.rmse_rotational_deg = std::sqrt(sum_r / n) * 180.0 / kPi;
   c.rmse_turntable = std::sqrt(sum_t / n);
   return c;
 }
@@ -309,6 +310,88 @@ TEST(HilRun, TheDefaultRunGivesTheReadmeFigures) {
   EXPECT_EQ(r.summary["safe_stops"], 0);
   EXPECT_EQ(r.summary["late_commands"], 0);
   EXPECT_GT(r.summary["milling_segments"].get<int>(), 0);
+}
+
+// signals.csv as columns of numbers, by header name (the owner column reads as 0).
+std::map<std::string, std::vector<double>> record_columns(const fs::path& out) {
+  std::ifstream in(out / "signals.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+    b = line.find(',', a);
+    if (b == std::string::npos) b = line.size();
+    names.push_back(line.substr(a, b - a));
+  }
+  std::map<std::string, std::vector<double>> columns;
+  while (std::getline(in, line)) {
+    std::size_t i = 0;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1, ++i) {
+      b = line.find(',', a);
+      if (b == std::string::npos) b = line.size();
+      const std::string cell = line.substr(a, b - a);
+      columns[names.at(i)].push_back(cell.empty() || names[i] == "owner" ? 0.0 : std::stod(cell));
+    }
+  }
+  return columns;
+}
+
+// Milling, end to end: a straight full slot along +x in aluminium 7075 (spider4-slot.yaml: M3
+// at 12000 rpm, 2 teeth, 6 mm tool, 0.5 mm deep, 300 mm/min, so f_z = 0.0125 mm). Over the
+// steady part of the cut the wrench the plant applied, as signals.csv records it, must average
+// to Altintas's slotting closed form (Manufacturing Automation eq. 2.44-2.45 for φ 0..π) in the
+// base frame, as the force ON THE TOOL, with its moments about the tool tip (load at mid-depth):
+//   F̄x = −N a K_rc c/4 − N a K_re/π = −10.33 N (against the feed), F̄y = +N a K_tc c/4 + N a K_te/π
+//   = +11.30 N, F̄z = 0 (no axial coefficients), M̄x = −(a/2) F̄y, M̄y = (a/2) F̄x,
+//   M̄z = N a R (K_tc c/π + K_te/2) = 0.0511 N·m (the spindle torque).
+// Measured: −10.41 N, 11.71 N, 0, −0.00293, −0.00260, 0.0513 N·m (within 4 %: the schedule's
+// piecewise-constant segments, the stock grid and the plant's actual speed). And the tool is
+// pushed along the force: against the same run without milling, the mean error des − act grows
+// along −F (x +22 nm, y −9 nm measured). Only the direction is asserted: RISE's integral of the
+// error's sign rejects a steady load, so what is left is the transient's small mean.
+TEST(HilRun, MillingAppliesAltintasSlotForceOnTheToolAndPushesItAlongTheForce) {
+  const RunResult cut = hil_run("spider4-slot.yaml", kAnyDomain, "slot");
+  const RunResult air = hil_run("spider4-slot-no-milling.yaml", kAnyDomain, "slot-air");
+  ASSERT_EQ(cut.status, 0) << cut.output;
+  ASSERT_EQ(air.status, 0) << air.output;
+  const auto a = record_columns(cut.out);
+  const auto b = record_columns(air.out);
+  ASSERT_EQ(a.at("t").size(), b.at("t").size());
+  // The steady cut: 3-17 mm into the 20 mm slot, where the tool is in the stock.
+  const double x_start = a.at("x0_des").front();
+  std::vector<std::size_t> window;
+  for (std::size_t i = 0; i < a.at("t").size(); ++i) {
+    const double along = a.at("x0_des")[i] - x_start;
+    if (along > 3e-3 && along < 17e-3) window.push_back(i);
+  }
+  ASSERT_GT(window.size(), 5000U);  // 2.8 s at 2.5 kHz
+  const auto mean = [&](const std::map<std::string, std::vector<double>>& r, const std::string& column) {
+    double sum = 0;
+    for (const std::size_t i : window) sum += r.at(column)[i];
+    return sum / static_cast<double>(window.size());
+  };
+  const auto mean_error = [&](const std::map<std::string, std::vector<double>>& r, int axis) {
+    const std::string stem = std::string("x").append(std::to_string(axis));
+    return mean(r, std::string(stem).append("_des")) - mean(r, std::string(stem).append("_act"));
+  };
+  const double n = 2, depth = 0.5, c = 5.0 / (2 * 200.0), radius = 3e-3, half_depth = 0.25e-3;
+  const double ktc = 796.0, krc = 168.8, kte = 27.7, kre = 30.8;  // Altintas sec. 2.4, Al 7075-T6
+  const double fx = -n * depth * krc * c / 4 - n * depth * kre / kPi;
+  const double fy = n * depth * ktc * c / 4 + n * depth * kte / kPi;
+  const double torque = n * depth * radius * (ktc * c / kPi + kte / 2);
+  EXPECT_NEAR(mean(a, "fx"), fx, 0.06 * std::abs(fx));
+  EXPECT_NEAR(mean(a, "fy"), fy, 0.06 * std::abs(fy));
+  EXPECT_EQ(mean(a, "fz"), 0.0);
+  EXPECT_NEAR(mean(a, "mx"), -half_depth * fy, 0.06 * half_depth * std::abs(fy));
+  EXPECT_NEAR(mean(a, "my"), half_depth * fx, 0.06 * half_depth * std::abs(fx));
+  EXPECT_NEAR(mean(a, "mz"), torque, 0.06 * torque);
+  EXPECT_EQ(mean(b, "fx"), 0.0);
+  // Pushed along the force: des − act moves against it.
+  const double shift_x = mean_error(a, 0) - mean_error(b, 0), shift_y = mean_error(a, 1) - mean_error(b, 1);
+  std::printf("slot in Al 7075: mean force (%.3f, %.3f) N (closed form (%.3f, %.3f)); error shift (%.2f, %.2f) nm\n",
+              mean(a, "fx"), mean(a, "fy"), fx, fy, shift_x * 1e9, shift_y * 1e9);
+  EXPECT_GT(shift_x, 1e-9);
+  EXPECT_LT(shift_y, 0.0);
 }
 
 // Lockstep numbers do not depend on which vendor each process runs.
