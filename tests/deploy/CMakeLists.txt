@@ -14,15 +14,14 @@ add_test(NAME deploy_check_target
 # cyclictest at SCHED_FIFO on a shared 2-core machine: not alongside timing-sensitive tests.
 set_tests_properties(deploy_check_target PROPERTIES LABELS "deploy" TIMEOUT 90 RUN_SERIAL TRUE)
 
-# Starts what the unit starts (SCHED_FIFO, mlockall, CPU pinning) in its own namespace.
+# Starts what the unit starts (SCHED_FIFO, mlockall, CPU pinning) in its own namespace; needs the
+# controller binary (a build without DDS has none, and no unit to check).
 if(TARGET hil-controller)
-  set(controller $<TARGET_FILE:hil-controller>)
-else()
-  set(controller "")
+  add_test(NAME deploy_systemd_unit
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/systemd_unit_test.sh ${HIL_DEPLOY_DIR}/rt ${PROJECT_SOURCE_DIR}
+                   $<TARGET_FILE:hil-controller>)
+  set_tests_properties(deploy_systemd_unit PROPERTIES LABELS "deploy;deploy_netns" TIMEOUT 60 RUN_SERIAL TRUE)
 endif()
-add_test(NAME deploy_systemd_unit
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/systemd_unit_test.sh ${HIL_DEPLOY_DIR}/rt ${PROJECT_SOURCE_DIR} ${controller})
-set_tests_properties(deploy_systemd_unit PROPERTIES LABELS "deploy;deploy_netns" TIMEOUT 60 RUN_SERIAL TRUE)
 
 if(TARGET hil_dds_probe AND TARGET hil-plant)
   set(probe $<TARGET_FILE:hil_dds_probe>)

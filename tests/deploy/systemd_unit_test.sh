@@ -38,18 +38,15 @@ ctl_prio=$(envval HIL_RT_PRIORITY) ctl_cpu=$(envval HIL_CPU)
 grep -q -- '--rt-insist' "$unit" || fail "ExecStart lacks --rt-insist"
 echo "ok: FIFO $unit_prio for the process, $ctl_prio for the control thread (LimitRTPRIO $rtprio_limit), CPU $ctl_cpu in CPUAffinity $affinity"
 
-# 2. systemd itself accepts the unit (paths pointed at this build, the user at root).
-if command -v systemd-analyze >/dev/null 2>&1 && [ -n "$controller" ]; then
-  sed -e "s#/opt/hil/bin/hil-controller#$controller#" -e "s#/etc/hil/controller-%i.env#$envfile#" \
-      -e 's#^User=hil#User=root#' -e 's#^Group=hil#Group=root#' "$unit" >"$work/hil-controller@test.service"
-  diag=$(systemd-analyze verify "$work/hil-controller@test.service" 2>&1 || true)
-  [ -z "$diag" ] || fail "systemd-analyze verify: $diag"
-  echo "ok: systemd-analyze verify has nothing to say"
-else
-  echo "skipped: systemd-analyze verify (no systemd-analyze or no controller binary)"
-fi
-
-[ -n "$controller" ] || { echo "systemd_unit_test: ok (no controller binary: the run was not tried)"; exit 0; }
+# 2. systemd itself accepts the unit (paths pointed at this build, the user at root). Both are
+#    required: a test that skips what it cannot do would pass without having checked the unit.
+command -v systemd-analyze >/dev/null 2>&1 || fail "systemd-analyze not found (Debian package systemd, in deploy/debian-packages.txt)"
+[ -n "$controller" ] && [ -x "$controller" ] || fail "no controller binary given (expected the built hil-controller as the third argument)"
+sed -e "s#/opt/hil/bin/hil-controller#$controller#" -e "s#/etc/hil/controller-%i.env#$envfile#" \
+    -e 's#^User=hil#User=root#' -e 's#^Group=hil#Group=root#' "$unit" >"$work/hil-controller@test.service"
+diag=$(systemd-analyze verify "$work/hil-controller@test.service" 2>&1 || true)
+[ -z "$diag" ] || fail "systemd-analyze verify: $diag"
+echo "ok: systemd-analyze verify has nothing to say"
 
 # 3. Start what the unit starts.
 "$project/deploy/transport/render.sh" --vendor cyclonedds --layout loopback --out "$work/cyclonedds.xml" >/dev/null
