@@ -12,6 +12,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace hil::controller {
 
@@ -69,6 +70,35 @@ ScheduledSwap parse_scheduled_swap(const std::string& text) {
   return s;
 }
 
+AnswerDelay parse_answer_delay(const std::string& text) {
+  const std::string expected = "expected K:MICROSECONDS, e.g. 500:1200";
+  const auto colon = text.find(':');
+  if (colon == std::string::npos || text.find(':', colon + 1) != std::string::npos) {
+    throw std::invalid_argument("--delay-answer '" + text + "': " + expected);
+  }
+  // Digits only: std::stoull would take "-1" (wrapping) and " 5".
+  auto integer = [](const std::string& part, unsigned long long& out) {
+    if (part.empty() || part.size() > 19 || !std::all_of(part.begin(), part.end(), [](char c) {
+          return c >= '0' && c <= '9';
+        })) {
+      return false;
+    }
+    out = std::stoull(part);
+    return true;
+  };
+  const std::string k = text.substr(0, colon), us = text.substr(colon + 1);
+  unsigned long long sequence = 0, delay = 0;
+  if (!integer(k, sequence)) {
+    throw std::invalid_argument("--delay-answer '" + text + "': sequence number '" + k +
+                                "' is not a non-negative integer; " + expected);
+  }
+  if (!integer(us, delay) || delay < 1 || delay > static_cast<unsigned long long>(kMaxAnswerDelayUs)) {
+    throw std::invalid_argument("--delay-answer '" + text + "': delay '" + us + "' is not an integer in 1.." +
+                                std::to_string(kMaxAnswerDelayUs) + " microseconds");
+  }
+  return AnswerDelay{sequence, std::chrono::microseconds(static_cast<long long>(delay))};
+}
+
 void add_controller_options(CLI::App& app, ControllerOptions& o) {
   app.add_option("--robot", o.robot, "robot the law drives")->required()->check(CLI::IsMember({"arrow", "spider4"}));
   app.add_option("--law", o.law,
@@ -116,6 +146,29 @@ void add_controller_options(CLI::App& app, ControllerOptions& o) {
          },
          "T:NAME:STRENGTH (repeatable): at simulated time T, controller NAME takes over with STRENGTH; give "
          "every controller of the run the same list (see controller_node.hpp)")
+      ->take_all();
+  app.add_option_function<std::vector<std::string>>(
+         "--delay-answer",
+         [&o](const std::vector<std::string>& texts) {
+           o.answer_delays.clear();
+           for (const auto& t : texts) {
+             try {
+               o.answer_delays.push_back(parse_answer_delay(t));
+             } catch (const std::invalid_argument& e) {
+               throw CLI::ValidationError(e.what());
+             }
+           }
+           std::stable_sort(o.answer_delays.begin(), o.answer_delays.end(),
+                            [](const AnswerDelay& a, const AnswerDelay& b) { return a.sequence < b.sequence; });
+           for (std::size_t i = 1; i < o.answer_delays.size(); ++i) {
+             if (o.answer_delays[i].sequence == o.answer_delays[i - 1].sequence) {
+               throw CLI::ValidationError("--delay-answer: joint state " +
+                                          std::to_string(o.answer_delays[i].sequence) + " is given twice");
+             }
+           }
+         },
+         "K:MICROSECONDS (repeatable; fault injection for tests, not for runs): sleep that long before publishing "
+         "the answer to the joint state with sequence number K, e.g. 500:1200")
       ->take_all();
   app.add_flag("--rt-insist", o.realtime.insist,
                "refuse to start (exit 3) if any requested real-time setting is refused; otherwise each refusal "
@@ -392,6 +445,17 @@ void ControllerNode::apply_swap_schedule(double sim_time) noexcept {
 }
 
 void ControllerNode::publish_answer() noexcept {
+  // Fault injection: a known late answer (--delay-answer). The list is sorted, so finding the
+  // entry is a step along it; no allocation unless a delay fires.
+  const auto& delays = options_.answer_delays;
+  const std::uint64_t k = joint_state_.sequence_number;
+  while (next_delay_ < delays.size() && delays[next_delay_].sequence < k) ++next_delay_;
+  Clock::time_point delay_start{};
+  const bool delay = next_delay_ < delays.size() && delays[next_delay_].sequence == k;
+  if (delay) {
+    delay_start = Clock::now();
+    std::this_thread::sleep_for(delays[next_delay_].delay);
+  }
   if (withhold_answer_) {
     withhold_answer_ = false;
     ++withheld_;
@@ -404,6 +468,13 @@ void ControllerNode::publish_answer() noexcept {
   if (loop_->last_saturated()) ++saturated_;
   last_standby_ = loop_->standby();
   last_sim_time_ = joint_state_.sim_time;
+  if (delay) {
+    ++delayed_;
+    // After the write, so that the log line does not add to the delay.
+    spdlog::info("--delay-answer: answer to joint state {} published {:.0f} us after it was taken (asked {} us)", k,
+                 microseconds_between(delay_start, Clock::now()), delays[next_delay_].delay.count());
+    ++next_delay_;
+  }
 }
 
 std::size_t ControllerNode::serve_pending() noexcept {
@@ -444,6 +515,7 @@ void ControllerNode::update_status() {
         << (joint_state_.applied_owner.empty() ? "-" : joint_state_.applied_owner) << " owned " << owned_
         << " tracked " << tracked_ << " withheld " << withheld_ << " resent " << resent_ << " skipped " << skipped_ << " gaps " << reference_gaps_ << " unanswered "
         << unanswered_;
+    if (!options_.answer_delays.empty()) msg << " delayed " << delayed_;
     if (references_.overflowed() > 0 || bad_chunks_ > 0) {
       msg << " trajectory overflow " << references_.overflowed() << " bad chunks " << bad_chunks_;
     }
@@ -582,6 +654,9 @@ int ControllerNode::run() {
   spdlog::info("answered {} joint states ({} as owner, {} as standby), {} never received, {} reference gaps, {} "
                "unanswered",
                answered_, owned_, tracked_, skipped_, reference_gaps_, unanswered_);
+  if (!options_.answer_delays.empty()) {
+    spdlog::info("--delay-answer: {} of {} answers delayed", delayed_, options_.answer_delays.size());
+  }
   return 0;
 }
 

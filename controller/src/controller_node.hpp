@@ -80,6 +80,17 @@ struct ScheduledSwap {
 // "T:NAME:STRENGTH" (T > 0 s, STRENGTH in 0..2^31-1); throws std::invalid_argument naming the part.
 ScheduledSwap parse_scheduled_swap(const std::string& text);
 
+// Fault injection (--delay-answer K:MICROSECONDS): the answer to joint state K is published that
+// much later, so that tests can make a known step late. Not for runs.
+struct AnswerDelay {
+  std::uint64_t sequence = 0;
+  std::chrono::microseconds delay{0};
+};
+
+// "K:MICROSECONDS" (K >= 0, MICROSECONDS in 1..kMaxAnswerDelayUs); throws std::invalid_argument.
+inline constexpr long long kMaxAnswerDelayUs = 10'000'000;
+AnswerDelay parse_answer_delay(const std::string& text);
+
 struct ControllerOptions {
   std::string robot;               // "arrow" or "spider4"
   std::string law;                 // one of law_names(robot)
@@ -90,6 +101,7 @@ struct ControllerOptions {
   double step_timeout_s = 1.0;     // as the plant's --step-timeout: the lockstep deadline derives from it
   RealtimeOptions realtime;
   std::vector<ScheduledSwap> swaps;  // in time order
+  std::vector<AnswerDelay> answer_delays;  // by sequence number, each at most once
 };
 
 // Adds the controller's own options (not the node options) to a command line.
@@ -237,6 +249,8 @@ class ControllerNode {
   std::uint64_t withheld_ = 0, resent_ = 0;
   bool resend_armed_ = false;       // lockstep: re-send the hand-over answer while the plant waits
   std::uint64_t resend_sequence_ = 0;
+  std::size_t next_delay_ = 0;      // index into options_.answer_delays
+  std::uint64_t delayed_ = 0;
   bool reported_standby_ = false, reported_owner_state_ = false;
   std::string plan_id_;
   bool plan_id_changed_ = false;
