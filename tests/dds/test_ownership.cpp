@@ -55,7 +55,7 @@ class Ownership : public ::testing::TestWithParam<Trio> {
   // Samples per controller id over a time window; also when each id first arrived.
   struct Window {
     std::map<std::string, int> count;
-    std::map<std::string, Clock::time_point> first;
+    std::map<std::string, Clock::time_point> first, last;
   };
   Window collect(std::chrono::milliseconds duration, const std::string& stop_at = {}) {
     Window w;
@@ -64,6 +64,7 @@ class Ownership : public ::testing::TestWithParam<Trio> {
       wire::TorqueCommand c;
       while (reader_->take(c)) {
         if (w.count[c.controller_id]++ == 0) w.first[c.controller_id] = Clock::now();
+        w.last[c.controller_id] = Clock::now();
         if (!stop_at.empty() && c.controller_id == stop_at) return w;
       }
       reader_->wait(5ms);
@@ -104,7 +105,20 @@ TEST_P(Ownership, StrongerWriterOwnsAndWeakerTakesOverWhenItIsKilled) {
   ASSERT_TRUE(after.first.count("weak")) << "the weaker writer never took over";
   const auto takeover = std::chrono::duration_cast<std::chrono::milliseconds>(after.first.at("weak") - killed_at);
   std::printf("takeover after SIGKILL: %lld ms (lease %d ms)\n", static_cast<long long>(takeover.count()), kLeaseMs);
-  EXPECT_LT(takeover.count(), 2000);
+  // Ownership follows liveliness: the weaker writer's samples reach the reader only once the
+  // owner's lease has run out, counted from its last write. So the first weak sample comes at
+  // least a lease after the last strong one was received, less that one's delivery time (up to
+  // 13 ms seen with ctest -j2 beside two compiles and a fuzzer: hence half a lease); a reader
+  // that handed over at the first missing sample (one 2 ms period) would fail here. Measured
+  // from the last strong sample, not the kill: a loaded machine can starve the owner before it.
+  // The upper bound is the lease plus what a loaded 2-core machine adds to detection and
+  // delivery (50-53 ms measured when quiet, README; 224 ms under the load above).
+  ASSERT_TRUE(owned.last.count("strong")) << "the owner delivered nothing before the kill";
+  Clock::time_point last_strong = owned.last.at("strong");
+  if (after.last.count("strong")) last_strong = std::max(last_strong, after.last.at("strong"));
+  const auto silence = std::chrono::duration_cast<std::chrono::milliseconds>(after.first.at("weak") - last_strong);
+  EXPECT_GE(silence.count(), kLeaseMs / 2) << "the weaker writer's samples came before the owner's lease ran out";
+  EXPECT_LT(takeover.count(), kLeaseMs + 450);
 }
 
 TEST_P(Ownership, RaisingStrengthAtRunTimeHandsOverOwnership) {
