@@ -21,7 +21,7 @@ function(hil_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
 endfunction()
 
-foreach(piece dds robots plant controller planner supervisor deploy)
+foreach(piece dds robots plant controller planner supervisor deploy fuzz)
   if(NOT HIL_WITH_DDS AND piece STREQUAL "dds")
     continue()
   endif()

@@ -41,13 +41,20 @@ class GainsFile {
 
   void only_keys(const YAML::Node& map, const std::string& where, const std::set<std::string>& allowed) const {
     for (const auto& kv : map) {
-      const auto key = kv.first.as<std::string>();
+      const std::string key = key_name(kv.first, where);
       if (!allowed.contains(key)) {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
         fail(kv.first, where.empty() ? key : where + "." + key, "one of the known fields (" + list + ")");
       }
     }
+  }
+
+  // A key that is a list or a mapping (`[a]: 1`) has no name: as<std::string>
+  // would throw yaml-cpp's BadConversion, which names no file.
+  [[nodiscard]] std::string key_name(const YAML::Node& key, const std::string& where) const {
+    if (!key.IsScalar()) fail(key, where.empty() ? "<top>" : where, "keys that are plain names");
+    return key.Scalar();
   }
 
   [[nodiscard]] YAML::Node map(const YAML::Node& parent, const std::string& key, const std::string& where) const {
@@ -155,7 +162,7 @@ ArrowPidGains load_arrow_pid_gains(const std::string& file, std::string_view law
   const YAML::Node groups = f.map(root, "groups", "groups");
   std::vector<bool> taken(static_cast<size_t>(n), false);
   for (const auto& kv : groups) {
-    const std::string where = "groups." + kv.first.as<std::string>();
+    const std::string where = "groups." + f.key_name(kv.first, "groups");
     const YAML::Node& group = kv.second;
     if (!group.IsMap()) f.fail(group, where, "a mapping with actuators, kp, ki, kd, k_awp");
     f.only_keys(group, where, {"actuators", "kp", "ki", "kd", "k_awp"});

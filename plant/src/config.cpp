@@ -182,7 +182,10 @@ class Reader {
   void only_keys(const YAML::Node& map, const std::string& where, const std::set<std::string>& keys) const {
     if (!map.IsMap()) fail(map, where.empty() ? "<top>" : where, "expected a mapping");
     for (const auto& kv : map) {
-      const auto key = kv.first.as<std::string>();
+      // A key that is a list or a mapping (`[a]: 1`) has no name: as<std::string>
+      // would throw yaml-cpp's BadConversion, which names no file.
+      if (!kv.first.IsScalar()) fail(kv.first, where.empty() ? "<top>" : where, "keys must be plain names");
+      const std::string key = kv.first.Scalar();
       if (!keys.contains(key)) {
         std::string list;
         for (const auto& k : keys) list += (list.empty() ? "" : ", ") + k;

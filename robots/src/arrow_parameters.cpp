@@ -51,7 +51,10 @@ class Reader {
     if (!s) fail_at(root_, name, "missing section (expected a map)");
     if (!s.IsMap()) fail_at(s, name, "expected a map");
     for (const auto& kv : s) {
-      const std::string key = kv.first.as<std::string>();
+      // A key that is a list or a mapping (`[a]: 1`) has no name: as<std::string>
+      // would throw yaml-cpp's BadConversion, which names no file.
+      if (!kv.first.IsScalar()) fail_at(kv.first, name, "keys must be plain names");
+      const std::string key = kv.first.Scalar();
       if (fields.count(key) == 0) fail_at(kv.first, name + "." + key, "unknown field (misspelt?)");
     }
     return s;

@@ -40,7 +40,10 @@ class Reader {
   void reject_unknown(const std::string& where, const YAML::Node& map,
                       std::initializer_list<const char*> allowed_keys) const {
     for (const auto& kv : map) {
-      const std::string key = kv.first.as<std::string>();
+      // A key that is a list or a mapping (`[a]: 1`) has no name: as<std::string>
+      // would throw yaml-cpp's BadConversion, which names no file.
+      if (!kv.first.IsScalar()) fail(where.empty() ? "<top>" : where, &kv.first, "keys must be plain names");
+      const std::string key = kv.first.Scalar();
       bool known = false;
       for (const char* k : allowed_keys) known = known || key == k;
       if (!known) {

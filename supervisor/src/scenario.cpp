@@ -102,7 +102,7 @@ class Mapping {
   // Every key not consumed is unknown.
   void finish() const {
     for (const auto& kv : node_) {
-      // A key that is a list, a mapping or null (`[a]: 1`, `~: 1`) has no name: as<std::string>
+      // A key that is a list or a mapping (`[a]: 1`) has no name: as<std::string>
       // would throw yaml-cpp's BadConversion, which names no file.
       if (!kv.first.IsScalar()) fail_at(kv.first, path_.empty() ? "the scenario" : path_, "keys that are plain names");
       const std::string key = kv.first.Scalar();
@@ -132,11 +132,21 @@ const std::set<std::string> kRobots{"arrow", "spider4"};
 // Controller names travel in string<32> fields (idl/hil.idl: controller_id, applied_owner, ...).
 constexpr std::size_t kMaxNameLength = 32;
 
+// The error_code overloads throughout: a path the system refuses (a name longer than NAME_MAX,
+// found by the fuzzer) is a file that is not there, not a std::filesystem_error naming no scenario.
+bool path_exists(const fs::path& p) {
+  std::error_code ec;
+  return fs::exists(p, ec);
+}
+
 std::string resolve(const std::string& p, const fs::path& base) {
   if (p.empty() || fs::path(p).is_absolute()) return p;
-  if (fs::exists(base / p)) return fs::weakly_canonical(base / p).string();
-  const fs::path from_root = fs::path(project_root()) / p;
-  if (fs::exists(from_root)) return fs::weakly_canonical(from_root).string();
+  std::error_code ec;
+  for (const fs::path& candidate : {base / p, fs::path(project_root()) / p}) {
+    if (!path_exists(candidate)) continue;
+    const fs::path canonical = fs::weakly_canonical(candidate, ec);
+    if (!ec) return canonical.string();
+  }
   return (base / p).lexically_normal().string();
 }
 
@@ -295,7 +305,7 @@ std::string project_root() {
 std::string default_scenario_path() { return project_root() + "/supervisor/scenarios/default.yaml"; }
 
 Scenario load_scenario(const std::string& path) {
-  if (!fs::exists(path)) throw ScenarioError(path + ": no such scenario file");
+  if (!path_exists(path)) throw ScenarioError(path + ": no such scenario file");
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
@@ -312,7 +322,7 @@ Scenario load_scenario(const std::string& path) {
   m.read("program", s.program, "a G-code file path");
   if (s.program.empty()) m.fail("program", "a G-code file path");
   s.program = resolve(s.program, base);
-  if (!fs::exists(s.program)) m.fail_at(root["program"], "program", "an existing file (" + s.program + ")");
+  if (!path_exists(s.program)) m.fail_at(root["program"], "program", "an existing file (" + s.program + ")");
   m.read_optional("feed_mm_min", s.feed_mm_min, "a feed (mm/min)");
   if (s.feed_mm_min) m.require_positive("feed_mm_min", *s.feed_mm_min);
   m.read_choice("timing", s.timing, {"lockstep", "realtime"});

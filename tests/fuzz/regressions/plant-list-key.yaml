@@ -1,0 +1,1 @@
+a-friction: {[a]: 1}

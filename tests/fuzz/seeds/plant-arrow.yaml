@@ -1,0 +1,3 @@
+robot: arrow
+parameter_file: robots/arrow/arrow.yaml
+friction: {enabled: false}
