@@ -11,6 +11,9 @@
 
 #include "hil/dds/node.hpp"
 #include "hil/planner/gcode.hpp"
+#include "hil/planner/plan.hpp"
+#include "hil/planner/trajectory_stream.hpp"
+#include "hil/robots/robot.hpp"
 #include "hil/supervisor/run_registry.hpp"
 #include "hil/supervisor/scenario.hpp"
 #include "hil/supervisor/subprocess.hpp"
@@ -69,6 +72,21 @@ double feed_override(const supervisor::Scenario& s) {
     if (m.feed > 0) return *s.feed_mm_min / (m.feed * 60'000.0);
   }
   throw supervisor::ScenarioError(s.file + ": 'feed_mm_min': the program " + s.program + " has no feed to scale");
+}
+
+// The program as the planner process will take it, checked before any process starts: planned,
+// placed where the planner places it (its defaults: the workspace centre, home orientation) and
+// every sample checked against the workspace and the actuators by the same code the planner runs
+// (TrajectoryStream's constructor). Throws the planner's error, which names the program's line.
+void check_program(const supervisor::Scenario& s) {
+  const std::shared_ptr<const robots::Robot> robot = robots::make_robot(s.robot);
+  planner::PlanParameters params;
+  params.limits = planner::limits_for(robot->info().name);
+  params.period_s = robot->info().period_s;
+  if (s.feed_mm_min) params.path.feed_override = feed_override(s);
+  const auto plan = planner::plan_program(planner::read_gcode_file(s.program), params);
+  const planner::TrajectoryStream stream(plan, robot, planner::default_placement(*robot));
+  (void)stream;
 }
 
 struct Child {
@@ -252,9 +270,14 @@ int run(const std::string& scenario_path, std::string out, std::optional<int> pi
   supervisor::Scenario s;
   try {
     s = supervisor::load_scenario(scenario_path);
-    if (s.feed_mm_min) feed_override(s);  // refuse a program without feeds before starting anything
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil run: %s\n", e.what());
+    return 2;
+  }
+  try {
+    check_program(s);  // a program the planner would refuse is refused before anything starts
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil run: %s: 'program': %s\n", s.file.c_str(), e.what());
     return 2;
   }
   if (out.empty()) out = (fs::path(supervisor::project_root()) / "results" / (s.name + "-" + timestamp())).string();

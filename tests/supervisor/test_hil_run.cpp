@@ -791,5 +791,28 @@ TEST(HilRun, ScenarioErrorNamesTheKey) {
   EXPECT_NE(sh.transcript().find("controllers[0].strenght"), std::string::npos) << sh.transcript();
 }
 
+// A program the planner would refuse (it leaves the workspace) is refused before any process
+// starts: status 2, the scenario and the program's line named, no run (no domain taken, no
+// results folder, no table of figures).
+TEST(HilRun, AProgramOutsideTheWorkspaceIsRefusedBeforeAnythingStarts) {
+  const fs::path scenario = fs::temp_directory_path() / ("hil-outside-" + std::to_string(::getpid()) + ".yaml");
+  const fs::path out = fs::temp_directory_path() / ("hil-outside-run-" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  std::ofstream(scenario) << "name: outside\nrobot: spider4\nprogram: "
+                          << (kScenarios.parent_path() / "programs/spider4-outside.gcode").string()
+                          << "\ncontrollers: [{law: rise_ff_ag}]\n";
+  supervisor::Subprocess sh({"/bin/sh", "-c", std::string(HIL_LAUNCH) + " run " + scenario.string() + " --out " +
+                                                  out.string() + " 2>&1"});
+  std::string text;
+  while (auto line = sh.read_line(30s)) text += *line + "\n";
+  EXPECT_EQ(sh.wait(30s).value_or(-1), 2) << text;
+  EXPECT_NE(text.find(scenario.string() + ": 'program': "), std::string::npos) << text;
+  EXPECT_NE(text.find("spider4-outside.gcode:5"), std::string::npos) << text;
+  EXPECT_EQ(text.find("DDS domain"), std::string::npos) << "a run was started:\n" << text;
+  EXPECT_EQ(text.find("RMSE"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out)) << "a results folder was made";
+  fs::remove(scenario);
+}
+
 }  // namespace
 }  // namespace hil::test
