@@ -30,6 +30,8 @@ find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 
 enable_testing()
+# Install layout of `cmake --install` (the package config for find_package(hil) is in dds/).
+include(GNUInstallDirs)
 
 if(HIL_WITH_DDS)
   add_subdirectory(idl)

@@ -12,7 +12,10 @@ add_custom_command(
   COMMENT "fastddsgen: Fast DDS types from hil.idl"
   VERBATIM)
 add_library(hil_idl_fastdds STATIC ${out}/hil.cxx ${out}/hilPubSubTypes.cxx)
-target_include_directories(hil_idl_fastdds PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/include)
+target_include_directories(hil_idl_fastdds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+                                                  $<INSTALL_INTERFACE:${HIL_INSTALL_IDL_INCLUDEDIR}>)
 target_include_directories(hil_idl_fastdds PRIVATE ${out})
 target_link_libraries(hil_idl_fastdds PUBLIC fastrtps fastcdr)
 set_target_properties(hil_idl_fastdds PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Installed as <prefix>/include/hil_idl/fastdds_types/ (idl/CMakeLists.txt exports the target).
+install(FILES ${out}/hil.h ${out}/hilPubSubTypes.h DESTINATION ${HIL_INSTALL_IDL_INCLUDEDIR}/fastdds_types)
