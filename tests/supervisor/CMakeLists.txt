@@ -28,3 +28,28 @@ if(HIL_WITH_DDS)
     endif()
   endforeach()
 endif()
+
+if(HIL_WITH_DDS)
+  # Bring your own controller: installs this build into a temporary prefix, builds
+  # controller/examples/own-controller out of tree against it with the same generator and compiler,
+  # and runs it in a lockstep run (a free domain from the launcher). Not hil_add_gtest: it needs a
+  # TIMEOUT (install + build + a 16 s simulated run).
+  add_executable(test_own_controller test_own_controller.cpp)
+  target_link_libraries(test_own_controller PRIVATE hil_subprocess nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_compile_options(test_own_controller PRIVATE ${HIL_WARNINGS})
+  target_compile_definitions(test_own_controller PRIVATE
+    HIL_LAUNCH="$<TARGET_FILE:hil-launch>"
+    HIL_CMAKE="${CMAKE_COMMAND}"
+    HIL_CMAKE_GENERATOR="${CMAKE_GENERATOR}"
+    HIL_CMAKE_MAKE_PROGRAM="${CMAKE_MAKE_PROGRAM}"
+    HIL_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
+    HIL_BUILD_DIR="${CMAKE_BINARY_DIR}"
+    HIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    HIL_EXAMPLE_DIR="${CMAKE_SOURCE_DIR}/controller/examples/own-controller"
+    HIL_SPIDER4_PROGRAM="${CMAKE_SOURCE_DIR}/planner/programs/spider4-milling.gcode")
+  # What it installs and what it runs must be built first.
+  add_dependencies(test_own_controller hil_dds hil_idl_fastdds hil_idl_cyclonedds hil_deploy_profiles
+                   hil-launch hil-supervisor hil-plant hil-controller hil-planner)
+  gtest_discover_tests(test_own_controller DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS "supervisor_integration_install" TIMEOUT 600)
+endif()
