@@ -177,11 +177,14 @@ Command Spider4Law::step(LawState& state, const Measurement& m, const Reference&
   return c;
 }
 
-// Bumpless hand-over. After compute(), U = R_H (Γ_fb + Γ_FF). Adding Δ = Γ_applied − U to the
-// integral state (ν for RISE, K_I ∫e1 for PID) of each positioning motor and to the hand-over
-// offset of each wrist motor adds Δ to Γ_fb, so the output becomes U + R_H Δ = R_H Γ_applied
-// (U is already in the range of R_H): for this sample the law would have sent the applied
-// command, less its antagonistic part. η, K_s, Λ2, e2(0), the velocity filter and e2 of the
+// Bumpless hand-over. After compute(), U = R_H (Γ_fb + Γ_FF). Adding R_H Δ, Δ = Γ_applied − U,
+// to the integral state (ν for RISE, K_I ∫e1 for PID) of each positioning motor and to the
+// hand-over offset of each wrist motor makes the output U + R_H R_H Δ = R_H Γ_applied (R_H is a
+// projector, U already in its range): for this sample the law would have sent the applied
+// command, less its antagonistic part. Only R_H Δ, as ARROW's law does: an owner whose command
+// has an antagonistic part would otherwise grow the integral along it by that much every
+// sample, invisibly while it is projected out, until R_H turns with the pose and lets it out
+// (±44,000 N·m after 6.7 s behind a user's controller, then 17-37 mm after the hand-back). η, K_s, Λ2, e2(0), the velocity filter and e2 of the
 // previous sample advance exactly as when owning, so nothing else jumps at take-over; the wrist
 // offset then fades with transfer_time_constant_s.
 Command Spider4Law::track(LawState& state, const Measurement& m, const Reference& r,
@@ -189,9 +192,12 @@ Command Spider4Law::track(LawState& state, const Measurement& m, const Reference
   assert(state.owner == this);
   auto& s = static_cast<State&>(state);
   compute(s, m, r);
+  const ActuatorVector difference = applied - s.unsaturated;
+  ActuatorVector moving;
+  moving.noalias() = s.projector * difference;
   const Eigen::Index n = applied.size();
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double delta = applied[i] - s.unsaturated[i];
+    const double delta = moving[i];
     if (gains_.positioning[static_cast<size_t>(i)]) {
       s.integral[i] += delta;
     } else {

@@ -149,6 +149,40 @@ TEST(Bumpless, Spider4LawsTakeOverFromEachOther) {
   const Spider4Law pid_law(robot, pid, "pid");
   const Spider4Law ag_law(robot, ag, "rise_ff_ag");
   const Scenario sc{J, 4e-4};
+  {
+    // An owner whose command carries 100 N·m along the antagonistic direction (the motor torque
+    // combination that moves nothing, outside the range of R_H), as another maker's controller
+    // may send. The standby's integral must not take it in: only R_H Δ moves its output, and
+    // the rest, added every sample, grew the integral by 100 N·m a sample (625,000 N·m in 2.5 s,
+    // measured before the fix). What remains is the law's own: RISE integrates each motor's e2,
+    // which leaves the range too, as when it owns (1.6 N·m for PID, 77 N·m for RISE FF AG here).
+    for (const Spider4Law* standby : {&pid_law, &ag_law}) {
+      auto so = pid_law.make_state();
+      auto ss = standby->make_state();
+      const auto& st = static_cast<const Spider4Law::State&>(*ss);
+      ActuatorVector antagonistic;
+      for (int k = 0; k < static_cast<int>(2.5 / sc.ts); ++k) {
+        ActuatorVector applied = pid_law.step(*so, sc.measurement(k), sc.reference(k)).force;
+        if (k == 0) {
+          standby->track(*ss, sc.measurement(k), sc.reference(k), applied);
+          const ActuatorVector any = ActuatorVector::Constant(applied.size(), 1.0).cwiseProduct(
+              Eigen::VectorXd::LinSpaced(applied.size(), 1.0, 2.0));
+          antagonistic = any - st.projector * any;
+          antagonistic.tail(2).setZero();  // the wrist motors are not redundant
+          antagonistic *= 100.0 / antagonistic.norm();
+          continue;
+        }
+        applied += antagonistic;
+        standby->track(*ss, sc.measurement(k), sc.reference(k), applied);
+      }
+      const ActuatorVector wound = st.integral - st.projector * st.integral;
+      std::printf("%s behind an antagonistic owner: integral outside the range of R_H %.3g N·m after 2.5 s\n",
+                  std::string(standby->name()).c_str(), wound.norm());
+      EXPECT_LT(wound.norm(), 1000.0) << standby->name();
+      // And the output is still the applied command less its antagonistic part.
+      EXPECT_LT((st.projector * antagonistic).norm(), 1e-9);
+    }
+  }
   for (const auto& [from, to] : {std::pair{&pid_law, &ag_law}, std::pair{&ag_law, &pid_law}}) {
     const Handover hv = handover(*from, *to, sc);
     std::printf("%s -> %s: jump %.4g N·m, bound %.4g N·m, cold start %.4g N·m\n", std::string(from->name()).c_str(),
