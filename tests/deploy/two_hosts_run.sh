@@ -155,28 +155,19 @@ check_realtime "real time" "$work/realtime" "$status"
 
 # 2. Lossy link, lockstep: still the same numbers.
 "$TWO_HOSTS" loss 10 --name "$name"
-scenario=$scenarios/two-hosts-cyclone-controller.yaml
+# The same scenario with a 30 s step timeout: the plant waits for a repair instead of holding
+# the command after 2 s (a slower repair was seen once), so no step may be late and the numbers
+# must equal the clean run's: 10 % loss changes nothing in lockstep, enforced.
+scenario=$work/two-hosts-lossy.yaml
+sed -e "s#^program: \.\./#program: $scenarios/../#" "$scenarios/two-hosts-cyclone-controller.yaml" >"$scenario"
+echo "step_timeout_s: 30" >>"$scenario"
 two_hosts "$scenario" "$work/lossy"
 [ "$status" -eq 0 ] || { sed 's/^/  | /' "$work/lossy.launcher.log" >&2; fail "lockstep run over the lossy link failed"; }
 lost_lockstep=$(dropped)
 [ "$lost_lockstep" -gt 0 ] || fail "the loss rule dropped nothing"
 late=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["late_commands"])' "$work/lossy/summary.json")
-if [ "$late" -eq 0 ]; then
-  same_numbers "lockstep, 10 % loss ($lost_lockstep packets dropped)" "$work/one-cyclone" "$work/lossy"
-else
-  # A repair slower than the 2 s step timeout (seen before the plant kept its sessions going
-  # between runs, wire::kNoStep): the plant counts the step late and holds the command, the
-  # controller counts a joint state it never got; the numbers then differ, and the summary says
-  # why.
-  python3 - "$work/lossy/summary.json" <<'PY'
-import json, re, sys
-s = json.load(open(sys.argv[1]))
-ctl = s["nodes"]["ctl-target"]["message"]
-skipped = int(re.search(r"skipped (\d+)", ctl).group(1))
-print(f"lockstep, 10 % loss: {s['late_commands']} late step(s), {skipped} joint state(s) the controller never got")
-assert s["samples"] == s["expected_samples"]
-PY
-fi
+[ "$late" -eq 0 ] || fail "lockstep over the lossy link: $late step(s) late even with a 30 s step timeout"
+same_numbers "lockstep, 10 % loss ($lost_lockstep packets dropped)" "$work/one-cyclone" "$work/lossy"
 
 # 3. Real time over the lossy link: completes or brakes, every step accounted for.
 two_hosts "$scenarios/two-hosts-realtime.yaml" "$work/realtime-lossy"
