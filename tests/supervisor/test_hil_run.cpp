@@ -35,33 +35,41 @@ struct RunResult {
   fs::path out;
 };
 
-// Largest |desired − actual| of one pose coordinate over a time window, from signals.csv.
-double peak_error(const fs::path& out, int coordinate, double from, double to) {
+// signals.csv as columns of numbers, by header name (the owner column reads as 0).
+std::map<std::string, std::vector<double>> record_columns(const fs::path& out) {
   std::ifstream in(out / "signals.csv");
   std::string line;
   std::getline(in, line);
-  std::vector<std::string> header;
+  std::vector<std::string> names;
   for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
     b = line.find(',', a);
     if (b == std::string::npos) b = line.size();
-    header.push_back(line.substr(a, b - a));
+    names.push_back(line.substr(a, b - a));
   }
-  const auto col = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  // (built with append: GCC 12 warns falsely (-Wrestrict) on "x" + to_string(i) + "_des")
-  const std::string stem = std::string("x").append(std::to_string(coordinate));
-  const std::size_t cd = col(std::string(stem).append("_des")), ca = col(std::string(stem).append("_act"));
-  double peak = 0;
+  std::map<std::string, std::vector<double>> columns;
   while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+    std::size_t i = 0;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1, ++i) {
       b = line.find(',', a);
       if (b == std::string::npos) b = line.size();
-      f.push_back(line.substr(a, b - a));
+      const std::string cell = line.substr(a, b - a);
+      columns[names.at(i)].push_back(cell.empty() || names[i] == "owner" ? 0.0 : std::stod(cell));
     }
-    const double t = std::stod(f[0]);
-    if (t >= from && t <= to) peak = std::max(peak, std::abs(std::stod(f[cd]) - std::stod(f[ca])));
+  }
+  return columns;
+}
+
+// Largest |desired − actual| of one pose coordinate over a time window, from signals.csv.
+double peak_error(const fs::path& out, int coordinate, double from, double to) {
+  const auto r = record_columns(out);
+  // (built with append: GCC 12 warns falsely (-Wrestrict) on "x" + to_string(i) + "_des")
+  const std::string stem = std::string("x").append(std::to_string(coordinate));
+  const auto& t = r.at("t");
+  const auto& des = r.at(std::string(stem).append("_des"));
+  const auto& act = r.at(std::string(stem).append("_act"));
+  double peak = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] >= from && t[i] <= to) peak = std::max(peak, std::abs(des[i] - act[i]));
   }
   return peak;
 }
@@ -197,20 +205,9 @@ struct Criteria {
 };
 
 Criteria criteria_from_record(const fs::path& out, const std::string& robot) {
-  std::ifstream in(out / "signals.csv");
-  std::string line;
-  std::getline(in, line);
-  std::map<std::string, std::size_t> column;
-  {
-    std::size_t i = 0;
-    for (std::size_t a = 0, b; a <= line.size(); a = b + 1, ++i) {
-      b = line.find(',', a);
-      if (b == std::string::npos) b = line.size();
-      column[line.substr(a, b - a)] = i;
-    }
-  }
-  const auto error = [&](const std::vector<double>& f, const std::string& stem) {
-    return f.at(column.at(stem + "_des")) - f.at(column.at(stem + "_act"));
+  const auto r = record_columns(out);
+  const auto error = [&](std::size_t row, const std::string& stem) {
+    return r.at(std::string(stem).append("_des"))[row] - r.at(std::string(stem).append("_act"))[row];
   };
   const auto named = [](char axis, int i) { return std::string(1, axis).append(std::to_string(i)); };
   // ARROW (Saied et al.): eq. 55 over x, y, z; eq. 56 over θz, θx (pose 3, 4); eq. 57 over the 6
@@ -220,31 +217,24 @@ Criteria criteria_from_record(const fs::path& out, const std::string& robot) {
   const int joints = arrow ? 6 : 4;
   double sum_c = 0, abs_c = 0, sum_j = 0, abs_j = 0, sum_r = 0, sum_t = 0;
   Criteria c;
-  while (std::getline(in, line)) {
-    std::vector<double> f;
-    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
-      b = line.find(',', a);
-      if (b == std::string::npos) b = line.size();
-      const std::string cell = line.substr(a, b - a);
-      f.push_back(cell.empty() || f.size() == 1 ? 0.0 : std::stod(cell));  // column 1: the owner's name
-    }
-    ++c.rows;
+  c.rows = r.at("t").size();
+  for (std::size_t row = 0; row < c.rows; ++row) {
     double cart_sq = 0;
     for (int i = 0; i < 3; ++i) {
-      const double e = error(f, named('x', i));
+      const double e = error(row, named('x', i));
       cart_sq += e * e;
       abs_c += std::abs(e);
     }
     sum_c += cart_sq;
     c.max_cartesian = std::max(c.max_cartesian, std::sqrt(cart_sq));
     for (int i = 0; i < joints; ++i) {
-      const double e = error(f, named('q', i));
+      const double e = error(row, named('q', i));
       sum_j += e * e;
       abs_j += std::abs(e);
     }
     if (arrow) {
-      for (int i : {3, 4}) sum_r += std::pow(error(f, named('x', i)), 2);
-      for (int i : {6, 7}) sum_t += std::pow(error(f, named('q', i)), 2);
+      for (int i : {3, 4}) sum_r += std::pow(error(row, named('x', i)), 2);
+      for (int i : {6, 7}) sum_t += std::pow(error(row, named('q', i)), 2);
     }
   }
   const double n = static_cast<double>(c.rows);
@@ -310,30 +300,6 @@ TEST(HilRun, TheDefaultRunGivesTheReadmeFigures) {
   EXPECT_EQ(r.summary["safe_stops"], 0);
   EXPECT_EQ(r.summary["late_commands"], 0);
   EXPECT_GT(r.summary["milling_segments"].get<int>(), 0);
-}
-
-// signals.csv as columns of numbers, by header name (the owner column reads as 0).
-std::map<std::string, std::vector<double>> record_columns(const fs::path& out) {
-  std::ifstream in(out / "signals.csv");
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
-    b = line.find(',', a);
-    if (b == std::string::npos) b = line.size();
-    names.push_back(line.substr(a, b - a));
-  }
-  std::map<std::string, std::vector<double>> columns;
-  while (std::getline(in, line)) {
-    std::size_t i = 0;
-    for (std::size_t a = 0, b; a <= line.size(); a = b + 1, ++i) {
-      b = line.find(',', a);
-      if (b == std::string::npos) b = line.size();
-      const std::string cell = line.substr(a, b - a);
-      columns[names.at(i)].push_back(cell.empty() || names[i] == "owner" ? 0.0 : std::stod(cell));
-    }
-  }
-  return columns;
 }
 
 // Milling, end to end: a straight full slot along +x in aluminium 7075 (spider4-slot.yaml: M3
