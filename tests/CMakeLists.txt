@@ -8,9 +8,13 @@ include(GoogleTest)
 #   dds 10-37, planner 2-9, e2e (supervisor) 50-58, plant 60-79, controller 80-94, deploy 95-101;
 #   42 is the bench's default, never used by a test.
 
-# hil_add_gtest(NAME SOURCES... LIBS libs... [LABELS labels...])
+# hil_add_gtest(NAME SOURCES... LIBS libs... [LABELS labels...] [SERIAL gtest-filter])
+# SERIAL: the tests the filter selects run alone (RUN_SERIAL). For real-time runs on SCHED_FIFO:
+# beside other tests they starve them (a lockstep plant test beside the known-delay test had a
+# step time out) and are disturbed by their network traffic (a SPIDER4 standby run beside a
+# lockstep e2e run lost its plant to a safe stop), as measured in a fresh-clone CI run.
 function(hil_add_gtest name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "SERIAL" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main GTest::gmock)
   target_compile_options(${name} PRIVATE ${HIL_WARNINGS})
@@ -18,7 +22,13 @@ function(hil_add_gtest name)
   # properties: join the labels into one ("dds_integration"); ctest -L takes a regex, so
   # -L dds and -L integration both select it.
   string(REPLACE ";" "_" labels "${ARG_LABELS}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+  if(ARG_SERIAL)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_SERIAL}" PROPERTIES LABELS "${labels}")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_SERIAL}"
+                         PROPERTIES LABELS "${labels}" RUN_SERIAL TRUE)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+  endif()
 endfunction()
 
 foreach(piece dds robots plant controller planner supervisor deploy fuzz)

@@ -27,7 +27,8 @@ if(HIL_WITH_DDS)
   # Real-time late accounting against the real controller with --delay-answer (domains 71-72).
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_plant_process_known_delay.cpp AND TARGET hil-controller)
     hil_add_gtest(test_plant_process_known_delay SOURCES test_plant_process_known_delay.cpp
-                  LIBS hil_plant_node hil_subprocess LABELS "plant;dds;integration;process")
+                  LIBS hil_plant_node hil_subprocess LABELS "plant;dds;integration;process"
+                  SERIAL "*Realtime*")  # on SCHED_FIFO: alone
     target_compile_definitions(test_plant_process_known_delay PRIVATE HIL_PLANT_BINARY="$<TARGET_FILE:hil-plant>"
                                HIL_CONTROLLER_BINARY="$<TARGET_FILE:hil-controller>")
     add_dependencies(test_plant_process_known_delay hil-plant hil-controller)
