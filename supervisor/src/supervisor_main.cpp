@@ -287,6 +287,7 @@ class Supervisor {
     }
     msg.source = source;
     wrench_writer_->write(msg);
+    if (resend_wrenches_) sent_wrenches_.push_back(msg);
   }
 
   void publish_horizon(double until) {
@@ -295,6 +296,27 @@ class Supervisor {
     msg.apply_time = until;
     msg.source = "horizon";
     wrench_writer_->write(msg);
+    if (resend_wrenches_) sent_wrenches_.push_back(msg);
+  }
+
+  // Contact wrenches are volatile, and discovery is not symmetric in time: our writer can see the
+  // plant's reader before that reader knows our writer, and what we send in between never arrives
+  // (seen once in CI: supervisor on Fast DDS, plant on Cyclone DDS, the plant waiting at t = 0 for
+  // a horizon it never got, until the test's 300 s ran out). Until the plant's first record, say
+  // again everything sent so far, as RUN_START is said again; the plant replaces a segment of the
+  // same id, so nothing is counted twice.
+  void resend_wrenches_until_the_plant_steps() {
+    if (!resend_wrenches_) return;
+    if (truth_samples_ > 0) {
+      resend_wrenches_ = false;
+      sent_wrenches_.clear();
+      sent_wrenches_.shrink_to_fit();
+      return;
+    }
+    if (sent_wrenches_.empty() || Clock::now() - last_wrench_resend_ < 1s) return;
+    last_wrench_resend_ = Clock::now();
+    spdlog::info("no plant record yet: sending the {} contact-wrench message(s) so far again", sent_wrenches_.size());
+    for (const auto& msg : sent_wrenches_) wrench_writer_->write(msg);
   }
 
   // Step, ramp, impulse and sine events of the scenario, as piecewise-constant segments.
@@ -466,6 +488,7 @@ class Supervisor {
       node_.publish_status();  // throttled to ~10 Hz; tools wait for it
       const bool got = poll_truth();
       if (got) last_truth = Clock::now();
+      resend_wrenches_until_the_plant_steps();
       if (truth_samples_ >= expected_steps_) return true;
       const auto plant = nodes_.find("plant");
       if (plant != nodes_.end()) {
@@ -1051,6 +1074,9 @@ class Supervisor {
   int safe_stops_ = 0;
   bool in_safe_stop_ = false;
   std::uint64_t wrench_id_ = 0;
+  bool resend_wrenches_ = true;                  // until the plant's first record
+  std::vector<wire::ContactWrench> sent_wrenches_;
+  Clock::time_point last_wrench_resend_ = Clock::now();
   std::uint64_t command_id_ = 0;
   Clock::time_point started_ = Clock::now();
   Clock::time_point last_start_sent_ = Clock::now();
