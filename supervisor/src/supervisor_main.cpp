@@ -219,6 +219,18 @@ class Supervisor {
         const auto it = nodes_.find(c.name);
         if (it != nodes_.end() && it->second.last.matched_writers < 1) missing.push_back(c.name + " sees no plant");
       }
+      // Exclusive ownership settles on the strongest writer once its first sample arrives; before
+      // that the weaker one owns the plant's reader. Matched is not enough: a fresh-clone CI run
+      // (three runs at once beside other tests) applied the weaker controller for the first 9
+      // steps. Our reader of commands has the same ownership: the run starts once the strongest
+      // controller's idle commands are delivered here, so they are flowing to the plant too.
+      poll_commands();
+      if (!scenario_.controllers.empty()) {
+        const auto strongest = std::max_element(
+            scenario_.controllers.begin(), scenario_.controllers.end(),
+            [](const supervisor::ControllerSpec& a, const supervisor::ControllerSpec& b) { return a.strength < b.strength; });
+        if (idle_from_.count(strongest->name) == 0) missing.push_back("no idle command from " + strongest->name + " yet");
+      }
       // RUN_START is volatile: every node's run-control reader must have matched our writer
       // (discovery is not symmetric in time), and our own reader is matched too.
       const int control_readers = control_writer_->status().matched_readers;
@@ -687,7 +699,10 @@ class Supervisor {
   void poll_commands() {
     wire::TorqueCommand c;
     while (command_reader_->take(c)) {
-      if (c.answers_sequence == wire::kAnswersNothing) continue;
+      if (c.answers_sequence == wire::kAnswersNothing) {
+        idle_from_.insert(c.controller_id);
+        continue;
+      }
       laws_[c.controller_id] = c.law;
     }
   }
@@ -1024,6 +1039,7 @@ class Supervisor {
   std::map<std::string, int> strengths_;
   std::map<std::string, std::string> laws_;
   std::set<std::string> reported_failures_;
+  std::set<std::string> idle_from_;  // controllers whose idle commands our (exclusive) reader delivered
   std::set<std::uint64_t> handled_requests_;
   std::optional<std::string> owner_candidate_;
   DesiredBuffer desired_;
