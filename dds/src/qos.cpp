@@ -2,6 +2,7 @@
 
 #include "hil/dds/qos.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -19,7 +20,14 @@ LoopTiming loop_timing(std::string_view timing, double period_s, double step_tim
   LoopTiming t;
   if (timing == "realtime") {
     t.period = seconds_to_duration(period_s);
-    t.deadline_slack = t.period;
+    // At least one period of slack, and a deadline no shorter than kMinRealtimeDeadline: Fast DDS
+    // 2.9 re-arms its deadline timers in whole milliseconds, truncated (DataWriterImpl and
+    // DataReaderImpl::deadline_timer_reschedule), so a sub-millisecond deadline re-arms at 0 ms
+    // and its event thread fires "missed" in a loop. Measured here, SPIDER4 at 2.5 kHz on Fast
+    // DDS with a 0.8 ms deadline: about 14,000 offered misses a second from the plant alone, the
+    // plant's tick 64 µs late at p50 and 30 % of the answers late; without the loop, 8 µs and 0.3 %.
+    // Every vendor gets the same value: an offer longer than a request does not match.
+    t.deadline_slack = std::max(t.period, kMinRealtimeDeadline - t.period);
     t.liveliness_lease = std::chrono::milliseconds(50);
   } else if (timing == "lockstep") {
     if (!std::isfinite(step_timeout_s) || step_timeout_s <= 0.0) {

@@ -5,7 +5,11 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <regex>
+#include <thread>
+
+#include "hil/dds/qos.hpp"
 
 namespace hil::test {
 namespace {
@@ -86,6 +90,54 @@ INSTANTIATE_TEST_SUITE_P(Vendors, Deadline,
                                            Pair{Vendor::fastdds, Vendor::cyclonedds},
                                            Pair{Vendor::cyclonedds, Vendor::fastdds}),
                          pair_name);
+
+// The loop topics' real-time deadline, offered and requested in one process, with a writer that
+// keeps the robot's period: neither side may count misses while nothing is late. Fast DDS 2.9
+// re-arms its deadline timers in whole milliseconds, truncated, so the sub-millisecond deadline
+// this profile once had (two periods, 0.8 ms on SPIDER4) re-armed at 0 ms and fired "missed" in
+// a loop, about 14,000 times a second, on a thread that then starved the plant's loop.
+class RealtimeLoopDeadline : public ::testing::TestWithParam<Vendor> {};
+
+TEST_P(RealtimeLoopDeadline, ASteadyWriterAtTheRobotsPeriodMissesNothing) {
+  const Vendor vendor = GetParam();
+  for (const double period_s : {0.0002, 0.0004}) {  // ARROW, SPIDER4
+    const dds::LoopTiming timing = dds::loop_timing("realtime", period_s, 0.0);
+    const auto deadline = timing.period + timing.deadline_slack;
+    EXPECT_GE(deadline, 2 * timing.period);
+    EXPECT_GE(deadline, dds::kMinRealtimeDeadline);
+    const int domain = test_domain(24, static_cast<int>(vendor));
+    auto participant = dds::Participant::create(vendor, {domain, "deadline-loop"});
+    auto reader = participant->create_reader(dds::topics::joint_state, dds::profiles::joint_state(timing));
+    auto writer = participant->create_writer(dds::topics::joint_state, dds::profiles::joint_state(timing));
+    const auto match_end = Clock::now() + 10s;
+    while (writer->status().matched_readers == 0 && Clock::now() < match_end) std::this_thread::sleep_for(5ms);
+    ASSERT_EQ(writer->status().matched_readers, 1);
+
+    wire::JointState s;
+    const int samples = static_cast<int>(0.5 / period_s);
+    auto tick = Clock::now();
+    for (int k = 0; k < samples; ++k) {
+      tick += timing.period;
+      std::this_thread::sleep_until(tick);
+      s.sequence_number = static_cast<std::uint64_t>(k);
+      writer->write(s);
+      while (reader->take(s)) {
+      }
+    }
+    const std::uint64_t offered = writer->status().offered_deadline_missed;
+    const std::uint64_t requested = reader->status().requested_deadline_missed;
+    // Generous: a shared machine may stall this thread past the deadline now and then. The loop
+    // counted thousands in these 0.5 s.
+    EXPECT_LE(offered, 25U) << vendor_name(vendor) << " at " << period_s * 1e3 << " ms";
+    EXPECT_LE(requested, 25U) << vendor_name(vendor) << " at " << period_s * 1e3 << " ms";
+    std::printf("%s, period %.1f ms, deadline %.1f ms: %d samples, missed offered %llu requested %llu\n",
+                vendor_name(vendor).c_str(), period_s * 1e3, static_cast<double>(deadline.count()) * 1e-6, samples,
+                static_cast<unsigned long long>(offered), static_cast<unsigned long long>(requested));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, RealtimeLoopDeadline, ::testing::Values(Vendor::fastdds, Vendor::cyclonedds),
+                         [](const ::testing::TestParamInfo<Vendor>& info) { return vendor_name(info.param); });
 
 }  // namespace
 }  // namespace hil::test

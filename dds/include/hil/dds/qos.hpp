@@ -39,8 +39,13 @@ struct LoopTiming {
   bool lockstep = false;                        // the plant waits for each answer (see loop_timing)
 };
 
+// The shortest real-time deadline of the loop topics (why: loop_timing in qos.cpp). Fast DDS 2.9
+// still reports a miss after the whole milliseconds below it (1 ms), Cyclone DDS after 1.5 ms.
+inline constexpr Duration kMinRealtimeDeadline{1'500'000};
+
 // The one LoopTiming plant and controllers both use (the contract of the nodes' brief):
-//   "realtime": period = the robot's period, deadline slack = one period, lease 50 ms.
+//   "realtime": period = the robot's period, deadline = period + slack, the slack at least one
+//               period and the deadline at least kMinRealtimeDeadline; lease 50 ms.
 //   "lockstep": wall-clock deadlines mean nothing, so period = step timeout (deadline = twice the
 //               step timeout) and lease 200 ms; a waiting controller asserts liveliness at least
 //               every 50 ms, so its ownership never lapses while it is alive.
