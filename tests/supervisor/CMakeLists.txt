@@ -17,7 +17,7 @@ hil_add_gtest(test_run_registry SOURCES test_run_registry.cpp LIBS hil_superviso
 if(HIL_WITH_DDS)
   # End to end through the launcher: real processes, real DDS on loopback.
   # The real-time runs (SCHED_FIFO where granted) run alone.
-  hil_add_gtest(test_hil_run SOURCES test_hil_run.cpp LIBS hil_subprocess nlohmann_json::nlohmann_json
+  hil_add_gtest(test_hil_run SOURCES test_hil_run.cpp LIBS hil_subprocess hil_planner nlohmann_json::nlohmann_json
                 LABELS "supervisor;integration" SERIAL "*RealTime*")
   target_compile_definitions(test_hil_run PRIVATE HIL_LAUNCH="$<TARGET_FILE:hil-launch>"
                              HIL_CONTROLLER="$<TARGET_FILE:hil-controller>"

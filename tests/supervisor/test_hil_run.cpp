@@ -1,6 +1,10 @@
 // End to end: `hil run` starts plant, planner, controller(s) and supervisor as separate
 // processes on real DDS (loopback), and the run's summary holds what a user would check.
 
+#include "hil/planner/gcode.hpp"
+#include "hil/planner/plan.hpp"
+#include "hil/planner/trajectory_stream.hpp"
+#include "hil/robots/robot.hpp"
 #include "hil/supervisor/subprocess.hpp"
 
 #include <gtest/gtest.h>
@@ -15,7 +19,9 @@
 #include <iterator>
 #include <map>
 #include <memory>
+#include <iomanip>
 #include <set>
+#include <sstream>
 #include <thread>
 
 namespace hil::test {
@@ -268,12 +274,62 @@ void expect_summary_matches_record(const RunResult& r) {
   }
 }
 
+// Which desired sample the supervisor paired with the plant's step k, checked against the planner
+// library run here on the scenario's program (nominal robot, default placement, no feed override,
+// as these scenarios leave them): row k must hold the plan's sample k, and after the plan's last
+// sample the final pose, held (the plan ends at rest). The same library code gives the same
+// doubles, and the record's 17 digits read back exactly, so any shift of one step (a pairing with
+// k − 1 or k + 1) or a sample taken from the wrong chunk shows as a difference. At t = 0 the plant
+// starts on the plan's first sample, so the first row's error is zero (to rounding).
+void expect_desired_is_the_plans_sample_of_each_step(const RunResult& r, const fs::path& program) {
+  const std::string robot_name = r.summary["robot"].get<std::string>();
+  std::shared_ptr<const robots::Robot> robot = robots::make_robot(robot_name, {}, "");
+  planner::PlanParameters params;
+  params.limits = planner::limits_for(robot_name);
+  params.period_s = robot->info().period_s;
+  planner::TrajectoryStream stream(planner::plan_program(planner::read_gcode_file(program.string()), params), robot,
+                                   planner::default_placement(*robot));
+  const auto rec = record_columns(r.out);
+  const auto& t = rec.at("t");
+  ASSERT_FALSE(t.empty());
+  const std::size_t n = stream.total_samples();
+  planner::TrajectorySample expected;
+  std::size_t mismatched = 0, beyond_plan = 0;
+  std::string first;
+  for (std::size_t row = 0; row < t.size(); ++row) {
+    const auto k = static_cast<std::size_t>(std::llround(t[row] / params.period_s));
+    ASSERT_EQ(k, row) << "signals.csv row " << row + 2 << " is not step " << row << " (t = " << t[row] << ")";
+    if (k >= n) ++beyond_plan;
+    stream.sample(std::min(k, n - 1), expected);
+    const int poses = static_cast<int>(expected.x.size()), joints = static_cast<int>(expected.q.size());
+    const auto check = [&](const std::string& column, double want) {
+      const double got = rec.at(column)[row];
+      if (got != want && mismatched++ == 0) {
+        std::ostringstream os;
+        os << std::setprecision(17) << column << " at step " << k << ": " << got << ", the plan's " << want;
+        first = os.str();
+      }
+    };
+    for (int i = 0; i < poses; ++i) check(std::string("x").append(std::to_string(i)).append("_des"), expected.x[i]);
+    for (int i = 0; i < joints; ++i) check(std::string("q").append(std::to_string(i)).append("_des"), expected.q[i]);
+  }
+  EXPECT_EQ(mismatched, 0U) << "first: " << first;
+  EXPECT_GT(beyond_plan, 0U) << "the run ends with the plan: nothing checks the held final sample";
+  for (int i = 0; i < 3; ++i) {
+    const std::string stem = std::string("x").append(std::to_string(i));
+    EXPECT_NEAR(rec.at(stem + "_des")[0], rec.at(stem + "_act")[0], 1e-12) << stem;  // FKM of the IKM: rounding
+  }
+  std::printf("%s: %zu rows, each the plan's sample of its step (%zu after the plan's %zu samples)\n",
+              robot_name.c_str(), t.size(), beyond_plan, n);
+}
+
 TEST(HilRun, Spider4ShortLockstepRun) {
   const RunResult r = hil_run("spider4-short.yaml", 50, "spider4");
   EXPECT_EQ(r.status, 0) << r.output;
   expect_sane(r, 1e-3);
   EXPECT_GT(r.summary["milling_segments"].get<int>(), 0);
   expect_summary_matches_record(r);
+  expect_desired_is_the_plans_sample_of_each_step(r, kScenarios.parent_path() / "programs" / "spider4-short.gcode");
 }
 
 TEST(HilRun, ArrowShortLockstepRun) {
@@ -282,6 +338,7 @@ TEST(HilRun, ArrowShortLockstepRun) {
   expect_sane(r, 1e-3);
   EXPECT_TRUE(r.summary.contains("rmse_rotational_deg"));
   expect_summary_matches_record(r);
+  expect_desired_is_the_plans_sample_of_each_step(r, kScenarios.parent_path() / "programs" / "arrow-short.gcode");
 }
 
 // The README's headline figures (the default run, supervisor/scenarios/default.yaml, "Measured
