@@ -35,9 +35,11 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 namespace {
@@ -543,60 +545,208 @@ int compare(const std::vector<std::string>& dirs) {
   return 0;
 }
 
+// One run of a paper's experiment set: its scenario (absolute), robot and the paper's figures.
+struct SetRun {
+  std::string scenario;
+  std::string robot;
+  std::map<std::string, double> paper;
+};
+struct PaperSet {
+  std::string title;
+  std::vector<SetRun> runs;
+};
+
+struct SetsError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// The paper's figures a row prints, per robot (units as in sets.yaml), and those a row may carry
+// besides. SPIDER4's Table III gives joint figures only, so its Cartesian RMSE is optional.
+struct PaperKey {
+  const char* key;
+  const char* what;
+  bool required;
+};
+const std::vector<PaperKey>& paper_keys(const std::string& robot) {
+  static const std::vector<PaperKey> arrow{{"rmse_cartesian_m", "Cartesian RMSE (m)", true},
+                                           {"rmse_rotational_deg", "rotational RMSE (deg)", true},
+                                           {"rmse_joint_m", "joint RMSE (m)", true}};
+  static const std::vector<PaperKey> spider4{{"rmse_joint_deg", "joint RMSE (deg)", true},
+                                             {"rmse_cartesian_cm", "Cartesian RMSE (cm)", false},
+                                             {"mse_joint_deg", "joint MSE (deg)", false},
+                                             {"mse_cartesian_cm", "Cartesian MSE (cm)", false}};
+  return robot == "arrow" ? arrow : spider4;
+}
+
+std::string yaml_line(const YAML::Node& n) { return "line " + std::to_string(n.Mark().line + 1); }
+
+// Reads and checks one set of a sets file before any run starts: every key the rows need is
+// there, every scenario loads and its program plans. Scenario paths are relative to the file.
+// Throws SetsError naming the file, the set, the run and the key expected.
+PaperSet read_paper_set(const fs::path& sets_file, const std::string& set_name) {
+  const std::string file = sets_file.string();
+  std::ifstream probe(sets_file);
+  if (!probe) throw SetsError(file + ": cannot read the sets file: " + std::strerror(errno));
+  YAML::Node sets;
+  try {
+    sets = YAML::LoadFile(file);
+  } catch (const YAML::Exception& e) {
+    throw SetsError(file + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  if (!sets.IsMap()) throw SetsError(file + ": expected a mapping of set names to sets");
+  std::string names;
+  for (const auto& kv : sets) names += (names.empty() ? "" : ", ") + kv.first.Scalar();
+  const YAML::Node set = sets[set_name];
+  if (!set) throw SetsError(file + ": no set '" + set_name + "' (sets: " + names + ")");
+  const std::string where = file + ": set '" + set_name + "' (" + yaml_line(set) + ")";
+  if (!set.IsMap()) throw SetsError(where + ": expected a mapping with 'title' and 'runs'");
+  for (const auto& kv : set) {
+    const std::string k = kv.first.Scalar();
+    if (k != "title" && k != "runs") throw SetsError(where + ": unknown key '" + k + "' (expected 'title' and 'runs')");
+  }
+  PaperSet out;
+  if (!set["title"] || !set["title"].IsScalar() || set["title"].Scalar().empty()) {
+    throw SetsError(where + ": no 'title' (expected the set's title, a string)");
+  }
+  out.title = set["title"].Scalar();
+  const YAML::Node runs = set["runs"];
+  if (!runs || !runs.IsSequence() || runs.size() == 0) {
+    throw SetsError(where + ": no 'runs' (expected a list of runs, each {scenario: FILE, paper: {...}})");
+  }
+  std::map<std::string, int> stems;  // each run's results folder is named for its scenario
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const YAML::Node r = runs[i];
+    const std::string at = file + ": set '" + set_name + "', run " + std::to_string(i + 1) + " (" + yaml_line(r) + ")";
+    if (!r.IsMap()) throw SetsError(at + ": expected a mapping {scenario: FILE, paper: {...}}");
+    for (const auto& kv : r) {
+      const std::string k = kv.first.Scalar();
+      if (k != "scenario" && k != "paper") {
+        throw SetsError(at + ": unknown key '" + k + "' (expected 'scenario' and 'paper')");
+      }
+    }
+    if (!r["scenario"] || !r["scenario"].IsScalar() || r["scenario"].Scalar().empty()) {
+      throw SetsError(at + ": no 'scenario' (expected a scenario file, relative to " + file + ")");
+    }
+    SetRun run;
+    run.scenario = (sets_file.parent_path() / r["scenario"].Scalar()).lexically_normal().string();
+    const std::string stem = fs::path(run.scenario).stem().string();
+    if (const auto [it, fresh] = stems.emplace(stem, static_cast<int>(i + 1)); !fresh) {
+      throw SetsError(at + ": 'scenario': " + stem + " is also run " + std::to_string(it->second) +
+                      "'s name; their results folders would be the same");
+    }
+    supervisor::Scenario s;
+    try {
+      s = supervisor::load_scenario(run.scenario);
+      check_program(s);
+    } catch (const std::exception& e) {
+      throw SetsError(at + ": 'scenario': " + e.what());
+    }
+    run.robot = s.robot;
+    const std::string for_robot = at + " (" + stem + ", " + s.robot + ")";
+    const YAML::Node paper = r["paper"];
+    std::string expected;
+    for (const auto& pk : paper_keys(s.robot)) {
+      if (pk.required) expected += (expected.empty() ? "" : ", ") + std::string(pk.key);
+    }
+    if (!paper || !paper.IsMap()) {
+      throw SetsError(for_robot + ": no 'paper' (expected the paper's figures, a mapping with " + expected + ")");
+    }
+    for (const auto& kv : paper) {
+      const std::string k = kv.first.Scalar();
+      const auto& keys = paper_keys(s.robot);
+      if (std::none_of(keys.begin(), keys.end(), [&](const PaperKey& pk) { return k == pk.key; })) {
+        std::string known;
+        for (const auto& pk : keys) known += (known.empty() ? "" : ", ") + std::string(pk.key);
+        throw SetsError(for_robot + ": 'paper': unknown key '" + k + "' for " + s.robot + " (known: " + known + ")");
+      }
+      try {
+        run.paper[k] = kv.second.as<double>();
+      } catch (const YAML::Exception&) {
+        throw SetsError(for_robot + ": 'paper." + k + "' (" + yaml_line(kv.second) + "): expected a number");
+      }
+    }
+    for (const auto& pk : paper_keys(s.robot)) {
+      if (pk.required && !run.paper.count(pk.key)) {
+        throw SetsError(for_robot + ": 'paper' has no '" + pk.key + "' (expected the paper's " + pk.what +
+                        " for " + s.robot + ")");
+      }
+    }
+    out.runs.push_back(std::move(run));
+  }
+  return out;
+}
+
 // Runs one of the papers' experiment sets and prints our figures beside the paper's.
-int reproduce(const std::string& set_name, const std::string& out_root, std::optional<int> pinned_domain,
-              const std::string& log_level) {
-  const fs::path sets_file = fs::path(supervisor::project_root()) / "supervisor" / "scenarios" / "papers" / "sets.yaml";
-  YAML::Node sets = YAML::LoadFile(sets_file.string());
-  if (!sets[set_name]) {
-    std::string names;
-    for (const auto& kv : sets) names += (names.empty() ? "" : ", ") + kv.first.as<std::string>();
-    std::fprintf(stderr, "hil reproduce: no set '%s' in %s (sets: %s)\n", set_name.c_str(), sets_file.c_str(),
-                 names.c_str());
+int reproduce(const std::string& set_name, const std::string& sets_path, const std::string& out_root,
+              std::optional<int> pinned_domain, const std::string& log_level) {
+  const fs::path sets_file =
+      sets_path.empty() ? fs::path(supervisor::project_root()) / "supervisor" / "scenarios" / "papers" / "sets.yaml"
+                        : fs::path(sets_path);
+  PaperSet set;
+  try {
+    set = read_paper_set(sets_file, set_name);
+  } catch (const SetsError& e) {
+    std::fprintf(stderr, "hil reproduce: %s\n", e.what());
     return 2;
   }
-  const YAML::Node set = sets[set_name];
   const std::string root = out_root.empty()
                                ? (fs::path(supervisor::project_root()) / "results" / (set_name + "-" + timestamp())).string()
                                : out_root;
   struct Row {
-    std::string scenario;
-    nlohmann::json ours;
-    YAML::Node paper;
+    const SetRun* run;
+    std::optional<nlohmann::json> ours;
     int status;
   };
   std::vector<Row> rows;
-  for (const auto& run_node : set["runs"]) {
-    const std::string scenario = (sets_file.parent_path() / run_node["scenario"].as<std::string>()).string();
-    const std::string out = (fs::path(root) / fs::path(scenario).stem()).string();
-    const int status = run(scenario, out, pinned_domain, log_level, {}, 0.0);
-    nlohmann::json ours;
-    if (std::ifstream in(fs::path(out) / "summary.json"); in) in >> ours;
-    rows.push_back({fs::path(scenario).stem().string(), ours, run_node["paper"], status});
-  }
-  const double rad2deg = 180.0 / 3.14159265358979323846;
-  std::printf("\n%s\n", set["title"].as<std::string>().c_str());
-  std::printf("%-30s | %-34s | %-34s\n", "run", "simulated here", "paper (measured on the machine)");
-  for (const auto& r : rows) {
-    const auto v = [&](const char* k) { return r.ours.value(k, 0.0); };
-    char ours[128], paper[128];
-    if (r.ours.value("robot", "") == "arrow") {
-      std::snprintf(ours, sizeof ours, "C %.3g m, R %.3g deg, J %.3g m", v("rmse_cartesian_m"), v("rmse_rotational_deg"),
-                    v("rmse_joint"));
-      std::snprintf(paper, sizeof paper, "C %.3g m, R %.3g deg, J %.3g m", r.paper["rmse_cartesian_m"].as<double>(0),
-                    r.paper["rmse_rotational_deg"].as<double>(0), r.paper["rmse_joint_m"].as<double>(0));
-    } else {
-      std::snprintf(ours, sizeof ours, "J %.4f deg, C %.4f cm", v("rmse_joint") * rad2deg, v("rmse_cartesian_m") * 100);
-      if (r.paper["rmse_cartesian_cm"]) {
-        std::snprintf(paper, sizeof paper, "J %.4f deg, C %.4f cm", r.paper["rmse_joint_deg"].as<double>(0),
-                      r.paper["rmse_cartesian_cm"].as<double>(0));
-      } else {
-        std::snprintf(paper, sizeof paper, "J %.4f deg", r.paper["rmse_joint_deg"].as<double>(0));
+  for (const auto& r : set.runs) {
+    // Ctrl-C stops the set, not only the run going: the next run would be stopped as it starts.
+    if (dds::stop_requested()) break;
+    const std::string out = (fs::path(root) / fs::path(r.scenario).stem()).string();
+    const int status = run(r.scenario, out, pinned_domain, log_level, {}, 0.0);
+    std::optional<nlohmann::json> ours;
+    if (std::ifstream in(fs::path(out) / "summary.json"); in) {
+      try {
+        ours = nlohmann::json::parse(in);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "hil reproduce: %s/summary.json: %s\n", out.c_str(), e.what());
       }
     }
-    std::printf("%-30s | %-34s | %-34s%s\n", r.scenario.c_str(), ours, paper, r.status == 0 ? "" : "  (run FAILED)");
+    rows.push_back({&r, std::move(ours), status});
+  }
+  const double rad2deg = 180.0 / 3.14159265358979323846;
+  std::printf("\n%s\n", set.title.c_str());
+  std::printf("%-30s | %-34s | %-34s\n", "run", "simulated here", "paper (measured on the machine)");
+  for (const auto& r : rows) {
+    const auto v = [&](const char* k) { return r.ours->value(k, 0.0); };
+    const auto p = [&](const char* k) { return r.run->paper.at(k); };
+    char ours[128] = "(no summary)", paper[128];
+    if (r.run->robot == "arrow") {
+      if (r.ours) {
+        std::snprintf(ours, sizeof ours, "C %.3g m, R %.3g deg, J %.3g m", v("rmse_cartesian_m"),
+                      v("rmse_rotational_deg"), v("rmse_joint"));
+      }
+      std::snprintf(paper, sizeof paper, "C %.3g m, R %.3g deg, J %.3g m", p("rmse_cartesian_m"),
+                    p("rmse_rotational_deg"), p("rmse_joint_m"));
+    } else {
+      if (r.ours) {
+        std::snprintf(ours, sizeof ours, "J %.4f deg, C %.4f cm", v("rmse_joint") * rad2deg,
+                      v("rmse_cartesian_m") * 100);
+      }
+      if (r.run->paper.count("rmse_cartesian_cm")) {
+        std::snprintf(paper, sizeof paper, "J %.4f deg, C %.4f cm", p("rmse_joint_deg"), p("rmse_cartesian_cm"));
+      } else {
+        std::snprintf(paper, sizeof paper, "J %.4f deg", p("rmse_joint_deg"));
+      }
+    }
+    std::printf("%-30s | %-34s | %-34s%s\n", fs::path(r.run->scenario).stem().c_str(), ours, paper,
+                r.status == 0 ? "" : "  (run FAILED)");
   }
   std::printf("results in %s\n", root.c_str());
+  if (rows.size() < set.runs.size()) {
+    std::fprintf(stderr, "hil reproduce: interrupted after %zu of %zu runs; the others were not started\n",
+                 rows.size(), set.runs.size());
+    return 1;
+  }
   return std::all_of(rows.begin(), rows.end(), [](const Row& r) { return r.status == 0; }) ? 0 : 1;
 }
 
@@ -676,6 +826,11 @@ int main(int argc, char** argv) {
   auto* reproduce_cmd = app.add_subcommand("reproduce", "rerun one of the papers' experiment sets");
   reproduce_cmd->add_option("set", set_name, "arrow-table3, spider4-case1 or spider4-case2")->required();
   reproduce_cmd->add_option("--out", set_out, "results folder");
+  std::string sets_path;
+  reproduce_cmd->add_option("--sets", sets_path,
+                            "sets file; its scenario paths are relative to it (default: the shipped "
+                            "supervisor/scenarios/papers/sets.yaml)");
+  reproduce_cmd->add_option("--log-level", log_level, "log level of every process")->capture_default_str();
 
   CLI11_PARSE(app, argc, argv);
   dds::install_stop_handlers();
@@ -733,7 +888,7 @@ int main(int argc, char** argv) {
     if (*retire_cmd) return ask_supervisor(wire::RunCommandKind::retire, retiree, force_retire ? 1.0 : 0.0);
     if (*inject_cmd) return inject(vendor, tool_target(run_arg, explicit_domain), force, torque, duration);
     if (*compare_cmd) return compare(dirs);
-    if (*reproduce_cmd) return reproduce(set_name, set_out, pinned_domain, log_level);
+    if (*reproduce_cmd) return reproduce(set_name, sets_path, set_out, pinned_domain, log_level);
   } catch (const supervisor::RunError& e) {
     std::fprintf(stderr, "hil: %s\n", e.what());
     return 2;

@@ -54,3 +54,21 @@ if(HIL_WITH_DDS)
   gtest_discover_tests(test_own_controller DISCOVERY_TIMEOUT 60
                        PROPERTIES LABELS "supervisor_integration_install" TIMEOUT 600)
 endif()
+
+if(HIL_WITH_DDS)
+  # The tools around runs, with real processes (test_tools.cpp): `hil reproduce --sets` and its
+  # refusals, supervisor/report.py on a run folder, and `./hil bench realtime` (real time, on
+  # pinned domain 59: runs alone through the SERIAL filter).
+  hil_add_gtest(test_tools SOURCES test_tools.cpp LIBS hil_subprocess nlohmann_json::nlohmann_json yaml-cpp
+                LABELS "supervisor;integration" SERIAL "*RealTime*")
+  target_compile_definitions(test_tools PRIVATE HIL_LAUNCH="$<TARGET_FILE:hil-launch>"
+                             HIL_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                             HIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                             HIL_BUILD_DIR="${CMAKE_BINARY_DIR}")
+  add_dependencies(test_tools hil-launch hil-supervisor)
+  foreach(t hil-plant hil-controller hil-planner hil_bench_roundtrip)
+    if(TARGET ${t})
+      add_dependencies(test_tools ${t})
+    endif()
+  endforeach()
+endif()
