@@ -2,13 +2,9 @@
 // their figures beside the paper's, and its refusals), supervisor/report.py (report.md and the
 // plots of a run folder) and `./hil bench realtime` (deploy/bench_realtime.py).
 
-#include "hil/supervisor/subprocess.hpp"
-
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
-
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <chrono>
@@ -18,12 +14,16 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
 #include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "hil/supervisor/subprocess.hpp"
 
 namespace hil::test {
 namespace {
@@ -140,9 +140,9 @@ TEST(Reproduce, ASetsFileRunsEachRunAndPrintsItsFiguresBesideThePapers) {
   const fs::path sets = kScenarios / "tools-sets.yaml";
   const fs::path out = tmp / "results";
   // No --domain: the launcher gives each run a free one.
-  const Launched r = launch({HIL_LAUNCH, "reproduce", "tools-pair", "--sets", sets.string(), "--out", out.string(),
-                             "--log-level", "warn"},
-                            tmp / "stderr.txt");
+  const Launched r = launch(
+      {HIL_LAUNCH, "reproduce", "tools-pair", "--sets", sets.string(), "--out", out.string(), "--log-level", "warn"},
+      tmp / "stderr.txt");
   ASSERT_EQ(r.status, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("\nTwo short SPIDER4 runs (test of hil reproduce)\n"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("results in " + out.string()), std::string::npos) << r.out;
@@ -190,7 +190,9 @@ TEST(Reproduce, RefusesABadSetsFileBeforeAnyRunNamingFileSetRunAndKey) {
       {"no runs", "s: {title: t}\n", "s", {"set 's'", "no 'runs'"}},
       {"runs empty", "s: {title: t, runs: []}\n", "s", {"set 's'", "no 'runs'"}},
       {"unknown set key", "s: {title: t, run: []}\n", "s", {"set 's'", "unknown key 'run'"}},
-      {"no scenario", "s:\n  title: t\n  runs:\n    - {paper: {rmse_joint_deg: 0.1}}\n", "s",
+      {"no scenario",
+       "s:\n  title: t\n  runs:\n    - {paper: {rmse_joint_deg: 0.1}}\n",
+       "s",
        {"set 's', run 1", "no 'scenario'"}},
       {"missing scenario file",
        "s:\n  title: t\n  runs:\n    - {scenario: nowhere.yaml, paper: {rmse_joint_deg: 0.1}}\n",
@@ -206,7 +208,8 @@ TEST(Reproduce, RefusesABadSetsFileBeforeAnyRunNamingFileSetRunAndKey) {
        "s",
        {"set 's', run 1", "tools-spider4-pid-ff, spider4", "'paper' has no 'rmse_joint_deg'"}},
       {"arrow figure missing",
-       "s:\n  title: t\n  runs:\n    - {scenario: @SCEN@/arrow-short.yaml, paper: {rmse_cartesian_m: 1e-6, rmse_joint_m: 1e-6}}\n",
+       "s:\n  title: t\n  runs:\n    - {scenario: @SCEN@/arrow-short.yaml, paper: {rmse_cartesian_m: 1e-6, "
+       "rmse_joint_m: 1e-6}}\n",
        "s",
        {"set 's', run 1", "arrow-short, arrow", "'paper' has no 'rmse_rotational_deg'"}},
       {"figure not a number",
@@ -330,16 +333,17 @@ TEST(Report, ReportMdStatesTheSummarysFiguresAndItsPlotsAreImagesAndItIsReproduc
   ASSERT_EQ(s.at("robot"), "spider4");
 
   EXPECT_EQ(report_line(report, "# HIL run: "), "# HIL run: tools-report");
-  EXPECT_EQ(report_line(report, "- Result: "), std::string("- Result: **") + (s.at("ok").get<bool>() ? "ok" : "FAILED") +
-                                                   "** ");
-  EXPECT_EQ(report_line(report, "- Samples: "),
-            "- Samples: " + std::to_string(s.at("samples").get<long>()) + " of " +
-                std::to_string(s.at("expected_samples").get<long>()) + "; simulated " +
-                fmt("%.3f", s.at("duration_s").get<double>()) + " s in " + fmt("%.1f", s.at("wall_time_s").get<double>()) +
-                " s wall");
-  EXPECT_EQ(report_line(report, "- Timing: ").rfind("- Timing: " + s.at("timing").get<std::string>() + "; seed " +
-                                                        std::to_string(s.at("seed").get<long>()) + "; vendors: ",
-                                                    0),
+  EXPECT_EQ(report_line(report, "- Result: "),
+            std::string("- Result: **") + (s.at("ok").get<bool>() ? "ok" : "FAILED") + "** ");
+  EXPECT_EQ(report_line(report, "- Samples: "), "- Samples: " + std::to_string(s.at("samples").get<long>()) + " of " +
+                                                    std::to_string(s.at("expected_samples").get<long>()) +
+                                                    "; simulated " + fmt("%.3f", s.at("duration_s").get<double>()) +
+                                                    " s in " + fmt("%.1f", s.at("wall_time_s").get<double>()) +
+                                                    " s wall");
+  EXPECT_EQ(report_line(report, "- Timing: ")
+                .rfind("- Timing: " + s.at("timing").get<std::string>() + "; seed " +
+                           std::to_string(s.at("seed").get<long>()) + "; vendors: ",
+                       0),
             0u);
   {
     const std::string line = report_line(report, "- Timing: ");
@@ -348,12 +352,14 @@ TEST(Report, ReportMdStatesTheSummarysFiguresAndItsPlotsAreImagesAndItIsReproduc
   EXPECT_EQ(report_line(report, "- Run id: "), "- Run id: `" + s.at("run_id").get<std::string>() + "` on DDS domain " +
                                                    std::to_string(s.at("domain").get<int>()));
   const json& c = s.at("controllers").at(0);
-  EXPECT_EQ(report_line(report, "- Controllers: "),
-            "- Controllers: " + c.at("name").get<std::string>() + " (" + c.at("law").get<std::string>() + ", strength " +
-                std::to_string(c.at("strength").get<int>()) + ", " + c.at("dds").get<std::string>() + ")");
+  EXPECT_EQ(report_line(report, "- Controllers: "), "- Controllers: " + c.at("name").get<std::string>() + " (" +
+                                                        c.at("law").get<std::string>() + ", strength " +
+                                                        std::to_string(c.at("strength").get<int>()) + ", " +
+                                                        c.at("dds").get<std::string>() + ")");
 
   const auto d = [&](const char* k) { return s.at(k).get<double>(); };
-  EXPECT_EQ(table_cell(report, "RMSE Cartesian (ARROW eq. 55, SPIDER4 eq. 57)"), fmt("%.3f", d("rmse_cartesian_m") * 1e6) + " µm");
+  EXPECT_EQ(table_cell(report, "RMSE Cartesian (ARROW eq. 55, SPIDER4 eq. 57)"),
+            fmt("%.3f", d("rmse_cartesian_m") * 1e6) + " µm");
   EXPECT_EQ(table_cell(report, "MSE Cartesian (SPIDER4 eq. 59)"), fmt("%.3f", d("mse_cartesian_m") * 1e6) + " µm");
   EXPECT_EQ(table_cell(report, "RMSE joint (ARROW eq. 57, SPIDER4 eq. 58)"), fmt("%.6g", d("rmse_joint")) + " rad");
   EXPECT_EQ(table_cell(report, "MSE joint (SPIDER4 eq. 60)"), fmt("%.6g", d("mse_joint")) + " rad");
@@ -362,13 +368,13 @@ TEST(Report, ReportMdStatesTheSummarysFiguresAndItsPlotsAreImagesAndItIsReproduc
   EXPECT_EQ(table_cell(report, "command round trip p50 / p99 / p99.9 / max"),
             fmt("%.1f", lat.at("p50").get<double>()) + " / " + fmt("%.1f", lat.at("p99").get<double>()) + " / " +
                 fmt("%.1f", lat.at("p999").get<double>()) + " / " + fmt("%.1f", lat.at("max").get<double>()) + " µs");
-  for (const auto& [label, key] : std::vector<std::pair<std::string, std::string>>{
-           {"deadline misses (all nodes)", "deadline_misses"},
-           {"late commands", "late_commands"},
-           {"rejected commands", "rejected_commands"},
-           {"saturated steps", "saturation_count"},
-           {"safe stops", "safe_stops"},
-           {"milling wrench segments", "milling_segments"}}) {
+  for (const auto& [label, key] :
+       std::vector<std::pair<std::string, std::string>>{{"deadline misses (all nodes)", "deadline_misses"},
+                                                        {"late commands", "late_commands"},
+                                                        {"rejected commands", "rejected_commands"},
+                                                        {"saturated steps", "saturation_count"},
+                                                        {"safe stops", "safe_stops"},
+                                                        {"milling wrench segments", "milling_segments"}}) {
     EXPECT_EQ(table_cell(report, label), s.at(key).dump()) << label;
   }
 
@@ -380,17 +386,21 @@ TEST(Report, ReportMdStatesTheSummarysFiguresAndItsPlotsAreImagesAndItIsReproduc
     if (e.path().extension() == ".png") written.insert(e.path().filename().string());
   }
   EXPECT_EQ(shown, written);
-  for (const char* must : {"tracking_errors.png", "commands.png", "contact_forces.png", "adaptive_gains.png",
-                           "latency_histogram.png"}) {
+  for (const char* must :
+       {"tracking_errors.png", "commands.png", "contact_forces.png", "adaptive_gains.png", "latency_histogram.png"}) {
     EXPECT_TRUE(written.count(must)) << must;
   }
   for (const auto& png : written) expect_png(out / png);
 
-  // Again on the same folder: the same report.md, byte for byte.
+  // Again on the same folder: the same report.md and plots, byte for byte (matplotlib's Agg PNGs
+  // carry no time stamp).
+  std::map<std::string, std::string> pngs;
+  for (const auto& png : written) pngs[png] = slurp(out / png);
   const Launched again = launch({"/usr/bin/python3", (kSource / "supervisor" / "report.py").string(), out.string()},
                                 tmp / "report-stderr.txt", {}, 120s);
   ASSERT_EQ(again.status, 0) << again.out << again.err;
   EXPECT_EQ(slurp(out / "report.md"), report);
+  for (const auto& [png, bytes] : pngs) EXPECT_TRUE(slurp(out / png) == bytes) << png << " differs";
   fs::remove_all(tmp);
 }
 
@@ -425,12 +435,14 @@ TEST(BenchRealTime, OneSpider4CaseWritesItsRunsFiguresToBenchJsonAndBenchMd) {
   EXPECT_EQ(b.at("late_commands"), s.at("late_commands"));
   EXPECT_EQ(b.at("safe_stops"), s.at("safe_stops"));
   EXPECT_EQ(b.at("deadline_misses"), s.at("deadline_misses"));
-  for (const char* k : {"p50", "p99", "p999", "max"}) EXPECT_EQ(b.at("round_trip_us").at(k), s.at("latency_us").at(k)) << k;
+  for (const char* k : {"p50", "p99", "p999", "max"})
+    EXPECT_EQ(b.at("round_trip_us").at(k), s.at("latency_us").at(k)) << k;
   EXPECT_EQ(b.at("applied_in_time"), s.at("latency_us").at("samples"));
   // Tick lateness and overruns: from the plant's last status, as the plant said them.
   const std::string plant = s.at("nodes").at("plant").at("message");
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(plant, m, std::regex(R"(overruns (\d+), jitter p50 ([0-9.]+) us p99 ([0-9.]+) us max ([0-9.]+) us)")))
+  ASSERT_TRUE(std::regex_search(
+      plant, m, std::regex(R"(overruns (\d+), jitter p50 ([0-9.]+) us p99 ([0-9.]+) us max ([0-9.]+) us)")))
       << plant;
   EXPECT_EQ(b.at("overruns").get<long>(), std::stol(m[1]));
   EXPECT_EQ(b.at("jitter_us").at("p50").get<double>(), std::stod(m[2]));
@@ -451,8 +463,8 @@ TEST(BenchRealTime, OneSpider4CaseWritesItsRunsFiguresToBenchJsonAndBenchMd) {
                           " | " + b.at("late_commands").dump() + " (" + fmt("%.1f", late_share) + " %) | " +
                           b.at("longest_silence_periods").dump() + " | " + b.at("deadline_misses").dump() + " | " +
                           b.at("safe_stops").dump() + " | " + f0(pp.at("p50")) + "/" + f0(pp.at("p99")) + "/" +
-                          f0(pp.at("p999")) + "/" + f0(pp.at("max")) + " | " + f0(udp.at("p50")) + "/" + f0(udp.at("p99")) +
-                          " |";
+                          f0(pp.at("p999")) + "/" + f0(pp.at("max")) + " | " + f0(udp.at("p50")) + "/" +
+                          f0(udp.at("p99")) + " |";
   const std::string md = slurp(out / "bench.md");
   const auto lines = split(md, "\n");
   ASSERT_GE(lines.size(), 3u) << md;
