@@ -80,6 +80,7 @@ inline bool to_vendor(const wire::PlantTruth& in, hil::msg::PlantTruth& out) {
   put(out.pose_velocity(), in.pose_velocity);
   put(out.pose_acceleration(), in.pose_acceleration);
   put(out.joint_positions(), in.joint_positions);
+  put(out.encoder_positions(), in.encoder_positions);
   put(out.joint_velocities(), in.joint_velocities);
   put(out.applied_command(), in.applied_command);
   for (int i = 0; i < 6; ++i) out.contact_wrench()[static_cast<std::size_t>(i)] = in.contact_wrench[i];
@@ -95,6 +96,7 @@ inline void from_vendor(const hil::msg::PlantTruth& in, wire::PlantTruth& out) {
   get(out.pose_velocity, in.pose_velocity());
   get(out.pose_acceleration, in.pose_acceleration());
   get(out.joint_positions, in.joint_positions());
+  get(out.encoder_positions, in.encoder_positions());
   get(out.joint_velocities, in.joint_velocities());
   get(out.applied_command, in.applied_command());
   for (int i = 0; i < 6; ++i) out.contact_wrench[i] = in.contact_wrench()[static_cast<std::size_t>(i)];

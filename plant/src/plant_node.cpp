@@ -537,6 +537,7 @@ void PlantNode::publish_step(std::uint64_t k) {
   truth_msg_.pose_velocity = state_.velocity;
   truth_msg_.pose_acceleration = state_.acceleration;
   truth_msg_.joint_positions = state_.joint_position;
+  truth_msg_.encoder_positions = state_.encoder_position;
   truth_msg_.joint_velocities = state_.joint_velocity;
   truth_msg_.applied_command = state_.applied_force;
   truth_msg_.contact_wrench = state_.wrench;

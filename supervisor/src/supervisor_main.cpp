@@ -8,6 +8,8 @@
 #include "hil/supervisor/record.hpp"
 #include "hil/supervisor/scenario.hpp"
 #include "hil/planner/gcode.hpp"
+#include "hil/robots/forward_kinematics.hpp"
+#include "hil/robots/robot.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -121,7 +123,9 @@ class Supervisor {
       : options_(options),
         scenario_(std::move(scenario)),
         node_(options.node, wire::NodeRole::supervisor),
-        metrics_(supervisor::error_definition_for(scenario_.robot)) {
+        metrics_(supervisor::error_definition_for(scenario_.robot)),
+        encoder_metrics_(supervisor::error_definition_for(scenario_.robot)),
+        nominal_(robots::make_robot(scenario_.robot)) {
     auto& p = node_.participant();
     status_reader_ = p.create_reader(dds::topics::node_status, dds::profiles::node_status());
     truth_reader_ = p.create_reader(dds::topics::plant_truth, dds::profiles::plant_truth());
@@ -763,6 +767,7 @@ class Supervisor {
       const Eigen::VectorXd joint_err = d->q - t.joint_positions;
       metrics_.add(pose_err, joint_err);
       cart = pose_err.head(3).norm();
+      add_encoder_errors(t, *d);
       recent_errors_.emplace_back(t.sim_time, cart);
       while (!recent_errors_.empty() && recent_errors_.front().first < t.sim_time - kSwapWindowS) {
         recent_errors_.pop_front();
@@ -819,6 +824,26 @@ class Supervisor {
     write_csv(t, *d);
   }
 
+  void add_encoder_errors(const wire::PlantTruth& t, const wire::TrajectorySample& d) {
+    if (t.encoder_positions.size() != d.q.size()) {
+      ++encoder_kinematics_failures_;
+      return;
+    }
+    if (!encoder_pose_valid_) encoder_pose_ = d.pose;
+    const robots::ForwardKinematicsResult r = robots::forward_kinematics(*nominal_, t.encoder_positions, encoder_pose_);
+    encoder_kinematics_iterations_ = std::max(encoder_kinematics_iterations_, r.iterations);
+    encoder_pose_valid_ = r.converged;
+    if (!r.converged) {
+      if (encoder_kinematics_failures_++ == 0) {
+        spdlog::warn("t={:.4f} s: the nominal kinematics found no pose for the encoder readings (residual {:.3g}); "
+                     "the step is left out of the encoder-based criteria",
+                     t.sim_time, r.residual);
+      }
+      return;
+    }
+    encoder_metrics_.add(d.pose - encoder_pose_, d.q - t.encoder_positions);
+  }
+
   void write_csv(const wire::PlantTruth& t, const wire::TrajectorySample& d) {
     // At most 1 kHz in the file unless the scenario asks for every step; metrics use every sample.
     const auto every = scenario_.record.every_step
@@ -830,6 +855,7 @@ class Supervisor {
       csv_ << "t,owner";
       for (Eigen::Index i = 0; i < d.pose.size(); ++i) csv_ << ",x" << i << "_des,x" << i << "_act";
       for (Eigen::Index i = 0; i < d.q.size(); ++i) csv_ << ",q" << i << "_des,q" << i << "_act";
+      for (Eigen::Index i = 0; i < t.encoder_positions.size(); ++i) csv_ << ",q" << i << "_enc";
       for (Eigen::Index i = 0; i < t.applied_command.size(); ++i) csv_ << ",u" << i;
       csv_ << ",fx,fy,fz,mx,my,mz,latency_us,flags";
       for (int i = 0; i < wire::kMaxDiagnostics; ++i) csv_ << ",diag" << i;
@@ -839,6 +865,7 @@ class Supervisor {
     csv_ << t.sim_time << "," << t.applied_owner;
     for (Eigen::Index i = 0; i < d.pose.size(); ++i) csv_ << "," << d.pose[i] << "," << t.pose[i];
     for (Eigen::Index i = 0; i < d.q.size(); ++i) csv_ << "," << d.q[i] << "," << t.joint_positions[i];
+    for (Eigen::Index i = 0; i < t.encoder_positions.size(); ++i) csv_ << "," << t.encoder_positions[i];
     for (Eigen::Index i = 0; i < t.applied_command.size(); ++i) csv_ << "," << t.applied_command[i];
     for (int i = 0; i < 6; ++i) csv_ << "," << t.contact_wrench[i];
     csv_ << "," << t.command_latency_us << "," << t.flags;
@@ -851,6 +878,20 @@ class Supervisor {
   }
 
   // ---------------------------------------------------------------- results
+  [[nodiscard]] json criteria(const supervisor::TrackingMetrics& m) const {
+    json c;
+    c["rmse_cartesian_m"] = m.rmse_cartesian();
+    c["mse_cartesian_m"] = m.mse_cartesian();
+    c["rmse_joint"] = m.rmse_joint();
+    c["mse_joint"] = m.mse_joint();
+    if (scenario_.robot == "arrow") {
+      c["rmse_rotational_deg"] = m.rmse_rotational() * 180.0 / std::numbers::pi;
+      c["rmse_turntable_joint_rad"] = m.rmse_secondary_joint();
+    }
+    c["max_cartesian_error_m"] = m.max_cartesian();
+    return c;
+  }
+
   int finish(bool completed) {
     send(wire::RunCommandKind::shutdown, "", 0);
     node_.status().state = completed ? wire::NodeState::done : wire::NodeState::failed;
@@ -880,15 +921,12 @@ class Supervisor {
     summary["samples_without_desired"] = truths_without_desired_;
     summary["duration_s"] = sim_time_;
     summary["wall_time_s"] = std::chrono::duration<double>(Clock::now() - started_).count();
-    summary["rmse_cartesian_m"] = metrics_.rmse_cartesian();
-    summary["mse_cartesian_m"] = metrics_.mse_cartesian();
-    summary["rmse_joint"] = metrics_.rmse_joint();
-    summary["mse_joint"] = metrics_.mse_joint();
-    if (scenario_.robot == "arrow") {
-      summary["rmse_rotational_deg"] = metrics_.rmse_rotational() * 180.0 / std::numbers::pi;
-      summary["rmse_turntable_joint_rad"] = metrics_.rmse_secondary_joint();
-    }
-    summary["max_cartesian_error_m"] = metrics_.max_cartesian();
+    summary.update(criteria(metrics_));
+    json from_encoders = criteria(encoder_metrics_);
+    from_encoders["samples"] = encoder_metrics_.samples();
+    from_encoders["kinematics_failures"] = encoder_kinematics_failures_;
+    from_encoders["kinematics_max_iterations"] = encoder_kinematics_iterations_;
+    summary["measured_from_encoders"] = from_encoders;
     std::uint64_t deadline_misses = 0, rejected = 0, late = 0;
     json nodes = json::object();
     for (const auto& [name, rec] : nodes_) {
@@ -1044,6 +1082,15 @@ class Supervisor {
   std::optional<std::string> owner_candidate_;
   DesiredBuffer desired_;
   supervisor::TrackingMetrics metrics_;
+  // The papers' way (ARROW eq. 55-58, SPIDER4 eq. 57-60 from the encoders): desired against
+  // the encoder readings, and against the pose the nominal kinematics (the controllers' model)
+  // make of them; the true-state metrics above are what only a simulation can know.
+  supervisor::TrackingMetrics encoder_metrics_;
+  std::unique_ptr<robots::Robot> nominal_;
+  robots::PoseVector encoder_pose_;  // last estimate: the next step's start
+  bool encoder_pose_valid_ = false;
+  std::uint64_t encoder_kinematics_failures_ = 0;
+  int encoder_kinematics_iterations_ = 0;  // the most any step needed
   std::optional<supervisor::MillingModel> milling_;
   std::optional<supervisor::MillingSchedule> milling_schedule_;
   std::vector<supervisor::PathSample> path_;

@@ -47,6 +47,7 @@ inline void make(wire::PlantTruth& s, std::uint64_t seed, int k) {
   fill(s.pose_velocity, 6, seed, k, 6);
   fill(s.pose_acceleration, 5, seed, k, 7);
   fill(s.joint_positions, actuators(k), seed, k, 8);
+  fill(s.encoder_positions, actuators(k), seed, k, 33);
   fill(s.joint_velocities, 8, seed, k, 9);
   fill(s.applied_command, 6, seed, k, 10);
   for (int i = 0; i < 6; ++i) s.contact_wrench[i] = value(seed, k, 11 + i);
@@ -165,7 +166,8 @@ inline std::string diff(const wire::JointState& e, const wire::JointState& g) {
 }
 inline std::string diff(const wire::PlantTruth& e, const wire::PlantTruth& g) {
   return Diff() HIL_F(sequence_number) HIL_F(sim_time) HIL_F(pose) HIL_F(pose_velocity) HIL_F(pose_acceleration)
-      HIL_F(joint_positions) HIL_F(joint_velocities) HIL_F(applied_command) HIL_F(contact_wrench)
+      HIL_F(joint_positions) HIL_F(encoder_positions) HIL_F(joint_velocities) HIL_F(applied_command)
+          HIL_F(contact_wrench)
           HIL_F(command_latency_us) HIL_F(applied_owner) HIL_F(flags) HIL_F(applied_diagnostics)
           .str();
 }

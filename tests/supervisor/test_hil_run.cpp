@@ -2,6 +2,7 @@
 // processes on real DDS (loopback), and the run's summary holds what a user would check.
 
 #include "hil/planner/gcode.hpp"
+#include "hil/robots/forward_kinematics.hpp"
 #include "hil/planner/plan.hpp"
 #include "hil/planner/trajectory_stream.hpp"
 #include "hil/robots/robot.hpp"
@@ -274,6 +275,48 @@ void expect_summary_matches_record(const RunResult& r) {
   }
 }
 
+// The papers' way, recomputed from the record: joint errors against the encoder columns
+// (q<i>_enc), Cartesian errors against the pose the nominal kinematics give for those readings
+// (hil::robots::forward_kinematics, itself checked against the IKM in test_forward_kinematics),
+// each step solved from the desired pose, summed here in the record's order.
+void expect_encoder_criteria_match_record(const RunResult& r) {
+  const std::string robot_name = r.summary["robot"].get<std::string>();
+  const auto robot = robots::make_robot(robot_name);
+  const auto rec = record_columns(r.out);
+  const json& enc = r.summary["measured_from_encoders"];
+  ASSERT_TRUE(enc.is_object()) << r.summary.dump(1);
+  const int joints = robot_name == "arrow" ? 6 : 4;  // the papers' joint criteria (eq. 57 / eq. 58)
+  const int actuators = robot->info().actuators, dof = robot->info().dof;
+  const std::size_t rows = rec.at("t").size();
+  double sum_j = 0, sum_c = 0, max_c = 0;
+  robots::ActuatorVector q(actuators);
+  robots::PoseVector x(dof), desired(dof);
+  for (std::size_t row = 0; row < rows; ++row) {
+    for (int i = 0; i < actuators; ++i) q[i] = rec.at(std::string("q").append(std::to_string(i)).append("_enc"))[row];
+    for (int i = 0; i < dof; ++i) desired[i] = rec.at(std::string("x").append(std::to_string(i)).append("_des"))[row];
+    for (int i = 0; i < joints; ++i) {
+      sum_j += std::pow(rec.at(std::string("q").append(std::to_string(i)).append("_des"))[row] - q[i], 2);
+    }
+    x = desired;
+    ASSERT_TRUE(robots::forward_kinematics(*robot, q, x).converged) << "row " << row + 2;
+    const double c = (desired - x).head(3).norm();
+    sum_c += c * c;
+    max_c = std::max(max_c, c);
+  }
+  const double n = static_cast<double>(rows);
+  EXPECT_EQ(enc["samples"].get<std::size_t>(), rows);
+  EXPECT_EQ(enc["kinematics_failures"], 0);
+  EXPECT_NEAR(std::sqrt(sum_j / n), enc["rmse_joint"].get<double>(), 1e-12 * enc["rmse_joint"].get<double>());
+  // The supervisor starts each step from the previous solution, the test from the desired pose:
+  // the same least-squares pose to the solver's tolerance.
+  EXPECT_NEAR(std::sqrt(sum_c / n), enc["rmse_cartesian_m"].get<double>(), 1e-9 * enc["rmse_cartesian_m"].get<double>());
+  EXPECT_NEAR(max_c, enc["max_cartesian_error_m"].get<double>(), 1e-9 * max_c);
+  std::printf("%s from the encoders: RMSE Cartesian %.4f um (true pose %.4f), joint %.6g (true %.6g)\n",
+              robot_name.c_str(), enc["rmse_cartesian_m"].get<double>() * 1e6,
+              r.summary["rmse_cartesian_m"].get<double>() * 1e6, enc["rmse_joint"].get<double>(),
+              r.summary["rmse_joint"].get<double>());
+}
+
 // Which desired sample the supervisor paired with the plant's step k, checked against the planner
 // library run here on the scenario's program (nominal robot, default placement, no feed override,
 // as these scenarios leave them): row k must hold the plan's sample k, and after the plan's last
@@ -330,6 +373,7 @@ TEST(HilRun, Spider4ShortLockstepRun) {
   EXPECT_GT(r.summary["milling_segments"].get<int>(), 0);
   expect_summary_matches_record(r);
   expect_desired_is_the_plans_sample_of_each_step(r, kScenarios.parent_path() / "programs" / "spider4-short.gcode");
+  expect_encoder_criteria_match_record(r);
 }
 
 TEST(HilRun, ArrowShortLockstepRun) {
@@ -339,6 +383,7 @@ TEST(HilRun, ArrowShortLockstepRun) {
   EXPECT_TRUE(r.summary.contains("rmse_rotational_deg"));
   expect_summary_matches_record(r);
   expect_desired_is_the_plans_sample_of_each_step(r, kScenarios.parent_path() / "programs" / "arrow-short.gcode");
+  expect_encoder_criteria_match_record(r);
 }
 
 // The README's headline figures (the default run, supervisor/scenarios/default.yaml, "Measured

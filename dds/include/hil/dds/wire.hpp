@@ -70,6 +70,8 @@ struct PlantTruth {
   PoseValues pose_velocity;
   PoseValues pose_acceleration;
   ActuatorValues joint_positions;
+  // The step's encoder readings, as the controllers get them: the papers measure from these.
+  ActuatorValues encoder_positions;
   ActuatorValues joint_velocities;
   ActuatorValues applied_command;
   WrenchValues contact_wrench = WrenchValues::Zero();
