@@ -174,18 +174,29 @@ def main(run_dir):
         "",
         "## Tracking (papers' criteria over every sample)",
         "",
-        "| criterion | value |",
-        "|---|---|",
-        f"| RMSE Cartesian (ARROW eq. 55, SPIDER4 eq. 57) | {s.get('rmse_cartesian_m', 0) * 1e6:.3f} µm |",
-        f"| MSE Cartesian (SPIDER4 eq. 59) | {s.get('mse_cartesian_m', 0) * 1e6:.3f} µm |",
-        f"| RMSE joint (ARROW eq. 57, SPIDER4 eq. 58) | {s.get('rmse_joint', 0):.6g} {'m' if robot == 'arrow' else 'rad'} |",
-        f"| MSE joint (SPIDER4 eq. 60) | {s.get('mse_joint', 0):.6g} {'m' if robot == 'arrow' else 'rad'} |",
+        "As the papers measured: desired against the encoder readings, and against the pose the",
+        "nominal kinematics give for them; beside it, against the true state only a simulation knows.",
+        "",
+        "| criterion | from the encoders | true pose |",
+        "|---|---|---|",
     ]
+    enc = s.get("measured_from_encoders") or {}
+    joint_unit = "m" if robot == "arrow" else "rad"
+
+    def row(label, key, scale, form, unit):
+        def cell(source):
+            return f"{source[key] * scale:{form}} {unit}" if key in source else "n/a"
+        lines.append(f"| {label} | {cell(enc)} | {cell(s)} |")
+
+    row("RMSE Cartesian (ARROW eq. 55, SPIDER4 eq. 57)", "rmse_cartesian_m", 1e6, ".3f", "µm")
+    row("MSE Cartesian (SPIDER4 eq. 59)", "mse_cartesian_m", 1e6, ".3f", "µm")
+    row("RMSE joint (ARROW eq. 57, SPIDER4 eq. 58)", "rmse_joint", 1, ".6g", joint_unit)
+    row("MSE joint (SPIDER4 eq. 60)", "mse_joint", 1, ".6g", joint_unit)
     if robot == "arrow":
-        lines.append(f"| RMSE rotational (eq. 56) | {s.get('rmse_rotational_deg', 0):.5f} deg |")
-        lines.append(f"| RMSE turntable joints (eq. 58) | {s.get('rmse_turntable_joint_rad', 0):.6g} rad |")
+        row("RMSE rotational (eq. 56)", "rmse_rotational_deg", 1, ".5f", "deg")
+        row("RMSE turntable joints (eq. 58)", "rmse_turntable_joint_rad", 1, ".6g", "rad")
+    row("max Cartesian error", "max_cartesian_error_m", 1e6, ".3f", "µm")
     lines += [
-        f"| max Cartesian error | {s.get('max_cartesian_error_m', 0) * 1e6:.3f} µm |",
         "",
         "## Timing and faults",
         "",

@@ -417,10 +417,17 @@ int run(const std::string& scenario_path, std::string out, std::optional<int> pi
 
   // Plots and report (python3 with matplotlib, from Debian).
   const std::string report_cmd = "/usr/bin/python3 '" + supervisor::project_root() + "/supervisor/report.py' '" + out + "'";
-  if (std::system(report_cmd.c_str()) != 0) std::fprintf(stderr, "hil run: the report could not be made\n");
+  // A run without its report is not a finished run: the status says so, the records stay.
+  const bool report_made = std::system(report_cmd.c_str()) == 0;
+  if (!report_made) {
+    std::fprintf(stderr,
+                 "hil run: supervisor/report.py failed on %s: summary.json and signals.csv are kept, report.md and "
+                 "the plots are missing or incomplete\n",
+                 out.c_str());
+  }
   const int status = sup_status.value_or(1);
   if (status != 0) std::fprintf(stderr, "hil run: the run FAILED (supervisor status %d); logs in %s/logs\n", status, out.c_str());
-  return status == 0 ? 0 : 1;
+  return status == 0 && report_made ? 0 : 1;
 }
 
 // `hil ps`: the runs going on this machine.
@@ -715,30 +722,37 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
   }
   const double rad2deg = 180.0 / 3.14159265358979323846;
   std::printf("\n%s\n", set.title.c_str());
-  std::printf("%-30s | %-34s | %-34s\n", "run", "simulated here", "paper (measured on the machine)");
+  // The papers measured from the encoders through the nominal kinematics: that column first,
+  // the true pose (which only a simulation knows) beside it.
+  std::printf("%-30s | %-34s | %-34s | %-34s\n", "run", "simulated, from the encoders", "simulated, true pose",
+              "paper (measured on the machine)");
   for (const auto& r : rows) {
-    const auto v = [&](const char* k) { return r.ours->value(k, 0.0); };
     const auto p = [&](const char* k) { return r.run->paper.at(k); };
-    char ours[128] = "(no summary)", paper[128];
-    if (r.run->robot == "arrow") {
-      if (r.ours) {
-        std::snprintf(ours, sizeof ours, "C %.3g m, R %.3g deg, J %.3g m", v("rmse_cartesian_m"),
-                      v("rmse_rotational_deg"), v("rmse_joint"));
+    const auto format_ours = [&](const nlohmann::json* s, char* text, std::size_t size) {
+      if (s == nullptr || !s->is_object()) return;
+      const auto v = [&](const char* k) { return s->value(k, 0.0); };
+      if (r.run->robot == "arrow") {
+        std::snprintf(text, size, "C %.3g m, R %.3g deg, J %.3g m", v("rmse_cartesian_m"), v("rmse_rotational_deg"),
+                      v("rmse_joint"));
+      } else {
+        std::snprintf(text, size, "J %.4f deg, C %.4f cm", v("rmse_joint") * rad2deg, v("rmse_cartesian_m") * 100);
       }
+    };
+    char ours[128] = "(no summary)", encoders[128] = "(no summary)", paper[128];
+    format_ours(r.ours ? &*r.ours : nullptr, ours, sizeof ours);
+    format_ours(r.ours && r.ours->contains("measured_from_encoders") ? &r.ours->at("measured_from_encoders") : nullptr,
+                encoders, sizeof encoders);
+    if (r.run->robot == "arrow") {
       std::snprintf(paper, sizeof paper, "C %.3g m, R %.3g deg, J %.3g m", p("rmse_cartesian_m"),
                     p("rmse_rotational_deg"), p("rmse_joint_m"));
     } else {
-      if (r.ours) {
-        std::snprintf(ours, sizeof ours, "J %.4f deg, C %.4f cm", v("rmse_joint") * rad2deg,
-                      v("rmse_cartesian_m") * 100);
-      }
       if (r.run->paper.count("rmse_cartesian_cm")) {
         std::snprintf(paper, sizeof paper, "J %.4f deg, C %.4f cm", p("rmse_joint_deg"), p("rmse_cartesian_cm"));
       } else {
         std::snprintf(paper, sizeof paper, "J %.4f deg", p("rmse_joint_deg"));
       }
     }
-    std::printf("%-30s | %-34s | %-34s%s\n", fs::path(r.run->scenario).stem().c_str(), ours, paper,
+    std::printf("%-30s | %-34s | %-34s | %-34s%s\n", fs::path(r.run->scenario).stem().c_str(), encoders, ours, paper,
                 r.status == 0 ? "" : "  (run FAILED)");
   }
   std::printf("results in %s\n", root.c_str());

@@ -108,7 +108,7 @@ std::string spider4_paper(const YAML::Node& paper) {
 }
 
 struct TableRow {
-  std::string run, ours, paper;
+  std::string run, from_encoders, true_pose, paper;
 };
 
 // The rows of the table `hil reproduce` prints after its runs: between the header line and
@@ -118,18 +118,19 @@ std::vector<TableRow> reproduce_table(const std::string& out) {
   std::istringstream in(out);
   bool in_table = false;
   for (std::string line; std::getline(in, line);) {
-    if (line.rfind("run ", 0) == 0 && line.find("| simulated here") != std::string::npos) {
+    if (line.rfind("run ", 0) == 0 && line.find("| simulated, from the encoders ") != std::string::npos &&
+        line.find("| simulated, true pose ") != std::string::npos) {
       in_table = true;
       continue;
     }
     if (!in_table) continue;
     if (line.rfind("results in ", 0) == 0) break;
     const auto f = split(line, " | ");
-    if (f.size() != 3) {
-      ADD_FAILURE() << "not a row of 3 columns: '" << line << "'";
+    if (f.size() != 4) {
+      ADD_FAILURE() << "not a row of 4 columns: '" << line << "'";
       continue;
     }
-    rows.push_back({trim(f[0]), trim(f[1]), trim(f[2])});
+    rows.push_back({trim(f[0]), trim(f[1]), trim(f[2]), trim(f[3])});
   }
   EXPECT_TRUE(in_table) << "no table header in:\n" << out;
   return rows;
@@ -158,7 +159,8 @@ TEST(Reproduce, ASetsFileRunsEachRunAndPrintsItsFiguresBesideThePapers) {
     ASSERT_TRUE(fs::exists(summary_file)) << summary_file;
     const json summary = json::parse(slurp(summary_file));
     EXPECT_TRUE(summary.at("ok").get<bool>()) << summary.dump(2);
-    EXPECT_EQ(rows[i].ours, spider4_ours(summary));
+    EXPECT_EQ(rows[i].from_encoders, spider4_ours(summary.at("measured_from_encoders")));
+    EXPECT_EQ(rows[i].true_pose, spider4_ours(summary));
     EXPECT_EQ(rows[i].paper, spider4_paper(runs[i]["paper"]));  // also: no "(run FAILED)"
   }
   fs::remove_all(tmp);
@@ -284,15 +286,17 @@ std::string fmt(const char* format, double v) {
   return b;
 }
 
-// The value column of report.md's table row whose first column is `label`.
-std::string table_cell(const std::string& report, const std::string& label) {
+// Value column `column` (1: the first after the label) of report.md's table row whose first
+// column is `label`.
+std::string table_cell(const std::string& report, const std::string& label, int column = 1) {
   const std::string key = "| " + label + " | ";
   const auto at = report.find(key);
   if (at == std::string::npos) {
     ADD_FAILURE() << "no row '" << label << "' in report.md";
     return "";
   }
-  const auto from = at + key.size();
+  auto from = at + key.size();
+  for (int c = 1; c < column; ++c) from = report.find(" | ", from) + 3;
   return report.substr(from, report.find(" |", from) - from);
 }
 
@@ -357,13 +361,20 @@ TEST(Report, ReportMdStatesTheSummarysFiguresAndItsPlotsAreImagesAndItIsReproduc
                                                         std::to_string(c.at("strength").get<int>()) + ", " +
                                                         c.at("dds").get<std::string>() + ")");
 
-  const auto d = [&](const char* k) { return s.at(k).get<double>(); };
-  EXPECT_EQ(table_cell(report, "RMSE Cartesian (ARROW eq. 55, SPIDER4 eq. 57)"),
-            fmt("%.3f", d("rmse_cartesian_m") * 1e6) + " µm");
-  EXPECT_EQ(table_cell(report, "MSE Cartesian (SPIDER4 eq. 59)"), fmt("%.3f", d("mse_cartesian_m") * 1e6) + " µm");
-  EXPECT_EQ(table_cell(report, "RMSE joint (ARROW eq. 57, SPIDER4 eq. 58)"), fmt("%.6g", d("rmse_joint")) + " rad");
-  EXPECT_EQ(table_cell(report, "MSE joint (SPIDER4 eq. 60)"), fmt("%.6g", d("mse_joint")) + " rad");
-  EXPECT_EQ(table_cell(report, "max Cartesian error"), fmt("%.3f", d("max_cartesian_error_m") * 1e6) + " µm");
+  // The tracking table: the papers' way (from the encoders) in column 1, the true pose in 2.
+  for (const auto& [column, source] : {std::pair<int, const json*>{1, &s.at("measured_from_encoders")}, {2, &s}}) {
+    SCOPED_TRACE(column == 1 ? "from the encoders" : "true pose");
+    const auto d = [&](const char* k) { return source->at(k).get<double>(); };
+    EXPECT_EQ(table_cell(report, "RMSE Cartesian (ARROW eq. 55, SPIDER4 eq. 57)", column),
+              fmt("%.3f", d("rmse_cartesian_m") * 1e6) + " µm");
+    EXPECT_EQ(table_cell(report, "MSE Cartesian (SPIDER4 eq. 59)", column),
+              fmt("%.3f", d("mse_cartesian_m") * 1e6) + " µm");
+    EXPECT_EQ(table_cell(report, "RMSE joint (ARROW eq. 57, SPIDER4 eq. 58)", column),
+              fmt("%.6g", d("rmse_joint")) + " rad");
+    EXPECT_EQ(table_cell(report, "MSE joint (SPIDER4 eq. 60)", column), fmt("%.6g", d("mse_joint")) + " rad");
+    EXPECT_EQ(table_cell(report, "max Cartesian error", column),
+              fmt("%.3f", d("max_cartesian_error_m") * 1e6) + " µm");
+  }
   const json& lat = s.at("latency_us");
   EXPECT_EQ(table_cell(report, "command round trip p50 / p99 / p99.9 / max"),
             fmt("%.1f", lat.at("p50").get<double>()) + " / " + fmt("%.1f", lat.at("p99").get<double>()) + " / " +
