@@ -6,6 +6,7 @@
 //   hil-launch retire [--run RUN] NAME [--force]
 //   hil-launch inject [--run RUN] --force FX FY FZ [--torque MX MY MZ] --duration S
 //   hil-launch compare DIR...
+//   hil-launch reproduce SET [--sets FILE] [--out DIR]   (one of the papers' experiment sets)
 // Each run holds a DDS domain of its own (supervisor/include/hil/supervisor/run_registry.hpp);
 // the tools find a run by its name or results folder (RUN), or take the only one going.
 

@@ -399,6 +399,12 @@ TEST(HilRun, TheDefaultRunGivesTheReadmeFigures) {
   EXPECT_NEAR(r.summary["rmse_cartesian_m"].get<double>(), 217.643e-6, 0.0005e-6);
   EXPECT_NEAR(r.summary["rmse_joint"].get<double>(), 7.12243e-4, 0.000005e-4);
   EXPECT_NEAR(r.summary["max_cartesian_error_m"].get<double>(), 3191.268e-6, 0.0005e-6);
+  // Measured the papers' way (from the encoders through the nominal kinematics).
+  const json& enc = r.summary["measured_from_encoders"];
+  EXPECT_NEAR(enc["rmse_cartesian_m"].get<double>(), 214.385e-6, 0.0005e-6);
+  EXPECT_NEAR(enc["rmse_joint"].get<double>(), 7.12241e-4, 0.000005e-4);
+  EXPECT_NEAR(enc["max_cartesian_error_m"].get<double>(), 3188.422e-6, 0.0005e-6);
+  EXPECT_EQ(enc["kinematics_failures"], 0);
   EXPECT_EQ(r.summary["safe_stops"], 0);
   EXPECT_EQ(r.summary["late_commands"], 0);
   EXPECT_GT(r.summary["milling_segments"].get<int>(), 0);
