@@ -725,7 +725,7 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
   std::printf("\n%s\n", set.title.c_str());
   // The papers measured from the encoders through the nominal kinematics: that column first,
   // the true pose (which only a simulation knows) beside it.
-  std::printf("%-30s | %-34s | %-34s | %-34s\n", "run", "simulated, from the encoders", "simulated, true pose",
+  std::printf("%-30s | %-42s | %-42s | %-34s\n", "run", "simulated, from the encoders", "simulated, true pose",
               "paper (measured on the machine)");
   for (const auto& r : rows) {
     const auto p = [&](const char* k) { return r.run->paper.at(k); };
@@ -753,7 +753,7 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
         std::snprintf(paper, sizeof paper, "J %.4f deg", p("rmse_joint_deg"));
       }
     }
-    std::printf("%-30s | %-34s | %-34s | %-34s%s\n", fs::path(r.run->scenario).stem().c_str(), encoders, ours, paper,
+    std::printf("%-30s | %-42s | %-42s | %-34s%s\n", fs::path(r.run->scenario).stem().c_str(), encoders, ours, paper,
                 r.status == 0 ? "" : "  (run FAILED)");
   }
   std::printf("results in %s\n", root.c_str());

@@ -56,8 +56,9 @@ TEST(Scenario, AllShippedScenariosLoad) {
   for (const auto& [dir, at_least] : folders) {
     int n = 0;
     for (const auto& entry : fs::recursive_directory_iterator(dir)) {
-      // papers/sets.yaml lists sets of scenarios; it is not one.
-      if (entry.path().extension() != ".yaml" || entry.path().filename() == "sets.yaml") continue;
+      // Sets files (papers/sets.yaml, tools-sets.yaml) list sets of scenarios; they are not one.
+      const std::string name = entry.path().filename().string();
+      if (entry.path().extension() != ".yaml" || name.ends_with("sets.yaml")) continue;
       EXPECT_NO_THROW(load_scenario(entry.path().string())) << entry.path();
       ++n;
     }
