@@ -52,64 +52,11 @@ endforeach()
 hil_fuzz_seed("b-" ${CMAKE_SOURCE_DIR}/robots/arrow/arrow.yaml)
 hil_fuzz_seed("c-" ${CMAKE_SOURCE_DIR}/robots/spider4/spider4.yaml)
 
-find_program(HIL_CLANGXX NAMES clang++-14 clang++)
-if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-  add_executable(fuzz_yaml ${HIL_FUZZ_YAML_SOURCES})
-  target_include_directories(fuzz_yaml PRIVATE ${HIL_FUZZ_YAML_INCLUDES})
-  target_compile_definitions(fuzz_yaml PRIVATE ${HIL_FUZZ_YAML_DEFINES})
-  target_link_libraries(fuzz_yaml PRIVATE Eigen3::Eigen yaml-cpp)
-  target_compile_options(fuzz_yaml PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(fuzz_yaml PRIVATE -fsanitize=fuzzer,address,undefined)
-  set(HIL_FUZZ_YAML_EXE $<TARGET_FILE:fuzz_yaml>)
-  set(HIL_FUZZ_YAML_LIBFUZZER ON)
-elseif(HIL_CLANGXX)
-  # One clang call per source, so that ninja builds them in parallel (one call for all took 5 min
-  # on this machine).
-  get_target_property(HIL_EIGEN_INCLUDE Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
-  set(flags -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined)
-  set(cflags ${flags} -isystem ${HIL_EIGEN_INCLUDE})
-  foreach(i ${HIL_FUZZ_YAML_INCLUDES})
-    list(APPEND cflags -I${i})
-  endforeach()
-  foreach(d ${HIL_FUZZ_YAML_DEFINES})
-    list(APPEND cflags -D${d})
-  endforeach()
-  set(objects)
-  foreach(src ${HIL_FUZZ_YAML_SOURCES})
-    # Named by folder too: controller/src and robots/src both have a factory.cpp.
-    get_filename_component(stem ${src} NAME_WE)
-    get_filename_component(dir ${src} DIRECTORY)
-    get_filename_component(dir ${dir} DIRECTORY)
-    get_filename_component(dir ${dir} NAME)
-    set(stem ${dir}_${stem})
-    set(obj ${CMAKE_CURRENT_BINARY_DIR}/fuzz_yaml_objs/${stem}.o)
-    add_custom_command(
-      OUTPUT ${obj}
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/fuzz_yaml_objs
-      COMMAND ${HIL_CLANGXX} ${cflags} -c ${src} -o ${obj}
-      DEPENDS ${src}
-      IMPLICIT_DEPENDS CXX ${src}
-      COMMENT "Compiling ${src} for the libFuzzer target fuzz_yaml with ${HIL_CLANGXX}"
-      VERBATIM)
-    list(APPEND objects ${obj})
-  endforeach()
-  set(HIL_FUZZ_YAML_EXE ${CMAKE_CURRENT_BINARY_DIR}/libfuzzer_yaml)
-  add_custom_command(
-    OUTPUT ${HIL_FUZZ_YAML_EXE}
-    COMMAND ${HIL_CLANGXX} ${flags} ${objects} -lyaml-cpp -o ${HIL_FUZZ_YAML_EXE}
-    DEPENDS ${objects}
-    COMMENT "Linking the libFuzzer target fuzz_yaml"
-    VERBATIM)
-  add_custom_target(fuzz_yaml ALL DEPENDS ${HIL_FUZZ_YAML_EXE})
-  set(HIL_FUZZ_YAML_LIBFUZZER ON)
-else()
-  add_executable(fuzz_yaml ${HIL_FUZZ_YAML_SOURCES} ${CMAKE_SOURCE_DIR}/tests/planner/fuzz_replay_main.cpp)
-  target_include_directories(fuzz_yaml PRIVATE ${HIL_FUZZ_YAML_INCLUDES})
-  target_compile_definitions(fuzz_yaml PRIVATE ${HIL_FUZZ_YAML_DEFINES})
-  target_link_libraries(fuzz_yaml PRIVATE Eigen3::Eigen yaml-cpp)
-  set(HIL_FUZZ_YAML_EXE $<TARGET_FILE:fuzz_yaml>)
-  set(HIL_FUZZ_YAML_LIBFUZZER OFF)
-endif()
+include(${CMAKE_SOURCE_DIR}/tests/support/libfuzzer.cmake)
+hil_fuzz_target(fuzz_yaml SOURCES ${HIL_FUZZ_YAML_SOURCES} INCLUDES ${HIL_FUZZ_YAML_INCLUDES}
+                DEFINES ${HIL_FUZZ_YAML_DEFINES} LIBS yaml-cpp LINK -lyaml-cpp)
+set(HIL_FUZZ_YAML_EXE ${fuzz_yaml_EXE})
+set(HIL_FUZZ_YAML_LIBFUZZER ${fuzz_yaml_LIBFUZZER})
 
 # The short run is part of the suite (label fuzz); the long one (label fuzz_long, 10 min) is run by
 # hand: ctest --test-dir build -L fuzz_long. ./hil test leaves it out (-LE fuzz_long).
@@ -125,3 +72,31 @@ else()
   add_test(NAME fuzz_yaml COMMAND ${HIL_FUZZ_YAML_EXE} ${HIL_FUZZ_YAML_SEEDS} ${HIL_FUZZ_YAML_REGRESSIONS})
 endif()
 set_tests_properties(fuzz_yaml PROPERTIES LABELS "fuzz" TIMEOUT 120)
+
+# What reaches the plant from DDS (tests/fuzz/fuzz_plant_input.cpp): commands and wrenches of any
+# length and any doubles, safe stops and re-arms, between steps, on both robots. No seed corpus:
+# the input is a byte stream of operations, which libFuzzer explores from nothing.
+file(GLOB HIL_FUZZ_PLANT_ROBOTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/robots/src/*.cpp)
+hil_fuzz_target(fuzz_plant_input
+                SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_plant_input.cpp ${CMAKE_SOURCE_DIR}/plant/src/plant.cpp
+                        ${CMAKE_SOURCE_DIR}/plant/src/integrator.cpp ${CMAKE_SOURCE_DIR}/plant/src/encoder.cpp
+                        ${CMAKE_SOURCE_DIR}/plant/src/config.cpp ${HIL_FUZZ_PLANT_ROBOTS}
+                INCLUDES ${CMAKE_SOURCE_DIR}/plant/include ${CMAKE_SOURCE_DIR}/robots/include
+                DEFINES HIL_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/robots"
+                LIBS yaml-cpp spdlog::spdlog LINK -lyaml-cpp -lfmt)
+set(HIL_FUZZ_PLANT_CORPUS ${CMAKE_CURRENT_BINARY_DIR}/fuzz_plant_input_corpus)
+file(MAKE_DIRECTORY ${HIL_FUZZ_PLANT_CORPUS})
+if(fuzz_plant_input_LIBFUZZER)
+  # Up to 512 bytes from the start (about 100 periods of operations): the default length control
+  # kept inputs at 17 bytes after 2 min, a few periods each.
+  set(HIL_FUZZ_PLANT_ARGS -max_len=512 -len_control=0 -timeout=30 -rss_limit_mb=2048 -print_final_stats=1
+                          ${HIL_FUZZ_PLANT_CORPUS})
+  add_test(NAME fuzz_plant_input COMMAND ${fuzz_plant_input_EXE} -max_total_time=10 ${HIL_FUZZ_PLANT_ARGS})
+  add_test(NAME fuzz_plant_input_long COMMAND ${fuzz_plant_input_EXE} -max_total_time=600 ${HIL_FUZZ_PLANT_ARGS})
+  set_tests_properties(fuzz_plant_input_long PROPERTIES LABELS "fuzz_long" TIMEOUT 900)
+else()
+  # The replay driver has no corpus of its own: any bytes are operations, so it replays the
+  # plant-config seeds (short files) as such.
+  add_test(NAME fuzz_plant_input COMMAND ${fuzz_plant_input_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/seeds)
+endif()
+set_tests_properties(fuzz_plant_input PROPERTIES LABELS "fuzz" TIMEOUT 120)

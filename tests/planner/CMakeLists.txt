@@ -19,47 +19,28 @@ target_include_directories(test_planner_plan PRIVATE ${CMAKE_SOURCE_DIR}/tests/s
 
 hil_add_gtest(test_planner_trajectory SOURCES test_trajectory.cpp LIBS hil_planner LABELS unit planner)
 
-# Fuzz target for the reader and planner. libFuzzer needs clang (deploy/debian-packages.txt lists
-# clang-14 and libclang-rt-14-dev); it is built here with its own compiler call because the project
-# compiler may be GCC. The ctest entry runs it for 10 s over a corpus seeded with the shipped and
-# the shared programs. Without clang, the same target replays the seed corpus once.
+# Fuzz target for the reader, the planner and the robot mapping (the IKM stream). libFuzzer needs
+# clang (deploy/debian-packages.txt lists clang-14 and libclang-rt-14-dev); see
+# tests/support/libfuzzer.cmake. The ctest entry runs it for 10 s over a corpus seeded with the
+# shipped and the shared programs. Without clang, the same target replays the seed corpus once.
+file(GLOB HIL_PLANNER_FUZZ_ROBOTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/robots/src/*.cpp)
 set(HIL_PLANNER_FUZZ_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_gcode.cpp
     ${CMAKE_SOURCE_DIR}/planner/src/gcode.cpp
     ${CMAKE_SOURCE_DIR}/planner/src/plan.cpp
     ${CMAKE_SOURCE_DIR}/planner/src/scurve.cpp
-    ${CMAKE_SOURCE_DIR}/planner/src/spline.cpp)
+    ${CMAKE_SOURCE_DIR}/planner/src/spline.cpp
+    ${CMAKE_SOURCE_DIR}/planner/src/trajectory_stream.cpp
+    ${HIL_PLANNER_FUZZ_ROBOTS})
 set(HIL_PLANNER_FUZZ_CORPUS ${CMAKE_CURRENT_BINARY_DIR}/fuzz_gcode_corpus)
 file(MAKE_DIRECTORY ${HIL_PLANNER_FUZZ_CORPUS})
-find_program(HIL_CLANGXX NAMES clang++-14 clang++)
-if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-  add_executable(fuzz_gcode ${HIL_PLANNER_FUZZ_SOURCES})
-  target_include_directories(fuzz_gcode PRIVATE ${CMAKE_SOURCE_DIR}/planner/include)
-  target_link_libraries(fuzz_gcode PRIVATE Eigen3::Eigen)
-  target_compile_options(fuzz_gcode PRIVATE -fsanitize=fuzzer,address,undefined ${HIL_WARNINGS})
-  target_link_options(fuzz_gcode PRIVATE -fsanitize=fuzzer,address,undefined)
-  set(HIL_PLANNER_FUZZ_EXE $<TARGET_FILE:fuzz_gcode>)
-  set(HIL_PLANNER_LIBFUZZER ON)
-elseif(HIL_CLANGXX)
-  get_target_property(HIL_EIGEN_INCLUDE Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
-  set(HIL_PLANNER_FUZZ_EXE ${CMAKE_CURRENT_BINARY_DIR}/libfuzzer_gcode)
-  add_custom_command(
-    OUTPUT ${HIL_PLANNER_FUZZ_EXE}
-    COMMAND ${HIL_CLANGXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined
-            -I${CMAKE_SOURCE_DIR}/planner/include -isystem ${HIL_EIGEN_INCLUDE}
-            ${HIL_PLANNER_FUZZ_SOURCES} -o ${HIL_PLANNER_FUZZ_EXE}
-    DEPENDS ${HIL_PLANNER_FUZZ_SOURCES}
-    COMMENT "Building the libFuzzer target fuzz_gcode with ${HIL_CLANGXX}"
-    VERBATIM)
-  add_custom_target(fuzz_gcode ALL DEPENDS ${HIL_PLANNER_FUZZ_EXE})
-  set(HIL_PLANNER_LIBFUZZER ON)
-else()
-  add_executable(fuzz_gcode ${HIL_PLANNER_FUZZ_SOURCES} fuzz_replay_main.cpp)
-  target_include_directories(fuzz_gcode PRIVATE ${CMAKE_SOURCE_DIR}/planner/include)
-  target_link_libraries(fuzz_gcode PRIVATE Eigen3::Eigen)
-  set(HIL_PLANNER_FUZZ_EXE $<TARGET_FILE:fuzz_gcode>)
-  set(HIL_PLANNER_LIBFUZZER OFF)
-endif()
+include(${CMAKE_SOURCE_DIR}/tests/support/libfuzzer.cmake)
+hil_fuzz_target(fuzz_gcode SOURCES ${HIL_PLANNER_FUZZ_SOURCES}
+                INCLUDES ${CMAKE_SOURCE_DIR}/planner/include ${CMAKE_SOURCE_DIR}/robots/include
+                DEFINES HIL_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/robots"
+                LIBS yaml-cpp spdlog::spdlog LINK -lyaml-cpp -lfmt)
+set(HIL_PLANNER_FUZZ_EXE ${fuzz_gcode_EXE})
+set(HIL_PLANNER_LIBFUZZER ${fuzz_gcode_LIBFUZZER})
 if(HIL_PLANNER_LIBFUZZER)
   # -timeout is per input and catches a hang, not a slow plan: a 949-byte mutant of
   # spider4-free-motion.gcode plans in 1.8 s on this instrumented build (60 times its seed, in the
