@@ -271,11 +271,17 @@ bool ControlLoop::answer(const wire::JointState& js, const Reference& reference)
   const Clock::time_point start = Clock::now();
   const Eigen::Index n = law_.robot_info().actuators;
   if (js.positions.size() != n || reference.q.size() != n) return false;
+  // Hot standby when the plant applied another controller's command over the last step.
+  const bool standby = !js.applied_owner.empty() && js.applied_owner != command_.controller_id &&
+                       js.applied_command.size() == n;
+  // A non-finite reading would stay in the law's integrators and filters for the rest of the
+  // run: refused before it reaches them (counted by the node, the plant holds and counts).
+  if (!js.positions.allFinite() || !std::isfinite(js.sim_time) || (standby && !js.applied_command.allFinite())) {
+    return false;
+  }
+  standby_ = standby;
   measurement_.time_s = js.sim_time;
   measurement_.q = js.positions;
-  // Hot standby when the plant applied another controller's command over the last step.
-  standby_ = !js.applied_owner.empty() && js.applied_owner != command_.controller_id &&
-             js.applied_command.size() == n;
   const Command c = standby_ ? law_.track(*state_, measurement_, reference, js.applied_command)
                              : law_.step(*state_, measurement_, reference);
   saturated_ = c.saturated_actuators > 0;
@@ -409,7 +415,11 @@ bool ControllerNode::take_and_answer() noexcept {
     }
     apply_swap_schedule(joint_state_.sim_time);
     if (!loop_->answer(joint_state_, *reference)) {
-      ++bad_samples_;
+      if (bad_samples_++ == 0) {
+        spdlog::warn("joint state {} refused: {} positions (expected {}), not all finite, or a non-finite applied "
+                     "command; left unanswered (the plant holds and counts)",
+                     k, joint_state_.positions.size(), nominal_->info().actuators);
+      }
       continue;
     }
     if (reference != &held_) {
@@ -652,8 +662,8 @@ int ControllerNode::run() {
   update_status();
   node_.publish_status(true);
   spdlog::info("answered {} joint states ({} as owner, {} as standby), {} never received, {} reference gaps, {} "
-               "unanswered",
-               answered_, owned_, tracked_, skipped_, reference_gaps_, unanswered_);
+               "unanswered, {} refused as malformed",
+               answered_, owned_, tracked_, skipped_, reference_gaps_, unanswered_, bad_samples_);
   if (!options_.answer_delays.empty()) {
     spdlog::info("--delay-answer: {} of {} answers delayed", delayed_, options_.answer_delays.size());
   }

@@ -158,7 +158,7 @@ class ControlLoop {
   ControlLoop(const ControlLaw& law, const std::string& controller_id, std::uint32_t strength);
 
   // Real-time safe. Fills command() answering `joint_state` against `reference`; false (and no
-  // command) if the joint state does not fit the robot. Standby (track) when applied_owner names
+  // command, the law untouched) if the joint state does not fit the robot or is not finite. Standby (track) when applied_owner names
   // another controller, owner (step) otherwise.
   bool answer(const wire::JointState& joint_state, const Reference& reference) noexcept;
 

@@ -32,6 +32,8 @@ if(HIL_WITH_DDS AND TARGET hil_controller_node)
                 LABELS "controller;dds;integration")
   hil_add_gtest(controller_test_node_reference_buffer SOURCES test_node_reference_buffer.cpp LIBS hil_controller_node
                 LABELS "controller;unit")
+  hil_add_gtest(controller_test_node_control_loop SOURCES test_node_control_loop.cpp LIBS hil_controller_node
+                LABELS "controller;unit")
 
   set(process_tests)
   foreach(name test_node_lockstep test_node_swap test_node_realtime_options)
