@@ -126,10 +126,11 @@ TEST_P(RealtimeLoopDeadline, ASteadyWriterAtTheRobotsPeriodMissesNothing) {
     }
     const std::uint64_t offered = writer->status().offered_deadline_missed;
     const std::uint64_t requested = reader->status().requested_deadline_missed;
-    // Generous: a shared machine may stall this thread past the deadline now and then. The loop
-    // counted thousands in these 0.5 s.
-    EXPECT_LE(offered, 25U) << vendor_name(vendor) << " at " << period_s * 1e3 << " ms";
-    EXPECT_LE(requested, 25U) << vendor_name(vendor) << " at " << period_s * 1e3 << " ms";
+    // Generous: a stall of this thread counts about one miss per millisecond of it (Fast DDS
+    // re-arms every whole millisecond), and under ctest -j2 a fresh-clone CI run counted 56 in
+    // these 0.5 s. The loop counted 7,700-8,300.
+    EXPECT_LE(offered, 500U) << vendor_name(vendor) << " at " << period_s * 1e3 << " ms";
+    EXPECT_LE(requested, 500U) << vendor_name(vendor) << " at " << period_s * 1e3 << " ms";
     std::printf("%s, period %.1f ms, deadline %.1f ms: %d samples, missed offered %llu requested %llu\n",
                 vendor_name(vendor).c_str(), period_s * 1e3, static_cast<double>(deadline.count()) * 1e-6, samples,
                 static_cast<unsigned long long>(offered), static_cast<unsigned long long>(requested));
