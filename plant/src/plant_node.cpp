@@ -138,6 +138,9 @@ void add_plant_options(CLI::App& app, PlantOptions& o) {
   app.add_option("--step-timeout", o.step_timeout_s, "lockstep: s to wait for the answer to a joint state")
       ->check(positive())
       ->capture_default_str();
+  app.add_option("--first-owner", o.first_owner,
+                 "lockstep: before step 0, wait (at most the step timeout) until this controller's commands reach "
+                 "the plant (the strongest one: ownership has then settled)");
   app.add_option("--mass-scale", o.mass_scale, "true masses = nominal × this")->check(positive())->capture_default_str();
   app.add_option("--inertia-scale", o.inertia_scale, "true inertias = nominal × this")
       ->check(positive())
@@ -695,7 +698,27 @@ void PlantNode::after_step(bool was_safe_stop) {
   }
 }
 
+void PlantNode::await_first_owner() {
+  // Exclusive ownership goes to the strongest writer once one of its samples reaches this reader;
+  // until then a weaker one owns it. The supervisor's reader having seen the strongest is not
+  // enough: a fresh-clone CI run still applied the weaker controller's answers for 7 steps.
+  const std::int64_t end = now_ns() + static_cast<std::int64_t>(options_.step_timeout_s * 1e9);
+  while (!dds::stop_requested()) {
+    while (command_reader_->take(command_msg_)) {  // idle commands: nothing to answer yet
+      if (command_msg_.controller_id == options_.first_owner) return;
+    }
+    if (now_ns() >= end) {
+      spdlog::warn("no command from '{}' within {} s before step 0: stepping with whichever controller owns the "
+                   "plant's reader",
+                   options_.first_owner, options_.step_timeout_s);
+      return;
+    }
+    command_reader_->wait(kPollSlice);
+  }
+}
+
 void PlantNode::run_lockstep(std::uint64_t steps) {
+  if (!options_.first_owner.empty()) await_first_owner();
   for (std::uint64_t k = 0; k < steps; ++k) {
     Control control = service_control();
     if (control != Control::proceed) return;

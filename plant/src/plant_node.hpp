@@ -52,6 +52,9 @@ struct PlantOptions {
   std::vector<double> start_pose;  // operational coordinates (m, rad); empty: home
   int watchdog_periods = 0;  // 0: the default for the timing (default_watchdog_periods)
   int rt_priority = 0;  // realtime: SCHED_FIFO priority of the stepping thread (0: normal scheduling)
+  // Lockstep: before step 0, wait (at most the step timeout) until this controller's commands
+  // reach the plant's reader, so that exclusive ownership has settled on the strongest one.
+  std::string first_owner;
 };
 
 void add_plant_options(CLI::App& app, PlantOptions& options);
@@ -131,6 +134,7 @@ class PlantNode {
 
   void run_steps(std::uint64_t steps);
   void run_lockstep(std::uint64_t steps);
+  void await_first_owner();
   void run_realtime(std::uint64_t steps);
   // Run control during a run (REARM, STOP, SHUTDOWN; signals); START is refused while running.
   Control service_control();

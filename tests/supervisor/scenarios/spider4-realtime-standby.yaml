@@ -9,11 +9,14 @@ feed_mm_min: 1200
 timing: realtime
 seed: 1
 duration_s: 1.5
+# PID FF and PID: the subject is ownership, and these laws ride through the late answers a shared
+# 2-core VM gives (the real-time benchmark: no safe stop up to 64 % late). RISE FF AG, which this
+# scenario first used, left the workspace in a fresh-clone CI run with 10.6 % of its answers late.
 controllers:
-  - {name: ctl-ag, law: rise_ff_ag, strength: 20, dds: fastdds}
-  - {name: ctl-ff, law: rise_ff, strength: 10, dds: fastdds}
+  - {name: ctl-ff, law: pid_ff, strength: 20, dds: fastdds}
+  - {name: ctl-pid, law: pid, strength: 10, dds: fastdds}
 swaps:
-  - {at_s: 0.8, to: ctl-ff}
+  - {at_s: 0.8, to: ctl-pid}
 vendors: {planner: fastdds, supervisor: fastdds}
 plant: {dds: fastdds, watchdog_periods: 250}
 # Measured, not judged: on a shared 2-core machine many answers are late; this is about ownership.
