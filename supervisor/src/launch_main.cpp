@@ -200,9 +200,7 @@ std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain
     if (s.friction && !*s.friction) a.push_back("--no-friction");
     if (s.watchdog_periods) a.insert(a.end(), {"--watchdog-periods", std::to_string(*s.watchdog_periods)});
     if (wrenches) a.push_back("--wait-wrench-horizon");
-    if (s.timing == "lockstep" && !s.controllers.empty()) {
-      const auto strongest = std::max_element(s.controllers.begin(), s.controllers.end(),
-                                              [](const auto& x, const auto& y) { return x.strength < y.strength; });
+    if (const auto* strongest = supervisor::strongest_controller(s); strongest && s.timing == "lockstep") {
       a.insert(a.end(), {"--first-owner", strongest->name});
     }
     // The plant's own report of its stepping thread's scheduling and memory lock.

@@ -381,4 +381,10 @@ Scenario load_scenario(const std::string& path) {
   return s;
 }
 
+const ControllerSpec* strongest_controller(const Scenario& scenario) {
+  const auto it = std::max_element(scenario.controllers.begin(), scenario.controllers.end(),
+                                   [](const ControllerSpec& a, const ControllerSpec& b) { return a.strength < b.strength; });
+  return it == scenario.controllers.end() ? nullptr : &*it;
+}
+
 }  // namespace hil::supervisor

@@ -229,11 +229,9 @@ class Supervisor {
       // steps. Our reader of commands has the same ownership: the run starts once the strongest
       // controller's idle commands are delivered here, so they are flowing to the plant too.
       poll_commands();
-      if (!scenario_.controllers.empty()) {
-        const auto strongest = std::max_element(
-            scenario_.controllers.begin(), scenario_.controllers.end(),
-            [](const supervisor::ControllerSpec& a, const supervisor::ControllerSpec& b) { return a.strength < b.strength; });
-        if (idle_from_.count(strongest->name) == 0) missing.push_back("no idle command from " + strongest->name + " yet");
+      if (const auto* strongest = supervisor::strongest_controller(scenario_);
+          strongest && idle_from_.count(strongest->name) == 0) {
+        missing.push_back("no idle command from " + strongest->name + " yet");
       }
       // RUN_START is volatile: every node's run-control reader must have matched our writer
       // (discovery is not symmetric in time), and our own reader is matched too.

@@ -116,6 +116,10 @@ struct Scenario {
 // then against the project root.
 Scenario load_scenario(const std::string& path);
 
+// The controller the plant must apply from the first step (the highest strength; strengths are
+// unique), or nullptr when the scenario names none.
+const ControllerSpec* strongest_controller(const Scenario& scenario);
+
 // The shipped default: SPIDER4, RISE FF AG, the milling program at 2400 mm/min, milling on, lockstep.
 std::string default_scenario_path();
 std::string project_root();
