@@ -1,5 +1,5 @@
 # Control laws of both papers as transport-free components (no DDS), and the controller process
-# hil-controller that runs one of them over DDS, with exclusive ownership and hot standby.
+# hil-controller that runs one of them over DDS, as owner or hot standby.
 add_library(hil_control_laws src/arrow_pid.cpp src/factory.cpp src/gains_yaml.cpp src/spider4_laws.cpp)
 target_include_directories(hil_control_laws PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hil_control_laws PUBLIC hil_robots Eigen3::Eigen PRIVATE spdlog::spdlog yaml-cpp)

@@ -7,7 +7,7 @@ target_compile_options(hil_plant_sim PRIVATE ${HIL_WARNINGS})
 # The plant process: the simulator behind DDS. The node is a library so tests can use its
 # transport-free pieces (options → config, the contact-wrench schedule, jitter percentiles).
 if(HIL_WITH_DDS)
-  add_library(hil_plant_node src/plant_node.cpp)
+  add_library(hil_plant_node src/plant_node.cpp src/command_arbiter.cpp)
   target_include_directories(hil_plant_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(hil_plant_node PUBLIC hil_plant_sim hil_dds CLI11::CLI11 PRIVATE spdlog::spdlog)
   target_compile_options(hil_plant_node PRIVATE ${HIL_WARNINGS})

@@ -1,6 +1,6 @@
 // hil-controller: one control law of the papers (ARROW pid/pidff, SPIDER4 pid/pid_ff/rise/rise_ff/
-// rise_ff_ag) answering the plant's joint states over DDS, under exclusive ownership, as owner or
-// hot standby. See controller_node.hpp for the loop, the status and the trajectory memory.
+// rise_ff_ag) answering the plant's joint states over DDS, as owner or hot standby (the plant
+// applies the strongest live controller's answers). See controller_node.hpp for the loop, the status and the trajectory memory.
 
 #include "controller_node.hpp"
 
@@ -14,7 +14,7 @@
 int main(int argc, char** argv) {
   CLI::App app{
       "hil-controller: runs one control law against the plant over DDS. Answers every joint state with a "
-      "torque command under exclusive ownership; while another controller owns the plant it runs as a hot "
+      "torque command carrying its strength; while another controller owns the plant it runs as a hot "
       "standby, so raising its strength (RUN_SWAP) hands over without a jump."};
   app.footer(
       "Real time: --rt-policy/--rt-priority, --lock-memory and --cpu are each reported as granted or refused; "

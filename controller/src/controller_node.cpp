@@ -111,7 +111,7 @@ void add_controller_options(CLI::App& app, ControllerOptions& o) {
                  "nominal robot parameter YAML (default: the shipped robots/<robot>/<robot>.yaml)")
       ->check(CLI::ExistingFile);
   app.add_option("--strength", o.strength,
-                 "exclusive-ownership strength: the plant applies the strongest live controller")
+                 "ownership strength, sent in every command: the plant applies the strongest live controller")
       ->check(CLI::Range(0, std::numeric_limits<std::int32_t>::max()))
       ->capture_default_str();
   app.add_option("--timing", o.timing, "lockstep (the plant waits for every answer) or realtime")
@@ -326,7 +326,7 @@ ControllerNode::ControllerNode(const dds::NodeOptions& node_options, const Contr
   auto& p = node_.participant();
   joint_states_ = p.create_reader(dds::topics::joint_state, dds::profiles::joint_state(timing_));
   trajectory_ = p.create_reader(dds::topics::trajectory, dds::profiles::trajectory());
-  commands_ = p.create_writer(dds::topics::torque_command, dds::profiles::torque_command(timing_, options.strength),
+  commands_ = p.create_writer(dds::topics::torque_command, dds::profiles::torque_command(timing_),
                               [](const dds::Event& e) {
                                 // Middleware thread; rare events only.
                                 if (e.kind == dds::EventKind::offered_incompatible_qos) {
@@ -438,7 +438,6 @@ void ControllerNode::apply_swap_schedule(double sim_time) noexcept {
   const auto& swaps = options_.swaps;
   auto raise_to = [&](int strength) {
     if (loop_->command().strength == static_cast<std::uint32_t>(strength)) return;
-    commands_->set_strength(strength);
     loop_->set_strength(static_cast<std::uint32_t>(strength));
   };
   // Hand-overs due at this step: only their controller answers it.
@@ -556,14 +555,12 @@ bool ControllerNode::housekeeping() {
         }
         // The supervisor repeats a swap until the plant applies it: once is enough here.
         if (loop_->command().strength == static_cast<std::uint32_t>(v)) break;
-        try {
+        {
+          // The strength travels in every command; the plant applies the strongest live one.
           const auto previous = loop_->command().strength;
-          commands_->set_strength(static_cast<std::int32_t>(v));
           loop_->set_strength(static_cast<std::uint32_t>(v));
           spdlog::info("ownership strength {} -> {} ({})", previous, static_cast<std::int64_t>(v),
                        command.command == wire::RunCommandKind::swap ? "RUN_SWAP" : "RUN_SET_STRENGTH");
-        } catch (const std::exception& e) {
-          spdlog::error("run control {}: {}", command.id, e.what());
         }
         break;
       }

@@ -7,7 +7,8 @@
 //                           lags the owner still sees every joint state (controller_node.cpp)
 //   TrajectoryChunk reader  profiles::trajectory(): reliable, transient-local, so a controller
 //                           started late (a swap) gets the plan from the plant's time on
-//   TorqueCommand writer    profiles::torque_command(timing, strength): exclusive ownership
+//   TorqueCommand writer    profiles::torque_command(timing): shared; the strength rides in each
+//                           command and the plant picks the strongest live one (command_arbiter.hpp)
 //   NodeStatus + RunControl through dds::Node (the run protocol of hil/dds/node.hpp)
 //
 // One sample (the per-sample path; no allocation, no logging, no exceptions):
@@ -20,23 +21,19 @@
 //   back-calculates the integral state so that its output equals the command the plant applied
 //   (see ControlLaw::track): when ownership passes to it, its first command continues from the
 //   applied one. Otherwise (its own command was applied, or none yet) it runs law.step. Either
-//   way it publishes a TorqueCommand answering k: DDS exclusive ownership discards a standby's
-//   samples until it is the strongest live writer, and the writes keep its liveliness.
+//   way it publishes a TorqueCommand answering k: the plant applies the owner's, and a standby's
+//   stands in for the owner's missing ones (a failover step), so a standby always answers.
 //
 // Scheduled swaps (--swap-at T:NAME:STRENGTH, the same list given to every controller of a run):
 // at the first joint state with sim_time >= T, only controller NAME answers: every other one
 // withholds that one answer (it still computes it, so its filters and standby state advance),
 // and NAME raises its strength to STRENGTH before answering. The plant then has exactly one answer
-// to that step, the new owner's, so the hand-over happens at the same step on every run, loaded
-// machine or not. The raised strength reaches the plant's reader through discovery, apart from
-// the samples: an answer that arrives first is dropped as a weaker writer's, so in lockstep NAME
-// re-sends it every 20 ms while the plant still waits (in real time that step is late instead).
-// Raising ahead does not work: Fast DDS 2.9 readers hand an instance to a stronger writer as soon
-// as they learn its strength, without a sample, so the step would again depend on timing. A RUN_SWAP received while running (hil swap) has no such guarantee: until the raised
-// strength reaches the plant's reader the old owner's answers still win, a step or two.
+// to that step, the new owner's (whose raised strength rides in it), so the hand-over happens at
+// the same step on every run, loaded machine or not. A RUN_SWAP received while running (hil swap)
+// has no such guarantee: it takes effect at the first raised answer that reaches the plant.
 //
 // Between samples (housekeeping, at most every 10 ms): run control (RUN_SWAP / RUN_SET_STRENGTH
-// addressed to this node change the writer's ownership strength live; RUN_SHUTDOWN ends the
+// addressed to this node change the strength its commands carry, live; RUN_SHUTDOWN ends the
 // process with code 0), status (about every 100 ms) and the log lines of owner changes.
 //
 // Status: STARTING until the endpoints exist and the first trajectory chunk arrived, then READY;
@@ -96,7 +93,7 @@ struct ControllerOptions {
   std::string law;                 // one of law_names(robot)
   std::string gains;               // empty: the shipped controller/gains/<robot>/<law>.yaml
   std::string robot_parameters;    // nominal model; empty: the shipped robots/<robot>/<robot>.yaml
-  int strength = 10;               // exclusive-ownership strength
+  int strength = 10;               // ownership strength, carried by every command
   std::string timing = "lockstep";
   double step_timeout_s = 1.0;     // as the plant's --step-timeout: the lockstep deadline derives from it
   RealtimeOptions realtime;

@@ -162,15 +162,6 @@ class CycloneWriter final : public Writer<T> {
     return dds_write(writer_, &sample_) == DDS_RETCODE_OK;
   }
   void assert_liveliness() override { dds_assert_liveliness(writer_); }
-  void set_strength(std::int32_t strength) override {
-    QosHandle q;
-    dds_qset_ownership_strength(q.qos, strength);
-    const dds_return_t rc = dds_set_qos(writer_, q.qos);
-    if (rc != DDS_RETCODE_OK) {
-      throw std::runtime_error("cyclonedds: could not change ownership strength on '" + topic_name_ +
-                               "': " + describe(rc));
-    }
-  }
   WriterStatus status() const override { return counters_.snapshot(); }
 
  private:

@@ -18,6 +18,7 @@ static_assert(hil_msg_FLAG_SATURATED == wire::kFlagSaturated);
 static_assert(hil_msg_FLAG_COMMAND_REJECTED == wire::kFlagCommandRejected);
 static_assert(hil_msg_FLAG_COMMAND_HELD == wire::kFlagCommandHeld);
 static_assert(hil_msg_FLAG_LOCKSTEP == wire::kFlagLockstep);
+static_assert(hil_msg_FLAG_FAILOVER == wire::kFlagFailover);
 static_assert(static_cast<int>(hil_msg_RUN_RETIRE) == static_cast<int>(wire::RunCommandKind::retire));
 static_assert(static_cast<int>(hil_msg_ROLE_TOOL) == static_cast<int>(wire::NodeRole::tool));
 static_assert(static_cast<int>(hil_msg_NODE_FAILED) == static_cast<int>(wire::NodeState::failed));

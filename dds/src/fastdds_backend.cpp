@@ -193,13 +193,6 @@ class FastWriter final : public Writer<T>, private fdds::DataWriterListener {
     return writer_->write(&sample_);
   }
   void assert_liveliness() override { writer_->assert_liveliness(); }
-  void set_strength(std::int32_t strength) override {
-    fdds::DataWriterQos q = writer_->get_qos();
-    q.ownership_strength().value = static_cast<uint32_t>(strength);
-    if (writer_->set_qos(q) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      throw std::runtime_error("fastdds: could not change ownership strength on '" + topic_name_ + "'");
-    }
-  }
   WriterStatus status() const override { return counters_.snapshot(); }
 
  private:

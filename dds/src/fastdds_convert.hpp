@@ -14,6 +14,7 @@ static_assert(hil::msg::FLAG_SATURATED == wire::kFlagSaturated);
 static_assert(hil::msg::FLAG_COMMAND_REJECTED == wire::kFlagCommandRejected);
 static_assert(hil::msg::FLAG_COMMAND_HELD == wire::kFlagCommandHeld);
 static_assert(hil::msg::FLAG_LOCKSTEP == wire::kFlagLockstep);
+static_assert(hil::msg::FLAG_FAILOVER == wire::kFlagFailover);
 static_assert(static_cast<int>(hil::msg::RUN_RETIRE) == static_cast<int>(wire::RunCommandKind::retire));
 static_assert(static_cast<int>(hil::msg::ROLE_TOOL) == static_cast<int>(wire::NodeRole::tool));
 static_assert(static_cast<int>(hil::msg::NODE_FAILED) == static_cast<int>(wire::NodeState::failed));

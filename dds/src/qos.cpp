@@ -65,23 +65,23 @@ QosProfile joint_state(const LoopTiming& timing) {
   return p;
 }
 
-QosProfile torque_command(const LoopTiming& timing, std::int32_t strength) {
+QosProfile torque_command(const LoopTiming& timing) {
   QosProfile p;
   p.reliability = Reliability::reliable;
   p.history = History::keep_last;
   p.depth = 8;
   p.deadline = timing.period + timing.deadline_slack;
-  p.ownership = Ownership::exclusive;
-  p.strength = strength;
-  // The lease is how fast the plant notices a dead owner and falls back to the next strongest.
+  p.ownership = Ownership::shared;
+  // The lease lets readers count live controllers (the plant stops waiting when none is).
   p.liveliness = Liveliness::manual_by_topic;
   p.lease = timing.liveliness_lease;
   return p;
 }
 
-QosProfile torque_command_ownership_reader(const LoopTiming& timing) {
-  QosProfile p = torque_command(timing, 0);
+QosProfile torque_command_plant_reader(const LoopTiming& timing) {
+  QosProfile p = torque_command(timing);
   p.deadline.reset();
+  p.depth = timing.lockstep ? 4096 : 64;
   return p;
 }
 

@@ -141,6 +141,11 @@ void add_plant_options(CLI::App& app, PlantOptions& o) {
   app.add_option("--first-owner", o.first_owner,
                  "lockstep: before step 0, wait (at most the step timeout) until this controller's commands reach "
                  "the plant (the strongest one: ownership has then settled)");
+  app.add_option("--failover-after", o.failover_after_missing,
+                 "apply a hot standby's answer from this many consecutive missing answers of the owner on (0: never; "
+                 "hold the owner's last command until its liveliness lease runs out)")
+      ->check(CLI::Range(0, 1'000'000))
+      ->capture_default_str();
   app.add_option("--mass-scale", o.mass_scale, "true masses = nominal × this")->check(positive())->capture_default_str();
   app.add_option("--inertia-scale", o.inertia_scale, "true inertias = nominal × this")
       ->check(positive())
@@ -279,12 +284,14 @@ PlantNode::PlantNode(const PlantOptions& options, const dds::NodeOptions& node_o
       state_(build_initial_state(sim_)),
       timing_(dds::loop_timing(options.timing, sim_.period_s(), options.step_timeout_s)),
       lockstep_(options.timing == "lockstep"),
-      node_(node_options, wire::NodeRole::plant) {
+      node_(node_options, wire::NodeRole::plant),
+      arbiter_(ArbiterConfig{static_cast<std::int64_t>(timing_.liveliness_lease.count()),
+                             options.failover_after_missing}) {
   auto& p = node_.participant();
   joint_writer_ = p.create_writer(dds::topics::joint_state, dds::profiles::joint_state(timing_));
   truth_writer_ = p.create_writer(dds::topics::plant_truth, dds::profiles::plant_truth());
   command_reader_ = p.create_reader(
-      dds::topics::torque_command, dds::profiles::torque_command_ownership_reader(timing_),
+      dds::topics::torque_command, dds::profiles::torque_command_plant_reader(timing_),
       [](const dds::Event& e) {
         if (e.kind == dds::EventKind::liveliness_changed) {
           spdlog::info("torque commands: {} live writer(s) ({:+d})", e.total, e.change);
@@ -393,9 +400,9 @@ int PlantNode::run() {
             break;
         }
       }
-      // Nothing is stepping: keep the queues empty so a new run starts from fresh answers.
-      while (command_reader_->take(command_msg_)) {
-      }
+      // Nothing is stepping: keep the queue empty so a new run starts from fresh answers, and
+      // the arbiter up to date on who is live and how strong.
+      take_commands(0);
       publish_idle_state();
       on_wrench_data();
       update_status();
@@ -423,6 +430,7 @@ void PlantNode::run_steps(std::uint64_t steps) {
   spdlog::info("RUN_START: {} steps ({} s simulated), {}", steps, static_cast<double>(steps) * sim_.period_s(),
                options_.timing);
   update_status(true);
+  arbiter_.reset_run();
   if (lockstep_) {
     run_lockstep(steps);
   } else {
@@ -516,11 +524,21 @@ void PlantNode::fill_joint_state(std::uint64_t k, double t, std::uint32_t flags)
   joint_msg_.flags = flags;
 }
 
-bool PlantNode::take_command() {
-  while (command_reader_->take(command_msg_)) {
-    if (command_msg_.answers_sequence != wire::kAnswersNothing) return true;  // else a waiting controller
+void PlantNode::take_commands(std::uint64_t step) {
+  dds::SampleInfo info;
+  while (command_reader_->take(command_msg_, &info)) {
+    const std::int64_t now = now_ns();
+    batch_newest_source_ns_ = std::max(batch_newest_source_ns_, info.source_timestamp_ns);
+    if (!arbiter_.offer(command_msg_, now, info.source_timestamp_ns, step)) ++stale_;
   }
-  return false;
+}
+
+std::int64_t PlantNode::arrival_of(const Decision& d) const {
+  // The listener stamps the newest arrival, of whichever controller. For the newest-written
+  // sample that is its own; an earlier-written one (a standby's, or the owner's when the standby
+  // answered after it) arrived that much earlier, assuming the same transit.
+  const std::int64_t newest = last_command_arrival_ns_.load(std::memory_order_relaxed);
+  return newest - (batch_newest_source_ns_ - d.source_ns);
 }
 
 void PlantNode::publish_step(std::uint64_t k) {
@@ -530,6 +548,7 @@ void PlantNode::publish_step(std::uint64_t k) {
   if (state_.last_command_saturated) flags |= wire::kFlagSaturated;
   if (state_.last_command_rejected) flags |= wire::kFlagCommandRejected;
   if (last_step_held_) flags |= wire::kFlagCommandHeld;
+  if (last_step_failover_) flags |= wire::kFlagFailover;
   if (lockstep_) flags |= wire::kFlagLockstep;
 
   fill_joint_state(k, t, flags);
@@ -572,17 +591,12 @@ PlantNode::Answer PlantNode::wait_for_answer(std::uint64_t k, std::int64_t publi
   Answer a;
   const std::int64_t deadline = published_ns + static_cast<std::int64_t>(options_.step_timeout_s * 1e9);
   for (;;) {
-    while (take_command()) {
-      if (command_msg_.answers_sequence == k) {
-        a.found = true;
-        return a;
-      }
-      if (command_msg_.answers_sequence < k) {
-        ++stale_;
-      } else {
-        spdlog::debug("command from '{}' answers {} while the plant is at {}: discarded",
-                      command_msg_.controller_id, command_msg_.answers_sequence, k);
-      }
+    take_commands(k);
+    // Re-read each time: the owner can change while the plant waits (a stronger answer, a lease
+    // run out), and then the new owner's answer to k decides.
+    if (arbiter_.owner_answered(k, now_ns())) {
+      a.found = true;
+      return a;
     }
     a.control = service_control();
     if (a.control != Control::proceed) {
@@ -593,9 +607,9 @@ PlantNode::Answer PlantNode::wait_for_answer(std::uint64_t k, std::int64_t publi
     if (rs.alive_writers > 0) seen_alive_writer_ = true;
     if (rs.matched_writers == 0) return a;  // nobody can answer
     // Every controller has lost its liveliness: wait one lease, not the whole step timeout. Not
-    // zero: a standby whose samples were dropped while it was not the owner is reported alive
-    // again only once its next sample is delivered (Cyclone DDS readers), so it needs a step to
-    // show up; rushing past would trip the watchdog during a hand-over.
+    // zero: a standby is reported alive again only once its next sample is delivered (Cyclone
+    // DDS readers), so it needs a step to show up; rushing past would trip the watchdog during a
+    // hand-over.
     std::int64_t until = deadline;
     if (rs.alive_writers == 0 && seen_alive_writer_) {
       until = std::min(deadline, published_ns + static_cast<std::int64_t>(timing_.liveliness_lease.count()));
@@ -611,7 +625,11 @@ PlantNode::Answer PlantNode::wait_for_answer(std::uint64_t k, std::int64_t publi
   }
 }
 
-void PlantNode::apply(const wire::TorqueCommand& command, std::int64_t published_ns) {
+void PlantNode::apply(const Decision& decision, std::int64_t published_ns) {
+  const wire::TorqueCommand& command = *decision.command;
+  const bool failover = decision.pick == Pick::failover;
+  last_step_failover_ = false;
+  if (failover) ++late_;  // the owner's answer missed its step all the same
   const CommandVerdict v = sim_.apply_command(state_, command.forces);
   std::uint64_t earlier = 0;
   switch (v.status) {
@@ -619,15 +637,24 @@ void PlantNode::apply(const wire::TorqueCommand& command, std::int64_t published
     case CommandStatus::Saturated: {
       applied_answer_ = command.answers_sequence;
       applied_diagnostics_ = command.diagnostics;
-      if (applied_owner_ != command.controller_id) {
-        spdlog::info("t = {:.4f} s: applying commands of '{}' (was '{}')", sim_time(steps_done_),
-                     command.controller_id, applied_owner_);
-        applied_owner_ = command.controller_id;
+      if (failover) {
+        ++failover_;
+        last_step_failover_ = true;
+        if (!was_failing_over_) {
+          spdlog::warn("t = {:.4f} s: failover: '{}' missed {} answer(s) in a row; applying '{}' (standby) until it "
+                       "answers again or its lease of {} ms runs out",
+                       sim_time(steps_done_), arbiter_.owner(now_ns()), arbiter_.consecutive_missing(),
+                       command.controller_id, timing_.liveliness_lease.count() / 1'000'000);
+        }
+      } else if (applied_owner_ != command.controller_id || was_failing_over_) {
+        spdlog::info("t = {:.4f} s: applying commands of '{}' (was '{}'{})", sim_time(steps_done_),
+                     command.controller_id, applied_owner_, was_failing_over_ ? ", a failover" : "");
       }
-      const std::int64_t arrival = last_command_arrival_ns_.load(std::memory_order_relaxed);
-      // The listener's stamp is of the newest arrival, which may be an earlier answer's (stamped
-      // late); one not after the publication cannot be this answer's: then the time it was taken.
-      const std::int64_t received = arrival > published_ns ? arrival : now_ns();
+      was_failing_over_ = failover;
+      applied_owner_ = command.controller_id;
+      // An arrival not after the publication cannot be this answer's: then the time it was taken.
+      const std::int64_t arrival = arrival_of(decision);
+      const std::int64_t received = arrival > published_ns ? arrival : decision.arrival_ns;
       applied_latency_us_ = static_cast<double>(received - published_ns) * 1e-3;
       last_step_held_ = false;
       if (v.status == CommandStatus::Saturated &&
@@ -663,15 +690,17 @@ void PlantNode::apply(const wire::TorqueCommand& command, std::int64_t published
   }
 }
 
-void PlantNode::drain_ignored_commands() {
-  while (take_command()) {
-    sim_.apply_command(state_, command_msg_.forces);  // counted as ignored: the plant is latched
-  }
+void PlantNode::drain_ignored_commands(std::uint64_t k) {
+  take_commands(k);
+  const Decision d = arbiter_.decide(k, now_ns(), true);
+  if (d.command != nullptr) sim_.apply_command(state_, d.command->forces);  // counted as ignored: latched
+  batch_newest_source_ns_ = 0;
 }
 
 void PlantNode::count_late(std::uint64_t k) {
   ++late_;
   last_step_held_ = true;
+  last_step_failover_ = false;
   applied_latency_us_ = 0.0;
   std::uint64_t earlier = 0;
   if (may_log(late_log_.last_ns, late_log_.suppressed, earlier)) {
@@ -699,17 +728,16 @@ void PlantNode::after_step(bool was_safe_stop) {
 }
 
 void PlantNode::await_first_owner() {
-  // Exclusive ownership goes to the strongest writer once one of its samples reaches this reader;
-  // until then a weaker one owns it. The supervisor's reader having seen the strongest is not
-  // enough: a fresh-clone CI run still applied the weaker controller's answers for 7 steps.
+  // The strongest controller owns the plant once one of its samples reaches this reader; until
+  // then a weaker one does. The supervisor's reader having seen the strongest is not enough: a
+  // fresh-clone CI run still applied the weaker controller's answers for 7 steps.
   const std::int64_t end = now_ns() + static_cast<std::int64_t>(options_.step_timeout_s * 1e9);
   while (!dds::stop_requested()) {
-    while (command_reader_->take(command_msg_)) {  // idle commands: nothing to answer yet
-      if (command_msg_.controller_id == options_.first_owner) return;
-    }
+    take_commands(0);  // idle commands: nothing to answer yet
+    if (arbiter_.owner(now_ns()) == options_.first_owner) return;
     if (now_ns() >= end) {
       spdlog::warn("no command from '{}' within {} s before step 0: stepping with whichever controller owns the "
-                   "plant's reader",
+                   "plant",
                    options_.first_owner, options_.step_timeout_s);
       return;
     }
@@ -728,19 +756,24 @@ void PlantNode::run_lockstep(std::uint64_t steps) {
     update_status();
     const bool was_safe_stop = state_.safe_stop();
     if (was_safe_stop) {
-      drain_ignored_commands();
+      drain_ignored_commands(k);
       last_step_held_ = true;
+      last_step_failover_ = false;
       applied_latency_us_ = 0.0;
     } else {
       const Answer a = wait_for_answer(k, published);
       if (a.interrupted) return;
-      if (a.found) {
-        apply(command_msg_, published);
-      } else if (state_.safe_stop()) {
+      // Past the step timeout a standby's answer stands in at once: the timeout is the lockstep
+      // plant's whole patience.
+      const Decision d = arbiter_.decide(k, now_ns(), /*allow_failover_now=*/true);
+      if (state_.safe_stop()) {
         last_step_held_ = true;  // latched while waiting (no such request yet; kept for safety)
+      } else if (d.command != nullptr) {
+        apply(d, published);
       } else {
         count_late(k);
       }
+      batch_newest_source_ns_ = 0;
     }
     sim_.step(state_);
     after_step(was_safe_stop);
@@ -768,7 +801,6 @@ void PlantNode::run_realtime(std::uint64_t steps) {
   const auto period_ns = static_cast<std::int64_t>(std::llround(sim_.period_s() * 1e9));
   // Behind by more than this, the loop gives up catching up and re-anchors its ticks.
   const std::int64_t max_backlog_ns = std::max<std::int64_t>(20 * period_ns, 5'000'000);
-  wire::TorqueCommand chosen;
   Control control = Control::proceed;
   if (!prepare_wrench(0, control)) return;
   publish_step(0);
@@ -779,25 +811,20 @@ void PlantNode::run_realtime(std::uint64_t steps) {
     const std::int64_t woke = now_ns();
     if (lateness_us_.size() < lateness_us_.capacity()) lateness_us_.push_back(static_cast<double>(woke - tick) * 1e-3);
 
-    bool found = false;
-    while (take_command()) {
-      if (command_msg_.answers_sequence == k) {
-        std::swap(chosen, command_msg_);  // newest answer to the last published state wins
-        found = true;
-      } else {
-        ++stale_;  // an answer to an older state, arrived after its tick
-      }
-    }
+    take_commands(k);  // the owner's answers to older states, arrived after their tick, are stale
+    const Decision d = arbiter_.decide(k, woke);
     const bool was_safe_stop = state_.safe_stop();
     if (was_safe_stop) {
-      if (found) sim_.apply_command(state_, chosen.forces);  // counted as ignored
+      if (d.command != nullptr) sim_.apply_command(state_, d.command->forces);  // counted as ignored
       last_step_held_ = true;
+      last_step_failover_ = false;
       applied_latency_us_ = 0.0;
-    } else if (found) {
-      apply(chosen, published);
+    } else if (d.command != nullptr) {
+      apply(d, published);
     } else {
       count_late(k);
     }
+    batch_newest_source_ns_ = 0;
     sim_.step(state_);
     after_step(was_safe_stop);
     if (++k >= steps) return;
@@ -846,9 +873,9 @@ std::string PlantNode::counters_text() {
   const auto& c = state_.counters;
   const auto& s = node_.status();
   // The longest silence is what a watchdog must ride through (periods without a fresh command).
-  return fmt::format("late {}, rejected {}, saturated {}, stale {}, safe stops {}, longest silence {} periods, "
-                     "deadline missed offered {} requested {}",
-                     late_, c.commands_rejected_non_finite + c.commands_rejected_size, c.commands_saturated, stale_,
+  return fmt::format("late {}, failover {}, rejected {}, saturated {}, stale {}, safe stops {}, longest silence {} "
+                     "periods, deadline missed offered {} requested {}",
+                     late_, failover_, c.commands_rejected_non_finite + c.commands_rejected_size, c.commands_saturated, stale_,
                      c.safe_stops, c.longest_silence, s.offered_deadline_missed, s.requested_deadline_missed);
 }
 

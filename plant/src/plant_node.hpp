@@ -19,6 +19,7 @@
 //             tick; none → held and counted late. Overruns and wake-up jitter are measured.
 // In safe stop the plant ignores commands and does not wait for them.
 
+#include "command_arbiter.hpp"
 #include "hil/dds/node.hpp"
 #include "hil/plant/plant.hpp"
 
@@ -53,8 +54,11 @@ struct PlantOptions {
   int watchdog_periods = 0;  // 0: the default for the timing (default_watchdog_periods)
   int rt_priority = 0;  // realtime: SCHED_FIFO priority of the stepping thread (0: normal scheduling)
   // Lockstep: before step 0, wait (at most the step timeout) until this controller's commands
-  // reach the plant's reader, so that exclusive ownership has settled on the strongest one.
+  // reach the plant, so that the first step is the strongest one's.
   std::string first_owner;
+  // The standby's answer replaces the owner's missing one from this many consecutive missing
+  // answers on (command_arbiter.hpp); 0: never, the owner's last command is held until its lease.
+  int failover_after_missing = 2;
 };
 
 void add_plant_options(CLI::App& app, PlantOptions& options);
@@ -142,14 +146,17 @@ class PlantNode {
   // While no run steps: a joint state numbered wire::kNoStep, every 50 ms (see wire.hpp).
   void publish_idle_state();
   void fill_joint_state(std::uint64_t k, double t, std::uint32_t flags);
-  // The next command into command_msg_, skipping those that answer nothing (wire::kAnswersNothing).
-  bool take_command();
+  // Every command on the wire into the arbiter; the owner's answers to steps before `step`
+  // are counted stale.
+  void take_commands(std::uint64_t step);
+  // When the decided answer arrived, on this process's clock (command_latency_us).
+  [[nodiscard]] std::int64_t arrival_of(const Decision& d) const;
   // Sets the wrench of step k from the schedule (after waiting for its horizon in lockstep).
   bool prepare_wrench(std::uint64_t k, Control& control);
   Answer wait_for_answer(std::uint64_t k, std::int64_t published_ns);
   // Applies one command answering k (or counts it ignored in safe stop) and logs the verdict.
-  void apply(const wire::TorqueCommand& command, std::int64_t published_ns);
-  void drain_ignored_commands();
+  void apply(const Decision& decision, std::int64_t published_ns);
+  void drain_ignored_commands(std::uint64_t k);
   void count_late(std::uint64_t k);
   // Bookkeeping after PlantSimulator::step: counters, and the SAFE_STOP report when it latched.
   void after_step(bool was_safe_stop);
@@ -187,6 +194,8 @@ class PlantNode {
   wire::JointState joint_msg_;
   wire::PlantTruth truth_msg_;
   wire::TorqueCommand command_msg_;
+  CommandArbiter arbiter_;
+  std::int64_t batch_newest_source_ns_ = 0;  // of the commands taken since the last decision
   hil::robots::ActuatorVector command_forces_;
 
   // What the last step applied, for the flags and the wire.
@@ -195,10 +204,13 @@ class PlantNode {
   wire::DiagnosticValues applied_diagnostics_;  // the applied command's, held with it
   double applied_latency_us_ = 0.0;
   bool last_step_held_ = false;
+  bool last_step_failover_ = false;  // a standby's answer stood in for the owner's
+  bool was_failing_over_ = false;
   bool seen_alive_writer_ = false;
 
   // Counters of the run.
-  std::uint64_t late_ = 0;
+  std::uint64_t late_ = 0;       // steps the owner's answer missed (held, or a failover step)
+  std::uint64_t failover_ = 0;   // of those, steps a standby's answer was applied
   std::uint64_t stale_ = 0;
   std::uint64_t overruns_ = 0;
   std::uint64_t write_failures_ = 0;

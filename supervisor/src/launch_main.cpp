@@ -199,6 +199,7 @@ std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain
     if (s.encoder_noise_counts) a.insert(a.end(), {"--encoder-noise", fmt_double(*s.encoder_noise_counts)});
     if (s.friction && !*s.friction) a.push_back("--no-friction");
     if (s.watchdog_periods) a.insert(a.end(), {"--watchdog-periods", std::to_string(*s.watchdog_periods)});
+    if (s.failover_after_missing) a.insert(a.end(), {"--failover-after", std::to_string(*s.failover_after_missing)});
     if (wrenches) a.push_back("--wait-wrench-horizon");
     if (const auto* strongest = supervisor::strongest_controller(s); strongest && s.timing == "lockstep") {
       a.insert(a.end(), {"--first-owner", strongest->name});

@@ -168,6 +168,11 @@ void read_machine(Mapping& m, Scenario& s) {
   if (s.watchdog_periods && *s.watchdog_periods < 1) {
     plant.fail(plant.key_path("watchdog_periods"), "at least 1 period (got " + std::to_string(*s.watchdog_periods) + ")");
   }
+  plant.read_optional("failover_after_missing", s.failover_after_missing, "a whole number of missing answers");
+  if (s.failover_after_missing && *s.failover_after_missing < 0) {
+    plant.fail(plant.key_path("failover_after_missing"),
+               "0 (never) or more missing answers (got " + std::to_string(*s.failover_after_missing) + ")");
+  }
   plant.finish();
 }
 

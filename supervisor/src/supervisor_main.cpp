@@ -53,6 +53,19 @@ struct NodeRecord {
   Clock::time_point seen;
 };
 
+// A run of steps in which the owner's answers were missing and a hot standby's stood in (the
+// plant's FLAG_FAILOVER), from its first such step to the next step without the flag.
+struct FailoverRecord {
+  double at_s = 0;                 // sim time of the first step a standby's answer was applied
+  double silent_from_s = 0;        // of the first step the owner's answer was missing
+  std::string owner, standby;
+  std::uint64_t held_before = 0;   // steps held (answer missing) just before it: periods to failover − 1
+  std::uint64_t steps = 0;
+  std::string ended;               // "the owner answered again", "<standby> became the owner", ...
+  std::optional<double> until_s;   // sim time of the step that ended it
+  double peak_cartesian_error = 0;  // from the first held step to kSwapWindowS after the end
+};
+
 struct SwapRecord {
   double time = 0;
   std::string from, to;
@@ -130,14 +143,14 @@ class Supervisor {
     status_reader_ = p.create_reader(dds::topics::node_status, dds::profiles::node_status());
     truth_reader_ = p.create_reader(dds::topics::plant_truth, dds::profiles::plant_truth());
     trajectory_reader_ = p.create_reader(dds::topics::trajectory, dds::profiles::trajectory());
-    // The owner's commands only (exclusive ownership): the law and its diagnostics for the record.
+    // Every controller's commands (shared): the laws for the record, and who has announced itself.
     // Requests no deadline and a lease no writer exceeds: compatible with every controller's
     // offer (requested deadline and lease must not be shorter than offered). The plant is the
     // one that counts deadlines and liveliness; the supervisor only logs.
     dds::LoopTiming timing;
     timing.deadline_slack = std::chrono::seconds(3600);
     timing.liveliness_lease = std::chrono::seconds(3600);
-    command_reader_ = p.create_reader(dds::topics::torque_command, dds::profiles::torque_command(timing, 0));
+    command_reader_ = p.create_reader(dds::topics::torque_command, dds::profiles::torque_command(timing));
     injected_reader_ = p.create_reader(dds::topics::contact_wrench, dds::profiles::contact_wrench());
     control_writer_ = p.create_writer(dds::topics::run_control, dds::profiles::run_control());
     wrench_writer_ = p.create_writer(dds::topics::contact_wrench, dds::profiles::contact_wrench());
@@ -773,7 +786,10 @@ class Supervisor {
     } else {
       ++truths_without_desired_;
     }
-    if (t.applied_owner != owner_) {
+    track_failover(t, cart);
+    // Only a fresh command applied as the owner's can show a new owner: a held step holds
+    // whoever's command came last (a standby's, after a failover step).
+    if (t.applied_owner != owner_ && !(t.flags & (wire::kFlagFailover | wire::kFlagCommandHeld))) {
       if (!owner_.empty()) events_.push_back({t.sim_time, "owner " + owner_ + " -> " + t.applied_owner});
       // Asked for: a swap (scheduled, requested, or a forced retirement's hand-over) to it.
       const bool asked = owner_.empty() || std::any_of(swaps_.begin(), swaps_.end(), [&](const SwapRecord& sw) {
@@ -820,6 +836,56 @@ class Supervisor {
     if (d == nullptr) return;
     desired_.drop_before(t.sequence_number);
     write_csv(t, *d);
+  }
+
+  // The plant's FLAG_FAILOVER steps as episodes; the nominal owner (owner_) does not change in one.
+  void track_failover(const wire::PlantTruth& t, double cart) {
+    const bool failover = (t.flags & wire::kFlagFailover) != 0;
+    if (failover) {
+      ++failover_steps_;
+      if (!in_failover_) {
+        in_failover_ = true;
+        FailoverRecord f;
+        f.at_s = t.sim_time;
+        f.owner = owner_;
+        f.standby = t.applied_owner;
+        f.held_before = held_run_;
+        f.silent_from_s = held_run_ > 0 ? held_from_s_ : t.sim_time;
+        f.peak_cartesian_error = held_peak_;
+        failovers_.push_back(f);
+        events_.push_back({t.sim_time, "failover: " + owner_ + " missed " + std::to_string(held_run_ + 1) +
+                                           " answer(s) in a row; " + t.applied_owner + "'s answers applied"});
+      }
+      failovers_.back().steps++;
+    } else if (in_failover_ && (!(t.flags & wire::kFlagCommandHeld) || (t.flags & wire::kFlagSafeStop))) {
+      // Held steps inside the episode (nobody answered in time) belong to it; it ends at the
+      // first fresh command applied as an owner's, or at a safe stop.
+      in_failover_ = false;
+      FailoverRecord& f = failovers_.back();
+      f.until_s = t.sim_time;
+      if (t.flags & wire::kFlagSafeStop) {
+        f.ended = "safe stop";
+      } else if (f.owner.empty()) {
+        f.ended = "the first owner answered";  // before step 0's owner was ever applied
+      } else if (t.applied_owner == f.owner) {
+        f.ended = "the owner answered again";
+      } else {
+        f.ended = t.applied_owner + " became the owner";
+      }
+      failover_peak_until_ = t.sim_time + kSwapWindowS;
+    }
+    if (!failovers_.empty() && (in_failover_ || t.sim_time <= failover_peak_until_)) {
+      failovers_.back().peak_cartesian_error = std::max(failovers_.back().peak_cartesian_error, cart);
+    }
+    // The error from the first missing answer on belongs to the episode that may follow.
+    if (t.flags & wire::kFlagCommandHeld) {
+      held_peak_ = held_run_ == 0 ? cart : std::max(held_peak_, cart);
+      if (held_run_ == 0) held_from_s_ = t.sim_time;
+      ++held_run_;
+    } else {
+      held_run_ = 0;
+      held_peak_ = 0;
+    }
   }
 
   void add_encoder_errors(const wire::PlantTruth& t, const wire::TrajectorySample& d) {
@@ -1028,6 +1094,31 @@ class Supervisor {
     }
     const bool ok = reasons.empty();
     summary["unrequested_owner_changes"] = unrequested_owner_changes_;
+    // Every episode in which the standby became the owner (a dead, stopped or retired owner);
+    // of the others (a late owner that answered again), the first few.
+    json first_list = json::array(), takeover_list = json::array();
+    std::uint64_t worst_periods = 0;
+    for (const auto& f : failovers_) {
+      worst_periods = std::max(worst_periods, f.held_before + 1);
+      const json e = {{"time_s", f.at_s},
+                      {"until_s", f.until_s ? json(*f.until_s) : json(nullptr)},
+                      {"owner_silent_from_s", f.silent_from_s},
+                      {"owner", f.owner},
+                      {"standby", f.standby},
+                      {"periods_to_standby", f.held_before + 1},
+                      {"steps", f.steps},
+                      {"ended", f.ended.empty() ? json("the run ended") : json(f.ended)},
+                      {"peak_cartesian_error_m", f.peak_cartesian_error}};
+      const bool takeover = !f.ended.empty() && f.ended != "the owner answered again" && f.ended != "safe stop" &&
+                            f.ended != "the first owner answered";
+      if (takeover && takeover_list.size() < 100) takeover_list.push_back(e);
+      if (first_list.size() < 20) first_list.push_back(e);
+    }
+    summary["failover"] = {{"steps", failover_steps_},
+                           {"episodes", failovers_.size()},
+                           {"worst_periods_to_standby", worst_periods},
+                           {"takeovers", takeover_list},
+                           {"first", first_list}};
     summary["lost_samples"] = lost_truths_;
     summary["late_share"] = late_share;
     summary["verdict"] = {{"max_late_share", v.max_late_share},
@@ -1050,6 +1141,13 @@ class Supervisor {
                 static_cast<unsigned long long>(deadline_misses), static_cast<unsigned long long>(rejected),
                 static_cast<unsigned long long>(late), safe_stops_, static_cast<unsigned long long>(saturation_count_));
     std::printf("  command round trip p50 %.1f us, p99 %.1f us, max %.1f us\n", lat.p50, lat.p99, lat.max);
+    if (!failovers_.empty()) {
+      const auto& f = failovers_.front();
+      std::printf("  failover: %zu episode(s), %llu step(s); first at t = %.4f s, %s -> %s after %llu missing answer(s), "
+                  "peak error %.3f um\n",
+                  failovers_.size(), static_cast<unsigned long long>(failover_steps_), f.at_s, f.owner.c_str(),
+                  f.standby.c_str(), static_cast<unsigned long long>(f.held_before + 1), f.peak_cartesian_error * 1e6);
+    }
     if (!foreign_.empty()) {
       std::string names;
       for (const auto& [key, f] : foreign_) names += (names.empty() ? "" : ", ") + key;
@@ -1075,7 +1173,7 @@ class Supervisor {
   std::map<std::string, int> strengths_;
   std::map<std::string, std::string> laws_;
   std::set<std::string> reported_failures_;
-  std::set<std::string> idle_from_;  // controllers whose idle commands our (exclusive) reader delivered
+  std::set<std::string> idle_from_;  // controllers whose idle commands our reader delivered
   std::set<std::uint64_t> handled_requests_;
   std::optional<std::string> owner_candidate_;
   DesiredBuffer desired_;
@@ -1107,6 +1205,13 @@ class Supervisor {
   std::uint64_t last_truth_sequence_ = 0;
   std::uint64_t lost_truths_ = 0;             // gaps in the plant's record as it arrived
   std::uint64_t unrequested_owner_changes_ = 0;
+  std::vector<FailoverRecord> failovers_;
+  std::uint64_t failover_steps_ = 0;
+  bool in_failover_ = false;
+  std::uint64_t held_run_ = 0;  // consecutive held steps up to the current truth
+  double held_peak_ = 0;
+  double held_from_s_ = 0;
+  double failover_peak_until_ = -1;
   std::vector<std::string> unrequested_changes_;  // the first few, for the summary
   std::vector<EventRecord> events_;           // from the plant's record: the same on every lockstep run
   std::vector<EventRecord> observed_events_;  // as the wall clock brought them: node states, requests

@@ -130,7 +130,7 @@ TEST_P(NodeNoAllocationOverDds, ServePendingAndIntake) {
   auto participant = dds::Participant::create(vendor, {domain, "alloc-test"});
   auto trajectory = participant->create_writer(dds::topics::trajectory, dds::profiles::trajectory());
   auto joints = participant->create_writer(dds::topics::joint_state, dds::profiles::joint_state(timing));
-  auto commands = participant->create_reader(dds::topics::torque_command, dds::profiles::torque_command(timing, 0));
+  auto commands = participant->create_reader(dds::topics::torque_command, dds::profiles::torque_command(timing));
 
   constexpr std::uint64_t kSamples = 2600;  // 26 chunks
   std::vector<wire::TrajectorySample> samples(kSamples);

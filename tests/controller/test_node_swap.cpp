@@ -117,8 +117,8 @@ TEST_P(LiveSwap, HandsOverWithoutRestartOrBump) {
   owner_of[n - 1] = owner_of[n - 2];
   applied[n - 1] = applied[n - 2];
   // The answer to k = 0 may be either controller's: until the stronger writer's first sample
-  // has arrived, DDS exclusive ownership gives the instance to whichever writer's sample comes
-  // first. From then on the stronger one owns.
+  // has arrived, the plant applies whichever live controller it knows. From then on the stronger
+  // one owns.
   EXPECT_EQ(owner_of[1], "old");
   EXPECT_EQ(owner_of[n - 2], "new");
   EXPECT_EQ(owner_changes, 1) << "ownership passed once, and stayed";

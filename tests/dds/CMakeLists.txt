@@ -4,7 +4,11 @@ target_compile_options(hil_dds_probe PRIVATE ${HIL_WARNINGS})
 
 foreach(name test_interop test_deadline test_ownership test_loopback)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
-    hil_add_gtest(${name} SOURCES ${name}.cpp LIBS hil_dds hil_subprocess LABELS "dds;integration")
+    set(extra_libs "")
+    if(name STREQUAL "test_ownership")
+      set(extra_libs hil_plant_node)  # the plant's CommandArbiter decides ownership
+    endif()
+    hil_add_gtest(${name} SOURCES ${name}.cpp LIBS hil_dds hil_subprocess ${extra_libs} LABELS "dds;integration")
     target_compile_definitions(${name} PRIVATE HIL_DDS_PROBE="$<TARGET_FILE:hil_dds_probe>")
     add_dependencies(${name} hil_dds_probe)
   endif()

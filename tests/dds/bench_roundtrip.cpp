@@ -65,7 +65,7 @@ void say(const std::string& s) {
 // The controller side: answers each joint state from the middleware's callback thread.
 int run_echo(dds::Vendor vendor) {
   auto participant = dds::Participant::create(vendor, {dds::default_domain_id(), "bench-echo"});
-  auto writer = participant->create_writer(dds::topics::torque_command, dds::profiles::torque_command(bench_timing(), 10));
+  auto writer = participant->create_writer(dds::topics::torque_command, dds::profiles::torque_command(bench_timing()));
   std::unique_ptr<dds::Reader<wire::JointState>> reader;
   wire::JointState state;
   wire::TorqueCommand command;
@@ -138,7 +138,7 @@ Stats ping_dds(dds::Vendor plant, dds::Vendor controller, int count, double rate
   std::unique_ptr<dds::Reader<wire::TorqueCommand>> reader;
   wire::TorqueCommand answer;
   reader = participant->create_reader(
-      dds::topics::torque_command, dds::profiles::torque_command(bench_timing(), 0), {}, [&] {
+      dds::topics::torque_command, dds::profiles::torque_command(bench_timing()), {}, [&] {
         std::lock_guard<std::mutex> lock(mutex);
         if (!reader) return;
         while (reader->take(answer)) {

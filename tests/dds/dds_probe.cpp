@@ -134,7 +134,7 @@ int write_command(dds::Participant& p, const CommandOptions& o) {
   timing.period = std::chrono::milliseconds(period_ms);
   timing.deadline_slack = std::chrono::milliseconds(o.slack_ms);
   timing.liveliness_lease = std::chrono::milliseconds(lease_ms);
-  auto writer = p.create_writer(dds::topics::torque_command, dds::profiles::torque_command(timing, strength));
+  auto writer = p.create_writer(dds::topics::torque_command, dds::profiles::torque_command(timing));
   if (!wait_matched(*writer, 20s)) {
     say("ERROR no reader matched");
     return 2;
@@ -151,7 +151,6 @@ int write_command(dds::Participant& p, const CommandOptions& o) {
   bool paused = false;
   while (duration_ms <= 0 || Clock::now() - start < std::chrono::milliseconds(duration_ms)) {
     if (!raised && raise_after_ms > 0 && Clock::now() - start >= std::chrono::milliseconds(raise_after_ms)) {
-      writer->set_strength(raise_to);
       c.strength = static_cast<std::uint32_t>(raise_to);
       raised = true;
       say("RAISED");
@@ -199,7 +198,7 @@ int main(int argc, char** argv) {
   js->add_option("--deadline-ms", deadline_ms);
 
   CommandOptions co;
-  auto* cmd = app.add_subcommand("write-command", "periodic torque commands under exclusive ownership");
+  auto* cmd = app.add_subcommand("write-command", "periodic torque commands carrying a strength");
   cmd->add_option("--id", co.id);
   cmd->add_option("--strength", co.strength);
   cmd->add_option("--period-ms", co.period_ms);

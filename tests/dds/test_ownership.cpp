@@ -1,8 +1,10 @@
-// EXCLUSIVE ownership: the reader takes only the strongest live writer; when that writer is
-// killed, the weaker one takes over within about a liveliness lease; raising a writer's
-// strength at run time hands it ownership. In each vendor, across vendors, and with the two
-// writers on different vendors.
+// Ownership over the wire, decided the way the plant decides it (plant/src/command_arbiter.hpp):
+// the torque-command topic is SHARED, so the plant's reader gets every controller's samples, the
+// standby's as well as the owner's, on every vendor and across vendors; the arbiter fed with them
+// owns the strongest live writer, hands over within about a lease when the owner is killed or
+// falls silent, takes it back when it writes again, and follows a raised strength at once.
 
+#include "command_arbiter.hpp"
 #include "dds_test_support.hpp"
 
 #include <chrono>
@@ -24,9 +26,11 @@ struct Trio {
 
 // The real-time runs' lease (dds/src/qos.cpp).
 constexpr int kLeaseMs = 50;
-// A generous deadline here: a late owner also loses ownership (see DeadlineMiss below), and on
-// a loaded two-core machine a 2 ms writer is sometimes a few ms late.
 constexpr int kSlackMs = 100;
+
+std::int64_t ns_of(Clock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+}
 
 class Ownership : public ::testing::TestWithParam<Trio> {
  protected:
@@ -39,7 +43,7 @@ class Ownership : public ::testing::TestWithParam<Trio> {
     timing.period = 2ms;
     timing.deadline_slack = std::chrono::milliseconds(kSlackMs);
     timing.liveliness_lease = std::chrono::milliseconds(kLeaseMs);
-    reader_ = participant_->create_reader(dds::topics::torque_command, dds::profiles::torque_command(timing, 0));
+    reader_ = participant_->create_reader(dds::topics::torque_command, dds::profiles::torque_command_plant_reader(timing));
   }
 
   supervisor::Subprocess writer(Vendor v, const std::string& id, int strength, std::vector<std::string> extra = {}) {
@@ -52,76 +56,92 @@ class Ownership : public ::testing::TestWithParam<Trio> {
     return start_probe(v, domain_, args);
   }
 
-  // Samples per controller id over a time window; also when each id first arrived.
+  // Samples per controller id over a time window, each also offered to the arbiter; the owner
+  // the arbiter names after each batch, and when each id first arrived and first owned.
   struct Window {
-    std::map<std::string, int> count;
-    std::map<std::string, Clock::time_point> first, last;
+    std::map<std::string, int> count, owned;
+    std::map<std::string, Clock::time_point> first, last, first_owned;
   };
-  Window collect(std::chrono::milliseconds duration, const std::string& stop_at = {}) {
+  Window collect(std::chrono::milliseconds duration, const std::string& stop_when_owner = {}) {
     Window w;
     const auto end = Clock::now() + duration;
     while (Clock::now() < end) {
       wire::TorqueCommand c;
-      while (reader_->take(c)) {
-        if (w.count[c.controller_id]++ == 0) w.first[c.controller_id] = Clock::now();
-        w.last[c.controller_id] = Clock::now();
-        if (!stop_at.empty() && c.controller_id == stop_at) return w;
+      dds::SampleInfo info;
+      while (reader_->take(c, &info)) {
+        const auto now = Clock::now();
+        if (w.count[c.controller_id]++ == 0) w.first[c.controller_id] = now;
+        w.last[c.controller_id] = now;
+        arbiter_.offer(c, ns_of(now), info.source_timestamp_ns, 0);
       }
-      reader_->wait(5ms);
+      const auto now = Clock::now();
+      const std::string owner = arbiter_.owner(ns_of(now));
+      if (!owner.empty()) {
+        if (w.owned[owner]++ == 0) w.first_owned[owner] = now;
+      }
+      if (!stop_when_owner.empty() && owner == stop_when_owner) return w;
+      reader_->wait(2ms);
     }
     return w;
   }
 
   // `owner` owns the window: a loaded machine can starve the owner's process past its 50 ms
-  // lease, and the instance then passes to the other writer until the owner writes again, as DDS
-  // should (seen: 25 samples of 700 ms, and 8). Broken ownership would deliver about as many
-  // samples of the other writer as of the owner.
+  // lease, and the plant then gives the other writer the plant until the owner writes again,
+  // as it should. Broken ownership would name the other about as often as the owner.
   static void expect_owned_by(const Window& w, const std::string& owner, const std::string& other) {
-    const int o = w.count.count(owner) ? w.count.at(owner) : 0;
-    const int x = w.count.count(other) ? w.count.at(other) : 0;
+    const int o = w.owned.count(owner) ? w.owned.at(owner) : 0;
+    const int x = w.owned.count(other) ? w.owned.at(other) : 0;
     EXPECT_GT(o, 50) << owner;
-    EXPECT_LT(x * 4, o) << other << " delivered " << x << " samples, the owner " << owner << " " << o;
+    EXPECT_LT(x * 4, o) << other << " owned " << x << " times, " << owner << " " << o;
   }
 
+  plant::CommandArbiter arbiter_{plant::ArbiterConfig{kLeaseMs * 1'000'000LL, 2}};
   int domain_ = 0;
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Reader<wire::TorqueCommand>> reader_;
 };
 
-TEST_P(Ownership, StrongerWriterOwnsAndWeakerTakesOverWhenItIsKilled) {
+TEST_P(Ownership, TheStandbysSamplesArriveTheStrongerOwnsAndTheWeakerOwnsOnceItIsKilled) {
   const Trio t = GetParam();
   auto weak = writer(t.weak, "weak", 10);
   auto strong = writer(t.strong, "strong", 20);
   ASSERT_TRUE(collect(20s, "strong").count.count("strong")) << strong.transcript();
-  // Settle: discovery of both writers may complete at different times.
+  // Settle: discovery of both writers may complete at different times (a Fast DDS reader learnt
+  // of a Cyclone DDS writer up to a second after its other writer here).
+  const auto settle_end = Clock::now() + 20s;
+  while (!collect(100ms).count.count("weak") && Clock::now() < settle_end) {
+  }
   collect(300ms);
   const Window owned = collect(700ms);
-  EXPECT_GT(owned.count.count("strong") ? owned.count.at("strong") : 0, 100);
+  // Shared: the standby's samples reach the plant's reader while the owner lives (with exclusive
+  // ownership the middleware dropped them), at about the same rate as the owner's.
+  const int weak_samples = owned.count.count("weak") ? owned.count.at("weak") : 0;
+  const int strong_samples = owned.count.count("strong") ? owned.count.at("strong") : 0;
+  EXPECT_GT(strong_samples, 100);
+  EXPECT_GT(weak_samples, strong_samples / 2) << "the standby's samples do not reach the reader";
   expect_owned_by(owned, "strong", "weak");
 
   const auto killed_at = Clock::now();
   strong.signal(SIGKILL);
   const Window after = collect(5s, "weak");
-  ASSERT_TRUE(after.first.count("weak")) << "the weaker writer never took over";
-  const auto takeover = std::chrono::duration_cast<std::chrono::milliseconds>(after.first.at("weak") - killed_at);
-  std::printf("takeover after SIGKILL: %lld ms (lease %d ms)\n", static_cast<long long>(takeover.count()), kLeaseMs);
-  // Ownership follows liveliness: the weaker writer's samples reach the reader only once the
-  // owner's lease has run out, counted from its last write. So the first weak sample comes at
-  // least a lease after the last strong one was received, less that one's delivery time (up to
-  // 13 ms seen with ctest -j2 beside two compiles and a fuzzer: hence half a lease); a reader
-  // that handed over at the first missing sample (one 2 ms period) would fail here. Measured
-  // from the last strong sample, not the kill: a loaded machine can starve the owner before it.
-  // The upper bound is the lease plus what a loaded 2-core machine adds to detection and
-  // delivery (50-53 ms measured when quiet, README; 224 ms under the load above).
+  ASSERT_TRUE(after.first_owned.count("weak")) << "the weaker writer never took over";
+  const auto takeover = std::chrono::duration_cast<std::chrono::milliseconds>(after.first_owned.at("weak") - killed_at);
+  std::printf("owner after SIGKILL: the weaker one after %lld ms (lease %d ms)\n", static_cast<long long>(takeover.count()),
+              kLeaseMs);
+  // The owner changes once the lease has run out, counted from the owner's last sample (measured
+  // from that, not the kill: a loaded machine can starve the owner before it). The upper bound is
+  // the lease plus what a loaded 2-core machine adds to delivery. (Failover steps stand in for
+  // the missing answers well before that; the plant's tests and the runs show those.)
   ASSERT_TRUE(owned.last.count("strong")) << "the owner delivered nothing before the kill";
   Clock::time_point last_strong = owned.last.at("strong");
   if (after.last.count("strong")) last_strong = std::max(last_strong, after.last.at("strong"));
-  const auto silence = std::chrono::duration_cast<std::chrono::milliseconds>(after.first.at("weak") - last_strong);
-  EXPECT_GE(silence.count(), kLeaseMs / 2) << "the weaker writer's samples came before the owner's lease ran out";
+  const auto silence =
+      std::chrono::duration_cast<std::chrono::milliseconds>(after.first_owned.at("weak") - last_strong);
+  EXPECT_GE(silence.count(), kLeaseMs) << "the owner changed before its lease ran out";
   EXPECT_LT(takeover.count(), kLeaseMs + 450);
 }
 
-TEST_P(Ownership, RaisingStrengthAtRunTimeHandsOverOwnership) {
+TEST_P(Ownership, ARaisedStrengthInTheSamplesHandsOverOwnership) {
   const Trio t = GetParam();
   auto riser = writer(t.weak, "riser", 10, {"--raise-after-ms", "1500", "--raise-to", "30"});
   auto strong = writer(t.strong, "strong", 20);
@@ -129,33 +149,24 @@ TEST_P(Ownership, RaisingStrengthAtRunTimeHandsOverOwnership) {
   ASSERT_TRUE(riser.wait_for_line("RAISED", 20s)) << riser.transcript();
   collect(300ms);
   const Window after = collect(700ms);
-  EXPECT_GT(after.count.count("riser") ? after.count.at("riser") : 0, 100);
   expect_owned_by(after, "riser", "strong");
 }
 
-// An owner that is late past its deadline, while still alive, loses ownership to the next
-// strongest writer until it writes again: the plant's fallback for a late controller.
-// Measured: Fast DDS 2.9 readers hand over every time; Cyclone DDS 0.10 readers sometimes do and
-// sometimes do not (0 or hundreds of weak samples in repeated runs, either writer vendor), so
-// for them only the return to the owner is asserted. The plant therefore never relies on a
-// deadline hand-over: it holds and counts late commands itself.
-TEST_P(Ownership, LateOwnerHandsOverUntilItWritesAgain) {
+// An owner that falls silent while alive (a stopped process, a stall) loses the plant to the next
+// strongest once its lease has run out, and takes it back with its next sample.
+TEST_P(Ownership, ASilentOwnerHandsOverAfterTheLeaseUntilItWritesAgain) {
   const Trio t = GetParam();
-  const bool vendor_hands_over = t.reader == Vendor::fastdds;
   auto weak = writer(t.weak, "weak", 10);
   auto strong = writer(t.strong, "strong", 20, {"--pause-after-ms", "1500", "--pause-ms", "600"});
   ASSERT_TRUE(collect(20s, "strong").count.count("strong")) << strong.transcript();
   ASSERT_TRUE(strong.wait_for_line("PAUSED", 20s)) << strong.transcript();
   const Window paused = collect(400ms);
-  const int weak_during_pause = paused.count.count("weak") ? paused.count.at("weak") : 0;
-  std::printf("weak samples while the owner was late: %d\n", weak_during_pause);
-  if (vendor_hands_over) {
-    EXPECT_GT(weak_during_pause, 20) << "the weak writer did not take over";
-  }
+  const int weak_owned = paused.owned.count("weak") ? paused.owned.at("weak") : 0;
+  std::printf("the weaker writer owned %d of the polls while the owner was silent\n", weak_owned);
+  EXPECT_GT(weak_owned, 20) << "the weak writer did not take over";
   ASSERT_TRUE(strong.wait_for_line("RESUMED", 5s));
   collect(300ms);
   const Window resumed = collect(500ms);
-  EXPECT_GT(resumed.count.count("strong") ? resumed.count.at("strong") : 0, 50);
   expect_owned_by(resumed, "strong", "weak");
 }
 

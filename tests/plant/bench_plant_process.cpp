@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
   PlantProcess plant(dds::parse_vendor(plant_dds), domain,
                      {"--robot", robot, "--timing", "lockstep", "--step-timeout", "2", "--log-level", "warn"}, "bench");
   TestSide side(dds::parse_vendor(controller_dds), domain, dds::loop_timing("lockstep", info.period_s, 2.0));
-  auto writer = side.command_writer(10);
+  auto writer = side.command_writer();
   if (!side.wait_ready(1)) {
     std::fprintf(stderr, "plant not ready:\n%s\n", plant.log().c_str());
     return 1;

@@ -87,9 +87,10 @@ struct TestSide {
     wrenches = participant->create_writer(dds::topics::contact_wrench, dds::profiles::contact_wrench());
   }
 
-  std::unique_ptr<dds::Writer<wire::TorqueCommand>> command_writer(int strength, dds::Participant* on = nullptr) {
+  // The strength rides in each command (make_command); the plant applies the strongest live one.
+  std::unique_ptr<dds::Writer<wire::TorqueCommand>> command_writer(dds::Participant* on = nullptr) {
     return (on ? on : participant.get())
-        ->create_writer(dds::topics::torque_command, dds::profiles::torque_command(timing, strength));
+        ->create_writer(dds::topics::torque_command, dds::profiles::torque_command(timing));
   }
 
   // Latest plant status; true if one arrived.

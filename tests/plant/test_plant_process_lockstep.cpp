@@ -40,7 +40,7 @@ TEST_P(Lockstep, EveryStepAnsweredAndMotionMatchesTheInProcessSimulator) {
   args.insert(args.end(), {"--timing", "lockstep", "--step-timeout", "2"});
   PlantProcess plant(c.plant, c.domain, args, "lockstep");
   TestSide side(c.controller, c.domain, dds::loop_timing("lockstep", period, 2.0));
-  auto writer = side.command_writer(10);
+  auto writer = side.command_writer();
   ASSERT_TRUE(side.wait_ready(1)) << plant.log();
 
   TestPd pd(c.robot, 0.25);

@@ -27,7 +27,7 @@ TEST(PlantProcess, RealtimeRunAtTheRobotPeriodCompletesAndReportsLateCommandsAnd
   if (const char* prio = std::getenv("HIL_PLANT_RT_PRIORITY")) args.insert(args.end(), {"--rt-priority", prio});
   PlantProcess plant(Vendor::fastdds, kDomain, args, "realtime");
   TestSide side(Vendor::fastdds, kDomain, dds::loop_timing("realtime", period, 1.0));
-  auto writer = side.command_writer(10);
+  auto writer = side.command_writer();
   ASSERT_TRUE(side.wait_ready(1)) << plant.log();
 
   std::atomic<bool> finished{false};
@@ -118,7 +118,7 @@ TEST(PlantProcess, WaitsForTheWrenchHorizonSoLockstepRunsWithDisturbancesAreDete
   args.insert(args.end(), {"--timing", "lockstep", "--step-timeout", "2", "--wait-wrench-horizon"});
   PlantProcess plant(Vendor::cyclonedds, kDomain, args, "horizon");
   TestSide side(Vendor::cyclonedds, kDomain, dds::loop_timing("lockstep", period, 2.0));
-  auto writer = side.command_writer(10);
+  auto writer = side.command_writer();
   ASSERT_TRUE(side.wait_ready(1)) << plant.log();
 
   auto segment = [&](std::uint64_t id, double at, double length, double fx, double fz, const std::string& source) {

@@ -21,7 +21,7 @@ TEST(PlantProcess, BadCommandsAreRejectedOrClampedCountedAndNeverApplied) {
   args.insert(args.end(), {"--timing", "lockstep", "--step-timeout", "2"});
   PlantProcess plant(Vendor::cyclonedds, kDomain, args, "bad");
   TestSide side(Vendor::fastdds, kDomain, dds::loop_timing("lockstep", reference.period_s(), 2.0));
-  auto writer = side.command_writer(10);
+  auto writer = side.command_writer();
   ASSERT_TRUE(side.wait_ready(1)) << plant.log();
 
   const double over_limit = 40.0 * info.force_limit[0];
@@ -98,7 +98,7 @@ TEST(PlantProcess, SilentControllerBrakesToSafeStopAndRearmClearsIt) {
   args.insert(args.end(), {"--timing", "lockstep", "--step-timeout", "0.5"});
   PlantProcess plant(Vendor::fastdds, kDomain, args, "safestop");
   TestSide side(Vendor::cyclonedds, kDomain, dds::loop_timing("lockstep", reference.period_s(), kStepTimeout));
-  auto writer = side.command_writer(10);
+  auto writer = side.command_writer();
   ASSERT_TRUE(side.wait_ready(1)) << plant.log();
 
   TestPd pd("arrow", 0.0);  // hold home
@@ -205,9 +205,9 @@ TEST(PlantProcess, StrongerControllerIsAppliedAndTheWeakerTakesOverWhenItGoes) {
   args.insert(args.end(), {"--timing", "lockstep", "--step-timeout", "0.5", "--log-level", "debug"});
   PlantProcess plant(Vendor::cyclonedds, kDomain, args, "owner");
   TestSide side(Vendor::fastdds, kDomain, timing);
-  auto weak = side.command_writer(10);
+  auto weak = side.command_writer();
   auto strong_participant = dds::Participant::create(Vendor::cyclonedds, {kDomain, "strong-ctl"});
-  auto strong = side.command_writer(20, strong_participant.get());
+  auto strong = side.command_writer(strong_participant.get());
   ASSERT_TRUE(side.wait_ready(2)) << plant.log();
 
   TestPd pd("arrow", 0.25);

@@ -587,6 +587,118 @@ TEST(HilRun, RealTimeOwnershipChangesOnlyAtTheSwap) {
               r.summary["expected_samples"].get<int>());
 }
 
+// Real-time failover, the case: SPIDER4 at 2.5 kHz, PID FF owning the plant with PID as
+// hot standby, each in its own process; the owner is SIGKILLed, or SIGSTOPped and SIGCONTinued,
+// mid-run. The standby's answers stand in from the owner's second missing answer (failover steps,
+// counted by the supervisor), it becomes the owner when the owner's 50 ms lease runs out, and the
+// run completes without a safe stop. A stopped owner takes the plant back when it resumes.
+// Each vendor and mixed (owner on Cyclone DDS, standby and plant on Fast DDS).
+struct FailoverCase {
+  std::string tag, plant, owner, standby;
+  bool stop;  // SIGSTOP then SIGCONT, else SIGKILL
+};
+
+void owner_fails_in_real_time(const FailoverCase& c) {
+  const fs::path scenario = fs::temp_directory_path() / ("hil-e2e-" + c.tag + "-" + std::to_string(::getpid()) + ".yaml");
+  {
+    std::ofstream f(scenario);
+    f << "name: " << c.tag << "\nrobot: spider4\nprogram: " << (kScenarios.parent_path() / "programs" / "spider4-short.gcode").string()
+      << "\nfeed_mm_min: 1200\ntiming: realtime\nseed: 1\nduration_s: 3.0\ncontrollers:\n"
+      << "  - {name: ctl-ff, law: pid_ff, strength: 20, dds: " << c.owner << "}\n"
+      << "  - {name: ctl-pid, law: pid, strength: 10, dds: " << c.standby << "}\n"
+      << "vendors: {planner: " << c.plant << ", supervisor: " << c.plant << "}\n"
+      << "plant: {dds: " << c.plant << ", watchdog_periods: 250}\n"
+      << "verdict: {max_late_share: 1.0}\n";
+  }
+  const std::string run = "hil-e2e-" + c.tag + "-" + std::to_string(::getpid());
+  const RunResult r = hil_run(scenario.string(), kAnyDomain, c.tag, [&](supervisor::Subprocess& launcher) {
+    // The first progress line comes about 1 s into the run. The signal lands up to a second
+    // later: pkill runs on normal scheduling beside the run's SCHED_FIFO processes.
+    ASSERT_TRUE(launcher.wait_for_line("progress", 120s)) << launcher.transcript();
+    // "[h]il" keeps the pattern from matching the shell that runs pkill; the run id names this run.
+    const std::string pattern = "'[h]il-controller.*--name ctl-ff .*--run-id " + run + "[.]'";
+    ASSERT_EQ(std::system(("pkill -" + std::string(c.stop ? "STOP" : "KILL") + " -f " + pattern).c_str()), 0);
+    if (c.stop) {
+      std::this_thread::sleep_for(300ms);
+      ASSERT_EQ(std::system(("pkill -CONT -f " + pattern).c_str()), 0);
+    }
+  });
+  fs::remove(scenario);
+  ASSERT_FALSE(r.summary.is_null()) << r.output;
+  EXPECT_EQ(r.summary["samples"], r.summary["expected_samples"]) << r.output;
+  const json& fo = r.summary["failover"];
+  ASSERT_TRUE(fo.is_object()) << r.summary.dump(1);
+  // The episode in which the standby became the owner: the owner's death or stop.
+  const json* takeover = nullptr;
+  for (const json& e : fo["takeovers"]) {
+    if (e["owner"] == "ctl-ff" && e["ended"] == "ctl-pid became the owner") takeover = &e;
+  }
+  // Whether the machine lets PID FF track at 2.5 kHz at all depends on the day: on this shared VM
+  // a third to four fifths of all answers came late on some days, with one controller as with
+  // two, and the pose then left the workspace (a safe stop) with or without any signal (measured
+  // 2026-12-17 with this build and the one before it, in the run's first 0.2-0.4 s too). The
+  // program's motion ends after 0.95 s, so the signal (at 1-2 s) meets a machine holding still.
+  // A safe stop before the owner's failure leaves nothing to observe (a braking plant applies no
+  // answer): reported, not judged. One after it is a failure.
+  double safe_stop_at = -1;
+  for (const json& e : r.summary["events"]) {
+    if (e["event"] == "plant safe stop" && safe_stop_at < 0) safe_stop_at = e["time_s"].get<double>();
+  }
+  if (safe_stop_at >= 0 && (takeover == nullptr || safe_stop_at < (*takeover)["owner_silent_from_s"].get<double>())) {
+    std::printf("%s: the plant braked at t = %.3f s, before the owner failed, with %.0f %% of the steps late on "
+                "this machine: failover not observable\n",
+                c.tag.c_str(), safe_stop_at, 100 * r.summary["late_share"].get<double>());
+    return;
+  }
+  EXPECT_EQ(r.summary["safe_stops"], 0) << r.output;
+  ASSERT_NE(takeover, nullptr) << fo.dump(1);
+  const int periods = (*takeover)["periods_to_standby"].get<int>();
+  const double to_owner_ms =
+      ((*takeover)["until_s"].get<double>() - (*takeover)["owner_silent_from_s"].get<double>()) * 1e3;
+  std::printf("%s: standby applied %d period(s) after the owner's last command, owner %.1f ms after its silence began, peak error "
+              "%.1f um, %d late of %d steps, %d failover steps in %d episodes\n",
+              c.tag.c_str(), periods, to_owner_ms, (*takeover)["peak_cartesian_error_m"].get<double>() * 1e6,
+              r.summary["late_commands"].get<int>(), r.summary["expected_samples"].get<int>(), fo["steps"].get<int>(),
+              fo["episodes"].get<int>());
+  // Two periods when the standby's own answer is on time (the benchmark, ./hil bench failover,
+  // gives the figures). The bound is generous, as a real-time test's must be: the standby stood in
+  // before the owner's lease ran out (125 periods), which exclusive ownership never did. On a bad
+  // day of this shared VM (a third of all answers late) it took 72.
+  EXPECT_LT(periods, 125) << takeover->dump(1);
+  // The owner changes only when its lease has run out: 50 ms (the plant's steps go on meanwhile).
+  EXPECT_GE(to_owner_ms, 40.0) << takeover->dump(1);
+  std::vector<std::string> owner_events;
+  for (const json& e : r.summary["events"]) {
+    const std::string what = e["event"].get<std::string>();
+    if (what.rfind("owner ", 0) == 0) owner_events.push_back(what);
+  }
+  ASSERT_FALSE(owner_events.empty()) << r.summary["events"].dump(1);
+  if (c.stop) {
+    EXPECT_EQ(owner_events.back(), "owner ctl-pid -> ctl-ff") << "the resumed owner did not take the plant back";
+  } else {
+    EXPECT_EQ(owner_events.back(), "owner ctl-ff -> ctl-pid");
+  }
+}
+
+TEST(HilRun, RealTimeKilledFastDdsOwnerIsReplacedByItsStandby) {
+  owner_fails_in_real_time({"rt-kill-fast", "fastdds", "fastdds", "fastdds", false});
+}
+TEST(HilRun, RealTimeKilledCycloneOwnerIsReplacedByItsStandby) {
+  owner_fails_in_real_time({"rt-kill-cyclone", "cyclonedds", "cyclonedds", "cyclonedds", false});
+}
+TEST(HilRun, RealTimeKilledOwnerIsReplacedByItsStandbyAcrossVendors) {
+  owner_fails_in_real_time({"rt-kill-mixed", "fastdds", "cyclonedds", "fastdds", false});
+}
+TEST(HilRun, RealTimeStoppedFastDdsOwnerIsStoodInForAndTakesThePlantBack) {
+  owner_fails_in_real_time({"rt-stop-fast", "fastdds", "fastdds", "fastdds", true});
+}
+TEST(HilRun, RealTimeStoppedCycloneOwnerIsStoodInForAndTakesThePlantBack) {
+  owner_fails_in_real_time({"rt-stop-cyclone", "cyclonedds", "cyclonedds", "cyclonedds", true});
+}
+TEST(HilRun, RealTimeStoppedOwnerIsStoodInForAcrossVendors) {
+  owner_fails_in_real_time({"rt-stop-mixed", "fastdds", "cyclonedds", "fastdds", true});
+}
+
 // A launcher that may not grant real-time scheduling says so, asks nothing of its processes and
 // runs on normal scheduling; the record says what was refused. Unprivileged: the capabilities and
 // limits that grant SCHED_FIFO and mlockall dropped, as an ordinary user has them.

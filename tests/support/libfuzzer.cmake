@@ -41,9 +41,11 @@ function(hil_fuzz_target name)
       add_custom_command(
         OUTPUT ${obj}
         COMMAND ${CMAKE_COMMAND} -E make_directory ${objdir}
-        COMMAND ${HIL_CLANGXX} ${cflags} -c ${src} -o ${obj}
+        COMMAND ${HIL_CLANGXX} ${cflags} -MD -MF ${obj}.d -c ${src} -o ${obj}
         DEPENDS ${src}
-        IMPLICIT_DEPENDS CXX ${src}
+        # The headers too (Ninja reads the depfile): a changed struct otherwise left a stale object
+        # beside fresh ones, and the fuzzer died in AddressSanitizer on a layout mismatch.
+        DEPFILE ${obj}.d
         COMMENT "Compiling ${src} for the libFuzzer target ${name} with ${HIL_CLANGXX}"
         VERBATIM)
       list(APPEND objects ${obj})

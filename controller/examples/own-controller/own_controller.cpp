@@ -241,7 +241,7 @@ class OwnController {
                                       if (e.kind == dds::EventKind::requested_incompatible_qos) incompatible_ = true;
                                     });
     trajectory_ = p.create_reader(dds::topics::trajectory, dds::profiles::trajectory());
-    commands_ = p.create_writer(dds::topics::torque_command, dds::profiles::torque_command(timing_, o.strength),
+    commands_ = p.create_writer(dds::topics::torque_command, dds::profiles::torque_command(timing_),
                                 [this](const dds::Event& e) {
                                   if (e.kind == dds::EventKind::offered_incompatible_qos) incompatible_ = true;
                                 });
@@ -420,14 +420,10 @@ class OwnController {
           }
           // The supervisor repeats a swap until the plant applies it: act once.
           if (command_.strength == static_cast<std::uint32_t>(v)) break;
-          try {
-            commands_->set_strength(static_cast<std::int32_t>(v));
-            spdlog::info("ownership strength {} -> {} ({})", command_.strength, v,
-                         rc.command == wire::RunCommandKind::swap ? "hil swap" : "set strength");
-            command_.strength = static_cast<std::uint32_t>(v);
-          } catch (const std::exception& e) {
-            spdlog::error("run control {}: {}", rc.id, e.what());
-          }
+          // The strength travels in every command; the plant picks the strongest live one.
+          spdlog::info("ownership strength {} -> {} ({})", command_.strength, v,
+                       rc.command == wire::RunCommandKind::swap ? "hil swap" : "set strength");
+          command_.strength = static_cast<std::uint32_t>(v);
           break;
         }
         case wire::RunCommandKind::start:
@@ -547,7 +543,7 @@ int main(int argc, char** argv) {
   app.add_option("--step-timeout", o.step_timeout_s, "the run's step timeout in s (scenario `step_timeout_s`)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--strength", o.strength, "exclusive-ownership strength while standing by")
+  app.add_option("--strength", o.strength, "ownership strength while standing by (sent in every command)")
       ->check(CLI::Range(0, std::numeric_limits<std::int32_t>::max()))
       ->capture_default_str();
   app.add_option("--kp", o.kp, "proportional gains q1..q4 phi psi (N·m/rad)")->expected(kActuators)->capture_default_str();

@@ -93,8 +93,6 @@ class Writer {
   virtual bool write(const T& sample) = 0;
   // For MANUAL_BY_TOPIC liveliness while there is nothing to write.
   virtual void assert_liveliness() = 0;
-  // Exclusive ownership strength; takes effect without a restart. Throws if refused.
-  virtual void set_strength(std::int32_t strength) = 0;
   [[nodiscard]] virtual WriterStatus status() const = 0;
 };
 

@@ -57,17 +57,21 @@ namespace profiles {
 
 // Plant → controllers: one sample per period, missed deadlines counted on both sides.
 QosProfile joint_state(const LoopTiming& timing);
-// Controllers → plant: exclusive ownership; the plant applies the strongest live writer.
-QosProfile torque_command(const LoopTiming& timing, std::int32_t strength);
-// The plant's reader of torque commands, the one that decides ownership: as torque_command, but
-// it requests no deadline. A Fast DDS 2.9 reader hands an exclusive instance to the next writer
-// whenever the owner misses the requested deadline, and in real time a loaded machine misses it
-// all the time: measured, SPIDER4 at 2.5 kHz with a hot standby on Fast DDS, about 1,300 owner
-// changes in 3 s and a 10-16 mm RMSE. Without a requested deadline, ownership moves only on
-// strength (a swap) and liveliness (a dead or stopped owner, after the lease); a late answer is
-// the plant's to count and hold, which it does. Writers still offer their deadline and count
-// their own misses (compatible: an infinite request accepts any offer).
-QosProfile torque_command_ownership_reader(const LoopTiming& timing);
+// Controllers → plant: every controller's answers, each carrying its strength. SHARED ownership:
+// the plant chooses whose answer to apply, per step (plant/src/command_arbiter.hpp), because
+// with EXCLUSIVE ownership the middleware hides the hot standby's answers until the owner's lease
+// runs out (50 ms, 125 SPIDER4 periods of held commands after a kill), and a Fast DDS 2.9 reader
+// also hands the instance over at every missed deadline (measured, SPIDER4 at 2.5 kHz with a hot
+// standby: about 1,300 owner changes in 3 s and a 10-16 mm RMSE). With the choice in the plant,
+// ownership follows the strength field and liveliness only, the same on every vendor, and a
+// standby's answer to the very step is at hand the moment the owner falls silent.
+QosProfile torque_command(const LoopTiming& timing);
+// The plant's reader of torque commands: as torque_command, but it requests no deadline (a late
+// answer is the plant's to count and hold; writers still offer theirs and count their own misses),
+// and it keeps more samples, because every controller's answers now share its one instance: in
+// lockstep a standby catching up writes a burst of answers, which must not push the owner's
+// answer to the plant's step out of the history before the plant takes it.
+QosProfile torque_command_plant_reader(const LoopTiming& timing);
 // Plant → supervisor, for metrics: nothing may be lost, so the plant is flow-controlled.
 QosProfile plant_truth();
 // Planner → controllers: the whole plan, also for a controller that joins late (a swap).

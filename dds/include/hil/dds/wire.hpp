@@ -40,9 +40,10 @@ inline constexpr std::uint32_t kFlagSaturated = 2;
 inline constexpr std::uint32_t kFlagCommandRejected = 4;
 inline constexpr std::uint32_t kFlagCommandHeld = 8;
 inline constexpr std::uint32_t kFlagLockstep = 16;
+inline constexpr std::uint32_t kFlagFailover = 32;
 
 // TorqueCommand.answers_sequence of a command that answers no joint state. A controller waiting
-// for a run writes these, so the middleware settles exclusive ownership on the strongest writer
+// for a run writes these, so the plant knows the strongest live controller
 // before step 0 instead of on whichever answer to step 0 arrives first. Readers skip them.
 inline constexpr std::uint64_t kAnswersNothing = std::numeric_limits<std::uint64_t>::max();
 

@@ -3,7 +3,7 @@
 // is an error naming the file, the line, the key path and what was expected. Checked up front, so
 // that a run the processes would refuse never starts: each controller's law is one the robot has;
 // controller names are non-empty, at most 32 characters (the wire's bound) and unique; strengths
-// are positive and unique (exclusive ownership between equal strengths is the middleware's pick);
+// are positive and unique (the plant breaks a tie by name, which a user would not expect);
 // a swap names one of the scenario's controllers. Not checked here: that the program lies inside
 // the robot's workspace (that needs the planner and the robot models).
 
@@ -24,7 +24,7 @@ class ScenarioError : public std::runtime_error {
 struct ControllerSpec {
   std::string name;        // node name on the wire: 1 to 32 characters, unique; default ctl-<law>
   std::string law;         // pid, pidff (ARROW); pid, pid_ff, rise, rise_ff, rise_ff_ag (SPIDER4)
-  int strength = 10;       // exclusive-ownership strength at start: > 0, unique among the controllers
+  int strength = 10;       // ownership strength at start: > 0, unique among the controllers
   std::string dds = "fastdds";
   std::string gains;       // gains file; empty: the shipped controller/gains/<robot>/<law>.yaml
 };
@@ -104,6 +104,7 @@ struct Scenario {
   std::optional<double> encoder_noise_counts;  // standard deviation, in encoder counts
   std::optional<bool> friction;                // false: friction off
   std::optional<int> watchdog_periods;         // silent periods before the plant's safe stop
+  std::optional<int> failover_after_missing;   // the owner's missing answers before a standby's stands in
   MillingSpec milling;
   VerdictSpec verdict;
   SchedulingSpec realtime_scheduling;

@@ -1,0 +1,107 @@
+// The plant's choice of whose answer to apply (rules: command_arbiter.hpp).
+
+#include "command_arbiter.hpp"
+
+#include <algorithm>
+
+namespace hil::plant {
+
+CommandArbiter::CommandArbiter(ArbiterConfig config) : config_(config) { slots_.reserve(kMaxControllers); }
+
+CommandArbiter::Slot& CommandArbiter::slot_for(const std::string& id) {
+  for (Slot& s : slots_) {
+    if (s.latest.controller_id == id) return s;
+  }
+  if (slots_.size() < kMaxControllers) {
+    slots_.emplace_back();
+    return slots_.back();
+  }
+  // Full: the newcomer takes the place of the longest-silent controller (a stranger cycling
+  // through names cannot push out a live owner while fewer than kMaxControllers are live).
+  auto quietest = std::min_element(slots_.begin(), slots_.end(),
+                                   [](const Slot& a, const Slot& b) { return a.heard_ns < b.heard_ns; });
+  *quietest = Slot{};
+  return *quietest;
+}
+
+bool CommandArbiter::offer(const wire::TorqueCommand& command, std::int64_t arrival_ns, std::int64_t source_ns,
+                           std::uint64_t step) {
+  const bool was_owner = owner(arrival_ns) == command.controller_id;
+  Slot& s = slot_for(command.controller_id);
+  s.latest = command;  // copy-assignment reuses the slot's capacity: no allocation once warm
+  s.heard_ns = arrival_ns;
+  if (command.answers_sequence == wire::kAnswersNothing) return true;
+  // Answers arrive in order per writer; an older one never replaces a newer one.
+  if (!s.has_answer || command.answers_sequence >= s.answer.answers_sequence) {
+    s.answer = command;
+    s.has_answer = true;
+    s.answer_arrival_ns = arrival_ns;
+    s.answer_source_ns = source_ns;
+  }
+  return !(was_owner && command.answers_sequence < step);
+}
+
+const CommandArbiter::Slot* CommandArbiter::strongest(std::int64_t now, const Slot* except,
+                                                      std::uint64_t answering) const {
+  const Slot* best = nullptr;
+  for (const Slot& s : slots_) {
+    if (&s == except || !live(s, now)) continue;
+    if (answering != wire::kAnswersNothing && !(s.has_answer && s.answer.answers_sequence == answering)) continue;
+    if (best == nullptr || s.latest.strength > best->latest.strength ||
+        (s.latest.strength == best->latest.strength && s.latest.controller_id < best->latest.controller_id)) {
+      best = &s;
+    }
+  }
+  return best;
+}
+
+const std::string& CommandArbiter::owner(std::int64_t now) const {
+  const Slot* s = strongest(now, nullptr, wire::kAnswersNothing);
+  return s != nullptr ? s->latest.controller_id : kNobody;
+}
+
+bool CommandArbiter::owner_answered(std::uint64_t k, std::int64_t now) const {
+  const Slot* s = strongest(now, nullptr, wire::kAnswersNothing);
+  return s != nullptr && s->has_answer && s->answer.answers_sequence == k;
+}
+
+Decision CommandArbiter::decide(std::uint64_t k, std::int64_t now, bool allow_failover_now) {
+  Decision d;
+  const Slot* owner = strongest(now, nullptr, wire::kAnswersNothing);
+  if (owner == nullptr) {
+    ++missing_run_;
+    return d;
+  }
+  if (owner->has_answer && owner->answer.answers_sequence == k) {
+    missing_run_ = 0;
+    d.pick = Pick::owner;
+    d.command = &owner->answer;
+    d.arrival_ns = owner->answer_arrival_ns;
+    d.source_ns = owner->answer_source_ns;
+    return d;
+  }
+  ++missing_run_;
+  const bool fail_over =
+      allow_failover_now || (config_.failover_after_missing > 0 && missing_run_ >= config_.failover_after_missing);
+  if (!fail_over) return d;
+  const Slot* standby = strongest(now, owner, k);
+  if (standby == nullptr) return d;
+  ++failover_steps_;
+  d.pick = Pick::failover;
+  d.command = &standby->answer;
+  d.arrival_ns = standby->answer_arrival_ns;
+  d.source_ns = standby->answer_source_ns;
+  return d;
+}
+
+std::size_t CommandArbiter::live_controllers(std::int64_t now) const {
+  return static_cast<std::size_t>(std::count_if(slots_.begin(), slots_.end(), [&](const Slot& s) { return live(s, now); }));
+}
+
+void CommandArbiter::reset_run() {
+  missing_run_ = 0;
+  failover_steps_ = 0;
+  for (Slot& s : slots_) s.has_answer = false;
+}
+
+}  // namespace hil::plant

@@ -1,0 +1,87 @@
+#pragma once
+// Which controller's answer the plant applies at each step: ownership decided by the plant, not
+// by the middleware. Transport-free (samples in, a decision out), so it is tested alone.
+//
+// Every controller publishes on the same SHARED topic (profiles::torque_command), so the plant
+// sees the hot standby's answers while the owner lives. The rules:
+//   - A controller is live while it was heard from (an answer or an idle command) within the
+//     lease. The owner is the strongest live controller by the strength its samples carry; equal
+//     strengths go to the lexicographically smaller name. So the owner changes only when a
+//     strength changes (a swap), a controller goes quiet for a lease (retired, killed, stopped)
+//     or a stronger one appears, never because an answer was late.
+//   - The owner's answer to the step is applied when it is there.
+//   - A missing answer of the owner is held and counted. From the failover_after_missing-th
+//     consecutive missing answer on, the strongest other live controller's answer to the same
+//     step is applied instead (a failover step): with the default 2 the standby is applied one
+//     period after the first missing answer, where exclusive ownership waited for the lease
+//     (50 ms, 125 periods of SPIDER4). The owner takes the plant back with its next answer.
+
+#include "hil/dds/wire.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hil::plant {
+
+struct ArbiterConfig {
+  std::int64_t lease_ns = 50'000'000;  // silent this long: not live
+  int failover_after_missing = 2;      // 0: never fail over (hold until the lease)
+};
+
+enum class Pick { owner, failover, none };
+
+struct Decision {
+  Pick pick = Pick::none;
+  const wire::TorqueCommand* command = nullptr;  // valid until the next offer()
+  std::int64_t arrival_ns = 0;                   // when the applied answer was taken
+  std::int64_t source_ns = 0;                    // its writer's timestamp
+};
+
+class CommandArbiter {
+ public:
+  // Distinct controllers remembered; a newcomer beyond this replaces the longest-silent one.
+  static constexpr std::size_t kMaxControllers = 16;
+
+  explicit CommandArbiter(ArbiterConfig config);
+
+  // Every sample taken from the wire, answers and idle commands alike. Returns false for an
+  // answer of the current owner to a step before `step` (a stale answer, for the plant to count).
+  bool offer(const wire::TorqueCommand& command, std::int64_t arrival_ns, std::int64_t source_ns, std::uint64_t step);
+
+  // The owner at `now` (empty when nobody is live).
+  [[nodiscard]] const std::string& owner(std::int64_t now) const;
+  // True when the owner has answered step k.
+  [[nodiscard]] bool owner_answered(std::uint64_t k, std::int64_t now) const;
+  // The decision for step k, taken once per step: it counts the owner's consecutive missing
+  // answers. In lockstep, `allow_failover_now` lets the step timeout fail over at once.
+  Decision decide(std::uint64_t k, std::int64_t now, bool allow_failover_now = false);
+
+  [[nodiscard]] std::size_t live_controllers(std::int64_t now) const;
+  [[nodiscard]] std::uint64_t failover_steps() const noexcept { return failover_steps_; }
+  [[nodiscard]] int consecutive_missing() const noexcept { return missing_run_; }
+  void reset_run();
+
+ private:
+  struct Slot {
+    wire::TorqueCommand latest;  // the newest sample (its strength decides ownership)
+    wire::TorqueCommand answer;  // the newest answer to a step
+    bool has_answer = false;
+    std::int64_t heard_ns = 0;
+    std::int64_t answer_arrival_ns = 0;
+    std::int64_t answer_source_ns = 0;
+  };
+  [[nodiscard]] bool live(const Slot& s, std::int64_t now) const noexcept {
+    return now - s.heard_ns <= config_.lease_ns;
+  }
+  [[nodiscard]] const Slot* strongest(std::int64_t now, const Slot* except, std::uint64_t answering) const;
+  Slot& slot_for(const std::string& id);
+
+  ArbiterConfig config_;
+  std::vector<Slot> slots_;
+  int missing_run_ = 0;
+  std::uint64_t failover_steps_ = 0;
+  static inline const std::string kNobody;
+};
+
+}  // namespace hil::plant

@@ -1,0 +1,181 @@
+// The plant's choice of whose answer to apply (plant/src/command_arbiter.hpp), step by step,
+// against the rules as written there: the strongest live controller owns; a late answer is held;
+// from the second consecutive missing answer the strongest standby's answer to the same step
+// stands in; the owner takes the plant back with its next answer; a silent owner loses the plant
+// after the lease; strengths in the samples decide, ties by name.
+
+#include "command_arbiter.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace hil::plant {
+namespace {
+
+constexpr std::int64_t kMs = 1'000'000;
+constexpr std::int64_t kPeriod = 400'000;  // SPIDER4, 0.4 ms
+constexpr std::int64_t kLease = 50 * kMs;
+
+wire::TorqueCommand answer(const std::string& id, std::uint32_t strength, std::uint64_t k, double force = 0.0) {
+  wire::TorqueCommand c;
+  c.controller_id = id;
+  c.law = "test";
+  c.strength = strength;
+  c.answers_sequence = k;
+  c.forces.setConstant(6, force);
+  return c;
+}
+
+class Arbiter : public ::testing::Test {
+ protected:
+  CommandArbiter arbiter{ArbiterConfig{kLease, 2}};
+  std::int64_t now = 1'000 * kMs;
+
+  // Owner and standby answer step k (unless told not to), then the plant decides at the tick.
+  Decision step(std::uint64_t k, bool owner_answers, bool standby_answers = true) {
+    if (owner_answers) arbiter.offer(answer("owner", 20, k, 1.0), now, now, k);
+    if (standby_answers) arbiter.offer(answer("standby", 10, k, 2.0), now, now, k);
+    now += kPeriod;
+    return arbiter.decide(k, now);
+  }
+};
+
+TEST_F(Arbiter, TheStrongestLiveControllerOwnsAndItsAnswerIsApplied) {
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    const Decision d = step(k, true);
+    ASSERT_EQ(d.pick, Pick::owner);
+    EXPECT_EQ(d.command->controller_id, "owner");
+    EXPECT_EQ(d.command->answers_sequence, k);
+  }
+  EXPECT_EQ(arbiter.owner(now), "owner");
+  EXPECT_EQ(arbiter.failover_steps(), 0U);
+}
+
+TEST_F(Arbiter, OneLateAnswerIsHeldTheSecondIsTheStandbysAndTheOwnerTakesBack) {
+  for (std::uint64_t k = 0; k < 5; ++k) ASSERT_EQ(step(k, true).pick, Pick::owner);
+  EXPECT_EQ(step(5, false).pick, Pick::none) << "a single late answer is held, not handed over";
+  const Decision d = step(6, false);
+  ASSERT_EQ(d.pick, Pick::failover) << "the second missing answer in a row: the standby's stands in";
+  EXPECT_EQ(d.command->controller_id, "standby");
+  EXPECT_EQ(d.command->answers_sequence, 6U);
+  EXPECT_EQ(step(7, false).pick, Pick::failover);
+  EXPECT_EQ(arbiter.owner(now), "owner") << "still live: the owner is the owner";
+  const Decision back = step(8, true);
+  ASSERT_EQ(back.pick, Pick::owner);
+  EXPECT_EQ(back.command->controller_id, "owner");
+  EXPECT_EQ(arbiter.failover_steps(), 2U);
+  EXPECT_EQ(step(9, false).pick, Pick::none) << "the count of missing answers starts again";
+}
+
+TEST_F(Arbiter, ASilentOwnerLosesThePlantAfterTheLease) {
+  for (std::uint64_t k = 0; k < 5; ++k) ASSERT_EQ(step(k, true).pick, Pick::owner);
+  std::uint64_t k = 5;
+  int failovers = 0;
+  // The owner stays silent: failover steps until its lease runs out, then the standby owns.
+  while (arbiter.owner(now) == "owner") {
+    const Decision d = step(k++, false);
+    if (k > 6) {
+      ASSERT_EQ(d.pick, arbiter.owner(now) == "owner" ? Pick::failover : Pick::owner) << "step " << k - 1;
+      ++failovers;
+    }
+    ASSERT_LT(k, 1000U);
+  }
+  // 50 ms of 0.4 ms periods: the lease is counted from the owner's last sample.
+  EXPECT_NEAR(static_cast<double>(k - 5), static_cast<double>(kLease / kPeriod), 2.0);
+  const Decision d = step(k, false);
+  EXPECT_EQ(d.pick, Pick::owner);
+  EXPECT_EQ(d.command->controller_id, "standby");
+  EXPECT_GT(failovers, 100);
+  // The old owner comes back (SIGCONT): live again and stronger, it owns again.
+  const Decision again = step(k + 1, true);
+  EXPECT_EQ(again.pick, Pick::owner);
+  EXPECT_EQ(again.command->controller_id, "owner");
+}
+
+TEST_F(Arbiter, NoStandbyAnswerMeansHeld) {
+  ASSERT_EQ(step(0, true).pick, Pick::owner);
+  EXPECT_EQ(step(1, false, false).pick, Pick::none);
+  EXPECT_EQ(step(2, false, false).pick, Pick::none);
+  // A standby answer to another step never stands in for this one.
+  arbiter.offer(answer("standby", 10, 2), now, now, 3);
+  now += kPeriod;
+  EXPECT_EQ(arbiter.decide(3, now).pick, Pick::none);
+}
+
+TEST_F(Arbiter, StrengthsInTheSamplesDecideAndARaiseHandsOverAtOnce) {
+  ASSERT_EQ(step(0, true).pick, Pick::owner);
+  // The standby raised to 30 (a swap): its first raised answer makes it the owner.
+  arbiter.offer(answer("owner", 20, 1), now, now, 1);
+  arbiter.offer(answer("standby", 30, 1, 2.0), now, now, 1);
+  now += kPeriod;
+  const Decision d = arbiter.decide(1, now);
+  ASSERT_EQ(d.pick, Pick::owner);
+  EXPECT_EQ(d.command->controller_id, "standby");
+  EXPECT_EQ(arbiter.owner(now), "standby");
+}
+
+TEST_F(Arbiter, ALockstepSwapStepWaitsForTheNewOwnersRaisedAnswer) {
+  // At a scheduled swap the old owner withholds its answer; until the new owner's raised answer
+  // arrives nobody's answer is due, and then it is the owner's.
+  ASSERT_EQ(step(0, true).pick, Pick::owner);
+  EXPECT_FALSE(arbiter.owner_answered(1, now));
+  arbiter.offer(answer("standby", 30, 1), now, now, 1);
+  EXPECT_TRUE(arbiter.owner_answered(1, now));
+  EXPECT_EQ(arbiter.owner(now), "standby");
+}
+
+TEST_F(Arbiter, EqualStrengthsGoToTheSmallerName) {
+  arbiter.offer(answer("b", 10, 0), now, now, 0);
+  arbiter.offer(answer("a", 10, 0), now, now, 0);
+  EXPECT_EQ(arbiter.owner(now), "a");
+}
+
+TEST_F(Arbiter, IdleCommandsKeepAControllerLiveAndDecideTheFirstOwner) {
+  wire::TorqueCommand idle = answer("strong", 30, wire::kAnswersNothing);
+  arbiter.offer(answer("weak", 10, wire::kAnswersNothing), now, now, 0);
+  EXPECT_EQ(arbiter.owner(now), "weak");
+  arbiter.offer(idle, now, now, 0);
+  EXPECT_EQ(arbiter.owner(now), "strong");
+  now += kLease + 1;
+  EXPECT_EQ(arbiter.owner(now), "");
+  EXPECT_EQ(arbiter.live_controllers(now), 0U);
+}
+
+TEST_F(Arbiter, TheLockstepTimeoutFailsOverAtOnce) {
+  ASSERT_EQ(step(0, true).pick, Pick::owner);
+  arbiter.offer(answer("standby", 10, 1, 2.0), now, now, 1);
+  const Decision d = arbiter.decide(1, now, /*allow_failover_now=*/true);
+  ASSERT_EQ(d.pick, Pick::failover);
+  EXPECT_EQ(d.command->controller_id, "standby");
+}
+
+TEST_F(Arbiter, FailoverCanBeTurnedOff) {
+  CommandArbiter holding{ArbiterConfig{kLease, 0}};
+  holding.offer(answer("owner", 20, 0), now, now, 0);
+  for (std::uint64_t k = 1; k < 20; ++k) {
+    holding.offer(answer("standby", 10, k), now, now, k);
+    now += kPeriod;
+    EXPECT_EQ(holding.decide(k, now).pick, Pick::none) << "step " << k;
+  }
+}
+
+TEST_F(Arbiter, StaleAnswersOfTheOwnerAreReported) {
+  ASSERT_EQ(step(0, true).pick, Pick::owner);
+  EXPECT_FALSE(arbiter.offer(answer("owner", 20, 0), now, now, 1)) << "the owner's answer to a past step";
+  EXPECT_TRUE(arbiter.offer(answer("standby", 10, 0), now, now, 1)) << "a standby's lag is not the plant's concern";
+}
+
+TEST_F(Arbiter, AStrangerCyclingNamesCannotPushOutTheLiveOwner) {
+  arbiter.offer(answer("owner", 20, 0), now, now, 0);
+  for (int i = 0; i < 100; ++i) {
+    now += 1;
+    std::string name = "x";
+    name += std::to_string(i);
+    arbiter.offer(answer(name, 5, 0), now - 10 * kMs, now, 0);
+  }
+  EXPECT_EQ(arbiter.owner(now), "owner");
+}
+
+}  // namespace
+}  // namespace hil::plant
