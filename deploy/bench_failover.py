@@ -6,11 +6,12 @@ time, per vendor pairing, over repeated kills.
                          [--duration S] [--out DIR] [--domain N]
 
 Each repetition is a real HIL run (hil-launch run, SPIDER4 at 2.5 kHz, real time): PID FF owns the
-plant at strength 20 with PID as hot standby at 10, each in its own process; at a random time
-between 0.4 s and 0.9 s into the run the owner gets SIGKILL (`kill`), or SIGSTOP and 0.3 s later
-SIGCONT (`stop`). The plant applies the standby's answer once the owner has missed
+plant at strength 20 with PID as hot standby at 10, each in its own process; after the first
+progress line (about 1 s in) and a random 0-0.5 s the owner gets SIGKILL (`kill`), or SIGSTOP and
+0.3 s later SIGCONT (`stop`). The plant applies the standby's answer once the owner has missed
 plant.failover_after_missing answers in a row (default 2) and hands it the plant when the owner's
-lease (50 ms) runs out (plant/src/command_arbiter.hpp).
+lease (50 ms) runs out (plant/src/command_arbiter.hpp). A run whose plant braked before the owner
+failed (a loaded machine) shows no takeover: counted in the last column, not in the figures.
 Reported per pairing and signal, as median and worst over the repetitions: the command periods
 from the owner's last applied command to the standby's first (`periods_to_standby`, 2 = the
 standby's command applied the period after the first missing answer); the time until the standby
@@ -73,12 +74,16 @@ def run_once(case_dir, scen, signal, domain, rng):
     launcher = subprocess.Popen([str(LAUNCH), "--domain", str(domain), "run", str(scen), "--out", str(out),
                                  "--log-level", "warn"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     struck = False
+    pids = []
     for line in launcher.stdout:
         log.write(line)
+        # Looked up before the run steps: beside the run's SCHED_FIFO processes a pgrep on normal
+        # scheduling took up to a second.
+        if not pids:
+            pids = owner_pids(launcher.pid)
         if "progress" in line and not struck:
             struck = True
-            time.sleep(rng.uniform(0.4, 0.9))
-            pids = owner_pids(launcher.pid)
+            time.sleep(rng.uniform(0.0, 0.5))
             if not pids:
                 launcher.kill()
                 fail(f"no owner process found to signal (see {case_dir / 'launcher.log'})")
@@ -110,7 +115,7 @@ def main():
     parser.add_argument("--kills", type=int, default=5, help="repetitions per pairing and signal")
     parser.add_argument("--signals", default="kill,stop")
     parser.add_argument("--pairings", default="fastdds,cyclonedds,mixed")
-    parser.add_argument("--duration", type=float, default=2.0, help="simulated (= wall) seconds per run")
+    parser.add_argument("--duration", type=float, default=3.0, help="simulated (= wall) seconds per run")
     parser.add_argument("--out", default=None, help="results folder (default: results/bench-failover-<time>)")
     parser.add_argument("--domain", type=int, default=77)
     parser.add_argument("--seed", type=int, default=1, help="of the kill times")

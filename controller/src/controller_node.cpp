@@ -445,8 +445,6 @@ void ControllerNode::apply_swap_schedule(double sim_time) noexcept {
     const ScheduledSwap& s = swaps[next_swap_++];
     if (s.to == node_.name()) {
       raise_to(s.strength);
-      resend_armed_ = true;
-      resend_sequence_ = joint_state_.sequence_number;
     } else {
       withhold_answer_ = true;
     }
@@ -522,7 +520,7 @@ void ControllerNode::update_status() {
     msg.precision(4);
     msg << law_->name() << " strength " << loop_->command().strength << " owner "
         << (joint_state_.applied_owner.empty() ? "-" : joint_state_.applied_owner) << " owned " << owned_
-        << " tracked " << tracked_ << " withheld " << withheld_ << " resent " << resent_ << " skipped " << skipped_ << " gaps " << reference_gaps_ << " unanswered "
+        << " tracked " << tracked_ << " withheld " << withheld_ << " skipped " << skipped_ << " gaps " << reference_gaps_ << " unanswered "
         << unanswered_;
     if (!options_.answer_delays.empty()) msg << " delayed " << delayed_;
     if (references_.overflowed() > 0 || bad_chunks_ > 0) {
@@ -645,16 +643,9 @@ int ControllerNode::run() {
     if (serve_pending() == 0) {
       // Nothing to answer: wait for the next joint state, keeping ownership alive and settled.
       if (!joint_states_->wait(kLivelinessInterval)) {
-        if (resend_armed_ && lockstep_ && last_sequence_ == resend_sequence_) {
-          // The plant still waits for the hand-over step: the answer may have reached its reader
-          // before the raised strength did, and been dropped as a weaker writer's. Again.
-          if (commands_->write(loop_->command())) ++resent_;
-        } else {
-          announce();
-        }
+        announce();
       }
     }
-    if (resend_armed_ && last_sequence_ != resend_sequence_) resend_armed_ = false;
   }
   update_status();
   node_.publish_status(true);

@@ -243,9 +243,7 @@ class ControllerNode {
   bool last_standby_ = false;
   std::size_t next_swap_ = 0;       // index into options_.swaps
   bool withhold_answer_ = false;    // this answer is the loser's at a scheduled swap
-  std::uint64_t withheld_ = 0, resent_ = 0;
-  bool resend_armed_ = false;       // lockstep: re-send the hand-over answer while the plant waits
-  std::uint64_t resend_sequence_ = 0;
+  std::uint64_t withheld_ = 0;
   std::size_t next_delay_ = 0;      // index into options_.answer_delays
   std::uint64_t delayed_ = 0;
   bool reported_standby_ = false, reported_owner_state_ = false;

@@ -9,14 +9,17 @@
 // Per step k the plant publishes JointState k and PlantTruth k (the state at t_k = k·period and
 // what was applied over the step k−1 → k), obtains the command that answers k, applies it through
 // PlantSimulator::apply_command (validated, saturated, held) and steps to k+1.
-//   lockstep: waits for the first answer == k (older answers are discarded) up to --step-timeout;
-//             without one it holds the previous command and counts it late. No wait when no
-//             command writer is matched; at most one liveliness lease when every matched writer
-//             has lost its liveliness after one had been alive (a dead controller must not cost
-//             a full timeout per step, but a standby needs a step to be seen alive).
+// Whose answer: the CommandArbiter's (command_arbiter.hpp), fed every command on the wire.
+//   lockstep: waits until the owner has answered k (older answers are discarded) up to
+//             --step-timeout; then a standby's answer to k stands in (a failover step), or the
+//             previous command is held and counted late. No wait when no command writer is
+//             matched; at most one liveliness lease when every matched writer has lost its
+//             liveliness after one had been alive (a dead controller must not cost a full timeout
+//             per step, but a standby needs a step to be seen alive).
 //   realtime: steps on CLOCK_MONOTONIC ticks (clock_nanosleep, TIMER_ABSTIME) at the robot's
-//             period and applies the newest answer to the last published state present at the
-//             tick; none → held and counted late. Overruns and wake-up jitter are measured.
+//             period and applies the owner's answer to the last published state present at the
+//             tick; none → held and counted late, and from --failover-after missing answers in a
+//             row a standby's answer stands in. Overruns and wake-up jitter are measured.
 // In safe stop the plant ignores commands and does not wait for them.
 
 #include "command_arbiter.hpp"
