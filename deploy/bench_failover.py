@@ -8,8 +8,8 @@ time, per vendor pairing, over repeated kills.
 Each repetition is a real HIL run (hil-launch run, SPIDER4 at 2.5 kHz, real time): PID FF owns the
 plant at strength 20 with PID as hot standby at 10, each in its own process; after the first
 progress line (about 1 s in) and a random 0-0.5 s the owner gets SIGKILL (`kill`), or SIGSTOP and
-0.3 s later SIGCONT (`stop`). The plant applies the standby's answer once the owner has missed
-plant.failover_after_missing answers in a row (default 2) and hands it the plant when the owner's
+0.3 s later SIGCONT (`stop`). The plant applies the standby's answer once the owner has been
+silent for plant.failover_after_missing periods (default 2) and hands it the plant when the owner's
 lease (50 ms) runs out (plant/src/command_arbiter.hpp). A run whose plant braked before the owner
 failed (a loaded machine) shows no takeover: counted in the last column, not in the figures.
 Reported per pairing and signal, as median and worst over the repetitions: the command periods

@@ -30,6 +30,7 @@ bool CommandArbiter::offer(const wire::TorqueCommand& command, std::int64_t arri
   Slot& s = slot_for(command.controller_id);
   s.latest = command;  // copy-assignment reuses the slot's capacity: no allocation once warm
   s.heard_ns = arrival_ns;
+  s.heard_step = step;
   if (command.answers_sequence == wire::kAnswersNothing) return true;
   // Answers arrive in order per writer; an older one never replaces a newer one.
   if (!s.has_answer || command.answers_sequence >= s.answer.answers_sequence) {
@@ -81,8 +82,11 @@ Decision CommandArbiter::decide(std::uint64_t k, std::int64_t now, bool allow_fa
     return d;
   }
   ++missing_run_;
-  const bool fail_over =
-      allow_failover_now || (config_.failover_after_missing > 0 && missing_run_ >= config_.failover_after_missing);
+  // Silent: nothing at all from the owner in the last failover_after_missing periods (a late
+  // answer to an earlier step counts as a sign of life).
+  const bool silent = config_.failover_after_missing > 0 && missing_run_ >= config_.failover_after_missing &&
+                      k >= owner->heard_step + static_cast<std::uint64_t>(config_.failover_after_missing);
+  const bool fail_over = allow_failover_now || silent;
   if (!fail_over) return d;
   const Slot* standby = strongest(now, owner, k);
   if (standby == nullptr) return d;

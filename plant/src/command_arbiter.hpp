@@ -10,11 +10,15 @@
 //     strength changes (a swap), a controller goes quiet for a lease (retired, killed, stopped)
 //     or a stronger one appears, never because an answer was late.
 //   - The owner's answer to the step is applied when it is there.
-//   - A missing answer of the owner is held and counted. From the failover_after_missing-th
-//     consecutive missing answer on, the strongest other live controller's answer to the same
-//     step is applied instead (a failover step): with the default 2 the standby is applied one
-//     period after the first missing answer, where exclusive ownership waited for the lease
-//     (50 ms, 125 periods of SPIDER4). The owner takes the plant back with its next answer.
+//   - A missing answer of the owner is held and counted. Once the owner has been silent (not one
+//     sample, not even a late answer) for failover_after_missing periods, the strongest other
+//     live controller's answer to the same step is applied instead (a failover step): with the
+//     default 2 the standby is applied one period after the first missing answer of a dead or
+//     stopped owner, where exclusive ownership waited for the lease (50 ms, 125 periods of
+//     SPIDER4). An owner whose answers still come, only late, is held, not replaced: measured
+//     with PID FF owning and PID standing by on a VM where 36-83 % of the answers came late,
+//     standing in for a late owner ended in 2 safe stops in 3 runs, holding in none of 3 (the
+//     two laws' commands alternating). The owner takes the plant back with its next answer.
 
 #include "hil/dds/wire.hpp"
 
@@ -68,6 +72,7 @@ class CommandArbiter {
     wire::TorqueCommand answer;  // the newest answer to a step
     bool has_answer = false;
     std::int64_t heard_ns = 0;
+    std::uint64_t heard_step = 0;  // the plant's step when it was last heard from
     std::int64_t answer_arrival_ns = 0;
     std::int64_t answer_source_ns = 0;
   };

@@ -142,7 +142,7 @@ void add_plant_options(CLI::App& app, PlantOptions& o) {
                  "lockstep: before step 0, wait (at most the step timeout) until this controller's commands reach "
                  "the plant (the strongest one: ownership has then settled)");
   app.add_option("--failover-after", o.failover_after_missing,
-                 "apply a hot standby's answer from this many consecutive missing answers of the owner on (0: never; "
+                 "apply a hot standby's answer once the owner has sent nothing for this many periods (0: never; "
                  "hold the owner's last command until its liveliness lease runs out)")
       ->check(CLI::Range(0, 1'000'000))
       ->capture_default_str();

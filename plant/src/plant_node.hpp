@@ -18,8 +18,9 @@
 //             per step, but a standby needs a step to be seen alive).
 //   realtime: steps on CLOCK_MONOTONIC ticks (clock_nanosleep, TIMER_ABSTIME) at the robot's
 //             period and applies the owner's answer to the last published state present at the
-//             tick; none → held and counted late, and from --failover-after missing answers in a
-//             row a standby's answer stands in. Overruns and wake-up jitter are measured.
+//             tick; none → held and counted late, and once the owner has been silent for
+//             --failover-after periods a standby's answer stands in. Overruns and wake-up jitter
+//             are measured.
 // In safe stop the plant ignores commands and does not wait for them.
 
 #include "command_arbiter.hpp"

@@ -68,6 +68,19 @@ TEST_F(Arbiter, OneLateAnswerIsHeldTheSecondIsTheStandbysAndTheOwnerTakesBack) {
   EXPECT_EQ(step(9, false).pick, Pick::none) << "the count of missing answers starts again";
 }
 
+TEST_F(Arbiter, AnOwnerWhoseAnswersComeLateIsHeldNotReplaced) {
+  ASSERT_EQ(step(0, true).pick, Pick::owner);
+  // From step 1 on the owner's answer to each step arrives a period late (answering k − 1 while
+  // the plant decides k): alive, so the plant holds; the standby never stands in.
+  for (std::uint64_t k = 1; k < 50; ++k) {
+    arbiter.offer(answer("owner", 20, k - 1, 1.0), now, now, k);
+    arbiter.offer(answer("standby", 10, k, 2.0), now, now, k);
+    now += kPeriod;
+    ASSERT_EQ(arbiter.decide(k, now).pick, Pick::none) << "step " << k;
+  }
+  EXPECT_EQ(arbiter.failover_steps(), 0U);
+}
+
 TEST_F(Arbiter, ASilentOwnerLosesThePlantAfterTheLease) {
   for (std::uint64_t k = 0; k < 5; ++k) ASSERT_EQ(step(k, true).pick, Pick::owner);
   std::uint64_t k = 5;

@@ -104,7 +104,7 @@ struct Scenario {
   std::optional<double> encoder_noise_counts;  // standard deviation, in encoder counts
   std::optional<bool> friction;                // false: friction off
   std::optional<int> watchdog_periods;         // silent periods before the plant's safe stop
-  std::optional<int> failover_after_missing;   // the owner's missing answers before a standby's stands in
+  std::optional<int> failover_after_missing;   // periods of the owner's silence before a standby's answer stands in
   MillingSpec milling;
   VerdictSpec verdict;
   SchedulingSpec realtime_scheduling;
