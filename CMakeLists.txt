@@ -33,6 +33,12 @@ enable_testing()
 # Install layout of `cmake --install` (the package config for find_package(hil) is in dds/).
 include(GNUInstallDirs)
 
+# The wire types alone (dds/include/hil/dds/wire.hpp, header-only): what the transport-free cores
+# (plant loop, run recorder, batch runner) exchange, with or without a DDS vendor.
+add_library(hil_wire INTERFACE)
+target_include_directories(hil_wire INTERFACE ${CMAKE_SOURCE_DIR}/dds/include)
+target_link_libraries(hil_wire INTERFACE Eigen3::Eigen)
+
 if(HIL_WITH_DDS)
   add_subdirectory(idl)
   add_subdirectory(deploy)

@@ -6,7 +6,7 @@ file(GLOB HIL_PLANNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/
 list(FILTER HIL_PLANNER_SOURCES EXCLUDE REGEX "/planner_(main|node)\\.cpp$")
 add_library(hil_planner ${HIL_PLANNER_SOURCES})
 target_include_directories(hil_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_planner PUBLIC hil_robots Eigen3::Eigen spdlog::spdlog)
+target_link_libraries(hil_planner PUBLIC hil_robots hil_wire Eigen3::Eigen spdlog::spdlog)
 target_compile_options(hil_planner PRIVATE ${HIL_WARNINGS})
 # Shipped sample programs (planner/programs/*.gcode).
 target_compile_definitions(hil_planner PUBLIC HIL_PLANNER_PROGRAMS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/programs")

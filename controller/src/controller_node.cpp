@@ -33,42 +33,6 @@ double microseconds_between(Clock::time_point a, Clock::time_point b) {
 
 }  // namespace
 
-ScheduledSwap parse_scheduled_swap(const std::string& text) {
-  const auto first = text.find(':');
-  const auto last = text.rfind(':');
-  const std::string expected = "expected T:NAME:STRENGTH, e.g. 0.5:ctl-b:30";
-  if (first == std::string::npos || first == last) {
-    throw std::invalid_argument("--swap-at '" + text + "': " + expected);
-  }
-  ScheduledSwap s;
-  s.to = text.substr(first + 1, last - first - 1);
-  const std::string at = text.substr(0, first), strength = text.substr(last + 1);
-  std::size_t used = 0;
-  try {
-    s.at_s = std::stod(at, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != at.size() || at.empty() || !std::isfinite(s.at_s) || s.at_s <= 0.0) {
-    throw std::invalid_argument("--swap-at '" + text + "': time '" + at + "' is not a positive number of seconds");
-  }
-  if (s.to.empty() || s.to.size() > wire::kNameLength) {
-    throw std::invalid_argument("--swap-at '" + text + "': the controller name must have 1 to " +
-                                std::to_string(wire::kNameLength) + " characters");
-  }
-  long long v = -1;
-  try {
-    v = std::stoll(strength, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != strength.size() || strength.empty() || v < 0 || v > std::numeric_limits<std::int32_t>::max()) {
-    throw std::invalid_argument("--swap-at '" + text + "': strength '" + strength + "' is not an integer in 0.." +
-                                std::to_string(std::numeric_limits<std::int32_t>::max()));
-  }
-  s.strength = static_cast<int>(v);
-  return s;
-}
 
 AnswerDelay parse_answer_delay(const std::string& text) {
   const std::string expected = "expected K:MICROSECONDS, e.g. 500:1200";
@@ -175,125 +139,6 @@ void add_controller_options(CLI::App& app, ControllerOptions& o) {
                "is reported and the controller carries on without it");
 }
 
-void to_reference(const wire::TrajectorySample& s, Reference& out) noexcept {
-  out.q = s.q;
-  out.qd = s.qd;
-  out.qdd = s.qdd;
-  out.x = s.pose;
-  out.xd = s.pose_velocity;
-  out.xdd = s.pose_acceleration;
-}
-
-// ---------------------------------------------------------------------------------------------
-
-ReferenceBuffer::ReferenceBuffer(std::size_t capacity, int actuators, int pose) {
-  const std::size_t size = std::bit_ceil(std::max<std::size_t>(capacity, 1));
-  slots_.resize(size);
-  tags_.assign(size, kNone);
-  mask_ = size - 1;
-  for (Reference& r : slots_) {
-    for (ActuatorVector* v : {&r.q, &r.qd, &r.qdd}) v->setZero(actuators);
-    for (PoseVector* v : {&r.x, &r.xd, &r.xdd}) v->setZero(pose);
-  }
-}
-
-std::size_t ReferenceBuffer::insert(const wire::TrajectoryChunk& chunk) noexcept {
-  std::size_t stored = 0;
-  const std::size_t n = chunk.samples.size();
-  if (chunk.last && n > 0) {
-    end_ = chunk.first_sample + n;
-    to_reference(chunk.samples[n - 1], final_);
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint64_t k = chunk.first_sample + i;
-    if (k < floor_) {
-      ++dropped_old_;
-      continue;
-    }
-    if (k - floor_ >= slots_.size()) {
-      if (anchored_) {
-        ++overflowed_;
-        continue;
-      }
-      drop_before(k - slots_.size() + 1);  // a late joiner's history: keep the newest
-    }
-    const std::size_t slot = static_cast<std::size_t>(k & mask_);
-    to_reference(chunk.samples[i], slots_[slot]);
-    tags_[slot] = k;
-    ++stored;
-  }
-  received_ += n;
-  return stored;
-}
-
-const Reference* ReferenceBuffer::find(std::uint64_t k) const noexcept {
-  if (end_ != kNone && k + 1 >= end_) return &final_;
-  const std::size_t slot = static_cast<std::size_t>(k & mask_);
-  return tags_[slot] == k && k >= floor_ ? &slots_[slot] : nullptr;
-}
-
-void ReferenceBuffer::advance_to(std::uint64_t k) noexcept {
-  anchored_ = true;
-  drop_before(k);
-}
-
-void ReferenceBuffer::drop_before(std::uint64_t k) noexcept {
-  if (k <= floor_) return;
-  // Invalidate the slots passed over (at most the whole ring once).
-  const std::uint64_t count = std::min<std::uint64_t>(k - floor_, slots_.size());
-  for (std::uint64_t j = 0; j < count; ++j) {
-    const std::size_t slot = static_cast<std::size_t>((floor_ + j) & mask_);
-    if (tags_[slot] != kNone && tags_[slot] < k) tags_[slot] = kNone;
-  }
-  floor_ = k;
-}
-
-std::size_t ReferenceBuffer::held() const noexcept {
-  return static_cast<std::size_t>(std::count_if(tags_.begin(), tags_.end(), [this](std::uint64_t t) {
-    return t != kNone && t >= floor_;
-  }));
-}
-
-// ---------------------------------------------------------------------------------------------
-
-ControlLoop::ControlLoop(const ControlLaw& law, const std::string& controller_id, std::uint32_t strength)
-    : law_(law), state_(law.make_state()) {
-  command_.controller_id = controller_id;
-  command_.law = std::string(law.name());
-  command_.strength = strength;
-  const int n = law.robot_info().actuators;
-  command_.forces.setZero(n);
-  command_.diagnostics.setZero(0);
-  measurement_.q.setZero(n);
-}
-
-bool ControlLoop::answer(const wire::JointState& js, const Reference& reference) noexcept {
-  const Clock::time_point start = Clock::now();
-  const Eigen::Index n = law_.robot_info().actuators;
-  if (js.positions.size() != n || reference.q.size() != n) return false;
-  // Hot standby when the plant applied another controller's command over the last step.
-  const bool standby = !js.applied_owner.empty() && js.applied_owner != command_.controller_id &&
-                       js.applied_command.size() == n;
-  // A non-finite reading would stay in the law's integrators and filters for the rest of the
-  // run: refused before it reaches them (counted by the node, the plant holds and counts).
-  if (!js.positions.allFinite() || !std::isfinite(js.sim_time) || (standby && !js.applied_command.allFinite())) {
-    return false;
-  }
-  standby_ = standby;
-  measurement_.time_s = js.sim_time;
-  measurement_.q = js.positions;
-  const Command c = standby_ ? law_.track(*state_, measurement_, reference, js.applied_command)
-                             : law_.step(*state_, measurement_, reference);
-  saturated_ = c.saturated_actuators > 0;
-  command_.answers_sequence = js.sequence_number;
-  command_.forces = c.force;
-  law_.diagnostics(*state_, diagnostics_);
-  command_.diagnostics = diagnostics_;
-  command_.compute_time_us = microseconds_between(start, Clock::now());
-  return true;
-}
-
-// ---------------------------------------------------------------------------------------------
 
 namespace {
 
@@ -316,7 +161,8 @@ ControllerNode::ControllerNode(const dds::NodeOptions& node_options, const Contr
       loop_(std::make_unique<ControlLoop>(*law_, node_options.name, static_cast<std::uint32_t>(options.strength))),
       timing_(dds::loop_timing(options.timing, nominal_->info().period_s, options.step_timeout_s)),
       lockstep_(options.timing == "lockstep"),
-      references_(ring_capacity(), nominal_->info().actuators, nominal_->info().dof) {
+      references_(ring_capacity(), nominal_->info().actuators, nominal_->info().dof),
+      swap_schedule_(options.swaps, node_options.name, nominal_->info().period_s) {
   node_.status().state = wire::NodeState::starting;
   node_.status().message = "law " + options.law + " (" +
                            (options.gains.empty() ? default_gains_file(options.robot, options.law) : options.gains) +
@@ -433,22 +279,7 @@ bool ControllerNode::take_and_answer() noexcept {
 }
 
 void ControllerNode::apply_swap_schedule(double sim_time) noexcept {
-  withhold_answer_ = false;
-  const double half_step = 0.5 * nominal_->info().period_s;
-  const auto& swaps = options_.swaps;
-  auto raise_to = [&](int strength) {
-    if (loop_->command().strength == static_cast<std::uint32_t>(strength)) return;
-    loop_->set_strength(static_cast<std::uint32_t>(strength));
-  };
-  // Hand-overs due at this step: only their controller answers it.
-  while (next_swap_ < swaps.size() && sim_time + half_step >= swaps[next_swap_].at_s) {
-    const ScheduledSwap& s = swaps[next_swap_++];
-    if (s.to == node_.name()) {
-      raise_to(s.strength);
-    } else {
-      withhold_answer_ = true;
-    }
-  }
+  withhold_answer_ = swap_schedule_.before_answer(sim_time, *loop_);
 }
 
 void ControllerNode::publish_answer() noexcept {

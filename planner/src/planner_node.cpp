@@ -4,6 +4,7 @@
 #include "hil/planner/gcode.hpp"
 #include "hil/planner/plan.hpp"
 #include "hil/planner/trajectory_stream.hpp"
+#include "hil/planner/wire_chunk.hpp"
 #include "hil/robots/robot.hpp"
 
 #include <Eigen/Geometry>
@@ -82,28 +83,6 @@ hil::dds::QosProfile joint_state_follower_qos(double period_s) {
   q.liveliness = hil::dds::Liveliness::automatic;
   q.lease.reset();
   return q;
-}
-
-void to_wire(const TrajectoryChunk& core, std::uint32_t index, const std::string& plan_id,
-             wire::TrajectoryChunk& out) {
-  out.index = index;
-  out.start_time = core.start_time;
-  out.step = core.step;
-  out.first_sample = core.first_index;
-  out.last = core.last;
-  out.plan_id = plan_id;
-  out.samples.resize(core.samples.size());
-  for (std::size_t i = 0; i < core.samples.size(); ++i) {
-    const TrajectorySample& s = core.samples[i];
-    wire::TrajectorySample& w = out.samples[i];
-    w.q = s.q;
-    w.qd = s.qd;
-    w.qdd = s.qdd;
-    w.pose = s.x;
-    w.pose_velocity = s.xd;
-    w.pose_acceleration = s.xdd;
-    w.gcode_line = static_cast<std::uint32_t>(std::max(s.line, 0));
-  }
 }
 
 // Publishes FAILED (and logs) until the linger ends, a shutdown arrives or a signal stops us.

@@ -47,52 +47,6 @@ void sleep_until_ns(std::int64_t t_ns) noexcept {
 
 // Rate limiting: true when this occurrence may be logged; `suppressed` then holds how many
 // occurrences were not logged since the previous one.
-bool may_log(std::int64_t& last_ns, std::uint64_t& suppressed, std::uint64_t& report_suppressed) noexcept {
-  const std::int64_t now = now_ns();
-  if (last_ns != 0 && now - last_ns < kLogIntervalNs) {
-    ++suppressed;
-    return false;
-  }
-  report_suppressed = suppressed;
-  suppressed = 0;
-  last_ns = now;
-  return true;
-}
-
-// The config validator names its fields; the user typed options.
-std::string with_option_names(std::string message) {
-  static constexpr std::pair<const char*, const char*> kFields[] = {
-      {"mismatch.mass_scale", "--mass-scale"},
-      {"mismatch.inertia_scale", "--inertia-scale"},
-      {"mismatch.geometry_offset_m", "--geometry-offset"},
-      {"encoder.noise_counts", "--encoder-noise"},
-      {"watchdog_periods", "--watchdog-periods"},
-      {"start_pose", "--start-pose"},
-      {"robot", "--robot"},
-  };
-  for (const auto& [field, option] : kFields) {
-    if (message.find(std::string("'") + field + "'") != std::string::npos) return std::string(option) + ": " + message;
-  }
-  return message;
-}
-
-PlantSimulator build_simulator(const PlantOptions& options) {
-  const PlantConfig config = make_plant_config(options);
-  try {
-    return PlantSimulator(config);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(with_option_names(e.what()));
-  }
-}
-
-PlantState build_initial_state(const PlantSimulator& sim) {
-  try {
-    return sim.initial_state();
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("--start-pose: ") + e.what());
-  }
-}
-
 std::string pose_text(const hil::robots::RobotInfo& info, const hil::robots::PoseVector& x) {
   std::string s;
   for (int i = 0; i < info.dof; ++i) {
@@ -123,6 +77,17 @@ CLI::Validator non_negative() {
         return std::string();
       },
       "NONNEGATIVE");
+}
+
+// The loop topics' timing (deadline, lease) of the robot's period.
+dds::LoopTiming lease_timing(const PlantOptions& o) {
+  double period_s = 0.0;
+  try {
+    period_s = hil::robots::make_robot(o.robot)->info().period_s;
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(std::string("--robot '") + o.robot + "': " + e.what());
+  }
+  return dds::loop_timing(o.timing, period_s, o.step_timeout_s);
 }
 
 }  // namespace
@@ -171,93 +136,29 @@ void add_plant_options(CLI::App& app, PlantOptions& o) {
       ->capture_default_str();
 }
 
-PlantConfig make_plant_config(const PlantOptions& o) {
-  std::unique_ptr<hil::robots::Robot> nominal;
-  try {
-    nominal = hil::robots::make_robot(o.robot);
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(std::string("--robot '") + o.robot + "': " + e.what());
+std::vector<std::string> plant_arguments(const PlantOptions& o) {
+  // 17 significant digits: the value parses back bit for bit.
+  const auto exact = [](double v) { return fmt::format("{:.17g}", v); };
+  std::vector<std::string> a{"--robot",         o.robot,
+                             "--timing",        o.timing,
+                             "--seed",          std::to_string(o.seed),
+                             "--step-timeout",  exact(o.step_timeout_s),
+                             "--mass-scale",    exact(o.mass_scale),
+                             "--inertia-scale", exact(o.inertia_scale),
+                             "--geometry-offset", exact(o.geometry_offset_m),
+                             "--encoder-noise", exact(o.encoder_noise_counts),
+                             "--failover-after", std::to_string(o.failover_after_missing)};
+  if (o.no_friction) a.emplace_back("--no-friction");
+  if (o.watchdog_periods > 0) a.insert(a.end(), {"--watchdog-periods", std::to_string(o.watchdog_periods)});
+  if (o.wait_wrench_horizon) a.emplace_back("--wait-wrench-horizon");
+  if (!o.first_owner.empty()) a.insert(a.end(), {"--first-owner", o.first_owner});
+  if (o.rt_priority > 0) a.insert(a.end(), {"--rt-priority", std::to_string(o.rt_priority)});
+  if (!o.start_pose.empty()) {
+    std::string pose;
+    for (const double v : o.start_pose) pose += (pose.empty() ? "" : ",") + exact(v);
+    a.insert(a.end(), {"--start-pose", pose});
   }
-  const auto& info = nominal->info();
-  PlantConfig c = default_plant_config(info);
-  c.robot = o.robot;
-  c.mismatch.mass_scale = o.mass_scale;
-  c.mismatch.inertia_scale = o.inertia_scale;
-  c.mismatch.geometry_offset_m = o.geometry_offset_m;
-  c.mismatch.seed = static_cast<unsigned long>(o.seed);
-  c.friction.enabled = !o.no_friction;
-  c.encoder.noise_counts.assign(static_cast<std::size_t>(info.actuators), o.encoder_noise_counts);
-  c.encoder.seed = o.seed;
-  c.watchdog_periods =
-      o.watchdog_periods > 0 ? o.watchdog_periods : default_watchdog_periods(info.period_s, o.timing == "realtime");
-  if (!o.start_pose.empty() && static_cast<int>(o.start_pose.size()) != info.dof) {
-    std::string names;
-    for (const auto& n : info.pose_names) names += (names.empty() ? "" : ",") + n;
-    throw std::invalid_argument("--start-pose: " + std::to_string(o.start_pose.size()) + " values given, " +
-                                info.name + " expects " + std::to_string(info.dof) + " (" + names + ")");
-  }
-  c.start_pose = o.start_pose;
-  return c;
-}
-
-// ---------------------------------------------------------------- wrench schedule
-
-WrenchSchedule::WrenchSchedule() : horizon_(-std::numeric_limits<double>::infinity()) { segments_.reserve(4096); }
-
-bool WrenchSchedule::add(std::uint64_t id, double apply_time, double duration, const Wrench& wrench,
-                         std::string_view source, double now_s) {
-  if (!wrench.allFinite() || !std::isfinite(apply_time) || !std::isfinite(duration) || duration < 0.0) return false;
-  Segment s;
-  s.id = id;
-  s.start = apply_time < 0.0 ? now_s : apply_time;
-  s.duration = duration;
-  s.wrench = wrench;
-  const std::size_t n = std::min(source.size(), kSourceLength);
-  std::memcpy(s.source.data(), source.data(), n);
-  s.source[n] = '\0';
-  for (auto& existing : segments_) {
-    if (existing.id == id) {
-      existing = s;
-      return true;
-    }
-  }
-  segments_.push_back(s);
-  return true;
-}
-
-void WrenchSchedule::extend_horizon(double horizon_s) {
-  if (!std::isnan(horizon_s)) horizon_ = std::max(horizon_, horizon_s);
-}
-
-bool WrenchSchedule::active(const Segment& s, double t) const noexcept {
-  if (s.start > t + kTimeTolerance) return false;
-  if (s.duration > 0.0) return t + kTimeTolerance < s.start + s.duration;
-  // Until replaced: by a later-starting (or, at the same start, later-received) duration-0
-  // segment of the same source that has begun by t.
-  for (const auto& other : segments_) {
-    if (&other == &s || other.duration > 0.0 || other.start > t + kTimeTolerance) continue;
-    if (std::strcmp(other.source.data(), s.source.data()) != 0) continue;
-    if (other.start > s.start || (other.start == s.start && other.id > s.id)) return false;
-  }
-  return true;
-}
-
-Wrench WrenchSchedule::at(double t) const noexcept {
-  Wrench sum = Wrench::Zero();
-  for (const auto& s : segments_) {
-    if (active(s, t)) sum += s.wrench;
-  }
-  return sum;
-}
-
-void WrenchSchedule::prune(double t) {
-  // A timed segment that has ended, or a duration-0 one already replaced, stays inactive for
-  // every later time (replacements only accumulate as t grows).
-  std::erase_if(segments_, [&](const Segment& s) {
-    if (s.start > t + kTimeTolerance) return false;
-    if (s.duration > 0.0) return !(t + kTimeTolerance < s.start + s.duration);
-    return !active(s, t);
-  });
+  return a;
 }
 
 JitterSummary summarize_jitter(std::vector<double> v) {
@@ -280,13 +181,10 @@ JitterSummary summarize_jitter(std::vector<double> v) {
 
 PlantNode::PlantNode(const PlantOptions& options, const dds::NodeOptions& node_options)
     : options_(options),
-      sim_(build_simulator(options)),
-      state_(build_initial_state(sim_)),
-      timing_(dds::loop_timing(options.timing, sim_.period_s(), options.step_timeout_s)),
+      timing_(lease_timing(options)),
+      loop_(options, static_cast<std::int64_t>(timing_.liveliness_lease.count())),
       lockstep_(options.timing == "lockstep"),
-      node_(node_options, wire::NodeRole::plant),
-      arbiter_(ArbiterConfig{static_cast<std::int64_t>(timing_.liveliness_lease.count()),
-                             options.failover_after_missing}) {
+      node_(node_options, wire::NodeRole::plant) {
   auto& p = node_.participant();
   joint_writer_ = p.create_writer(dds::topics::joint_state, dds::profiles::joint_state(timing_));
   truth_writer_ = p.create_writer(dds::topics::plant_truth, dds::profiles::plant_truth());
@@ -312,16 +210,15 @@ PlantNode::PlantNode(const PlantOptions& options, const dds::NodeOptions& node_o
     std::lock_guard lock(wrench_mutex_);
     wrench_reader_ready_.store(wrench_reader_.get());
   }
-  const auto& info = sim_.info();
-  joint_msg_.positions.setZero(info.actuators);
-  command_forces_.setZero(info.actuators);
+  const auto& sim = loop_.sim();
+  const auto& info = sim.info();
   spdlog::info("plant {}: {} timing, period {} ms, {} RK4 sub-steps, step timeout {} s, watchdog {} periods{}{}",
-               info.name, options_.timing, sim_.period_s() * 1e3, sim_.substeps(), options_.step_timeout_s,
-               sim_.config().watchdog_periods, options_.no_friction ? ", no friction" : "",
+               info.name, options_.timing, sim.period_s() * 1e3, sim.substeps(), options_.step_timeout_s,
+               sim.config().watchdog_periods, options_.no_friction ? ", no friction" : "",
                options_.wait_wrench_horizon ? ", waits for the wrench horizon" : "");
   spdlog::info("plant {}: mismatch mass ×{} inertia ×{} geometry σ {} m (seed {}), encoder noise {} counts; start at {}",
                info.name, options_.mass_scale, options_.inertia_scale, options_.geometry_offset_m, options_.seed,
-               options_.encoder_noise_counts, pose_text(info, state_.pose));
+               options_.encoder_noise_counts, pose_text(info, loop_.state().pose));
   if (!lockstep_ && options_.wait_wrench_horizon) {
     spdlog::warn("--wait-wrench-horizon has no effect in realtime timing (the wall clock does not wait)");
   }
@@ -346,15 +243,10 @@ void PlantNode::on_wrench_data() {
   bool any = false;
   while (reader->take(w)) {
     any = true;
-    if (w.source == "horizon") {
-      wrenches_.extend_horizon(w.apply_time);
-      continue;
-    }
-    Wrench v;
-    v << w.force[0], w.force[1], w.force[2], w.torque[0], w.torque[1], w.torque[2];
-    if (!wrenches_.add(w.id, w.apply_time, w.duration, v, w.source, now_sim_s_.load(std::memory_order_relaxed))) {
+    const bool horizon = w.source == "horizon";
+    if (!loop_.wrenches().add(w, now_sim_s_.load(std::memory_order_relaxed))) {
       spdlog::warn("contact wrench {} from '{}' refused: non-finite values or negative duration", w.id, w.source);
-    } else {
+    } else if (!horizon) {
       spdlog::debug("contact wrench {} from '{}': t {} s for {} s", w.id, w.source, w.apply_time, w.duration);
     }
   }
@@ -364,7 +256,7 @@ void PlantNode::on_wrench_data() {
 int PlantNode::run() {
   auto& status = node_.status();
   status.state = wire::NodeState::ready;
-  status.message = "ready: " + sim_.info().name + ", " + options_.timing;
+  status.message = "ready: " + loop_.sim().info().name + ", " + options_.timing;
   update_status(true);
   on_wrench_data();
   try {
@@ -377,10 +269,10 @@ int PlantNode::run() {
               spdlog::warn("RUN_START ignored: this plant already ran (one run per process)");
               break;
             }
-            const double steps = std::round(rc.value / sim_.period_s());
+            const double steps = std::round(rc.value / loop_.sim().period_s());
             if (!std::isfinite(rc.value) || rc.value <= 0.0 || steps < 1.0 || steps > 1e12) {
               spdlog::warn("RUN_START ignored: value {} is not a run duration (s, at least one period of {} s)",
-                           rc.value, sim_.period_s());
+                           rc.value, loop_.sim().period_s());
               break;
             }
             run_steps(static_cast<std::uint64_t>(steps));
@@ -391,7 +283,7 @@ int PlantNode::run() {
             spdlog::info("RUN_SHUTDOWN: exiting");
             return 0;
           case wire::RunCommandKind::rearm:
-            if (sim_.rearm(state_)) {
+            if (loop_.rearm()) {
               spdlog::info("re-armed after the run");
               status.state = ran_ ? wire::NodeState::done : wire::NodeState::ready;
             }
@@ -425,12 +317,12 @@ void PlantNode::run_steps(std::uint64_t steps) {
   offered_deadline_base_ = joint_writer_->status().offered_deadline_missed;
   requested_deadline_base_ = command_reader_->status().requested_deadline_missed;
   auto& status = node_.status();
-  status.state = state_.safe_stop() ? wire::NodeState::safe_stop : wire::NodeState::running;
-  status.message = fmt::format("running: {} steps of {} us, {}", steps, sim_.period_s() * 1e6, options_.timing);
-  spdlog::info("RUN_START: {} steps ({} s simulated), {}", steps, static_cast<double>(steps) * sim_.period_s(),
+  status.state = loop_.safe_stop() ? wire::NodeState::safe_stop : wire::NodeState::running;
+  status.message = fmt::format("running: {} steps of {} us, {}", steps, loop_.sim().period_s() * 1e6, options_.timing);
+  spdlog::info("RUN_START: {} steps ({} s simulated), {}", steps, static_cast<double>(steps) * loop_.sim().period_s(),
                options_.timing);
   update_status(true);
-  arbiter_.reset_run();
+  loop_.reset_run();
   if (lockstep_) {
     run_lockstep(steps);
   } else {
@@ -448,18 +340,18 @@ PlantNode::Control PlantNode::service_control() {
   while (node_.next_command(rc)) {
     switch (rc.command) {
       case wire::RunCommandKind::stop:
-        spdlog::info("RUN_STOP at t = {:.4f} s: stepping ends", sim_time(steps_done_));
+        spdlog::info("RUN_STOP at t = {:.4f} s: stepping ends", loop_.sim_time(loop_.steps_done()));
         return Control::stop_stepping;
       case wire::RunCommandKind::shutdown:
-        spdlog::info("RUN_SHUTDOWN at t = {:.4f} s", sim_time(steps_done_));
+        spdlog::info("RUN_SHUTDOWN at t = {:.4f} s", loop_.sim_time(loop_.steps_done()));
         shutdown_requested_ = true;
         return Control::shutdown;
       case wire::RunCommandKind::rearm:
-        if (sim_.rearm(state_)) {
+        if (loop_.rearm()) {
           spdlog::info("RUN_REARM at t = {:.4f} s: safe stop cleared, holding until the next command",
-                       sim_time(steps_done_));
+                       loop_.sim_time(loop_.steps_done()));
           node_.status().state = wire::NodeState::running;
-          node_.status().message = fmt::format("running: re-armed at t = {:.4f} s", sim_time(steps_done_));
+          node_.status().message = fmt::format("running: re-armed at t = {:.4f} s", loop_.sim_time(loop_.steps_done()));
           update_status(true);
         } else {
           spdlog::info("RUN_REARM ignored: not in safe stop");
@@ -476,20 +368,20 @@ PlantNode::Control PlantNode::service_control() {
 }
 
 bool PlantNode::prepare_wrench(std::uint64_t k, Control& control) {
-  const double t = sim_time(k);
+  const double t = loop_.sim_time(k);
   on_wrench_data();
   std::unique_lock lock(wrench_mutex_);
   if (lockstep_ && options_.wait_wrench_horizon) {
     const std::int64_t since = now_ns();
     bool told = false;
-    while (!wrenches_.complete_at(t)) {
+    while (!loop_.wrenches().complete_at(t)) {
       lock.unlock();
       control = service_control();
       if (control != Control::proceed) return false;
       update_status();
       if (!told && now_ns() - since > kNsPerS) {
         spdlog::info("waiting for the contact-wrench schedule to pass t = {:.4f} s (horizon {:.4f} s)", t,
-                     wrenches_.horizon());
+                     loop_.wrenches().horizon());
         told = true;
       }
       lock.lock();
@@ -499,10 +391,7 @@ bool PlantNode::prepare_wrench(std::uint64_t k, Control& control) {
       lock.lock();
     }
   }
-  const Wrench w = wrenches_.at(t);
-  wrenches_.prune(t);
-  lock.unlock();
-  sim_.set_wrench(state_, w);  // finite by construction of the schedule
+  loop_.set_wrench(k);
   return true;
 }
 
@@ -510,18 +399,8 @@ void PlantNode::publish_idle_state() {
   const std::int64_t now = now_ns();
   if (now - last_idle_state_ns_ < kIdleStateIntervalNs || joint_writer_->status().matched_readers == 0) return;
   last_idle_state_ns_ = now;
-  fill_joint_state(wire::kNoStep, 0.0, state_.safe_stop() ? wire::kFlagSafeStop : 0U);
-  joint_writer_->write(joint_msg_);
-}
-
-void PlantNode::fill_joint_state(std::uint64_t k, double t, std::uint32_t flags) {
-  joint_msg_.sequence_number = k;
-  joint_msg_.sim_time = t;
-  joint_msg_.positions = state_.encoder_position;
-  joint_msg_.applied_command = state_.applied_force;
-  joint_msg_.applied_answer = applied_answer_;
-  joint_msg_.applied_owner = applied_owner_;
-  joint_msg_.flags = flags;
+  loop_.fill_joint_state(wire::kNoStep, 0.0, loop_.safe_stop() ? wire::kFlagSafeStop : 0U);
+  joint_writer_->write(loop_.joint_state());
 }
 
 void PlantNode::take_commands(std::uint64_t step) {
@@ -529,7 +408,7 @@ void PlantNode::take_commands(std::uint64_t step) {
   while (command_reader_->take(command_msg_, &info)) {
     const std::int64_t now = now_ns();
     batch_newest_source_ns_ = std::max(batch_newest_source_ns_, info.source_timestamp_ns);
-    if (!arbiter_.offer(command_msg_, now, info.source_timestamp_ns, step)) ++stale_;
+    loop_.offer(command_msg_, now, info.source_timestamp_ns, step);
   }
 }
 
@@ -542,49 +421,19 @@ std::int64_t PlantNode::arrival_of(const Decision& d) const {
 }
 
 void PlantNode::publish_step(std::uint64_t k) {
-  const double t = sim_time(k);
-  std::uint32_t flags = 0;
-  if (state_.safe_stop()) flags |= wire::kFlagSafeStop;
-  if (state_.last_command_saturated) flags |= wire::kFlagSaturated;
-  if (state_.last_command_rejected) flags |= wire::kFlagCommandRejected;
-  if (last_step_held_) flags |= wire::kFlagCommandHeld;
-  if (last_step_failover_) flags |= wire::kFlagFailover;
-  if (lockstep_) flags |= wire::kFlagLockstep;
-
-  fill_joint_state(k, t, flags);
-
-  truth_msg_.sequence_number = k;
-  truth_msg_.sim_time = t;
-  truth_msg_.pose = state_.pose;
-  truth_msg_.pose_velocity = state_.velocity;
-  truth_msg_.pose_acceleration = state_.acceleration;
-  truth_msg_.joint_positions = state_.joint_position;
-  truth_msg_.encoder_positions = state_.encoder_position;
-  truth_msg_.joint_velocities = state_.joint_velocity;
-  truth_msg_.applied_command = state_.applied_force;
-  truth_msg_.contact_wrench = state_.wrench;
-  truth_msg_.command_latency_us = applied_latency_us_;
-  truth_msg_.applied_owner = applied_owner_;
-  truth_msg_.flags = flags;
-  // Braking applies no law's output: no law internals belong to the step.
-  if (state_.safe_stop()) {
-    truth_msg_.applied_diagnostics.resize(0);
-  } else {
-    truth_msg_.applied_diagnostics = applied_diagnostics_;
-  }
-
+  loop_.fill_records(k, lockstep_);
   // Truth first: the controller's answer to the joint state may not overtake the record of it.
   // KEEP_ALL reliable: a write refused because the supervisor's reader is full is lost, so in
   // lockstep the plant lets itself be flow-controlled and retries (nothing waits on the wall
   // clock); in realtime it counts the loss and goes on.
-  while (!truth_writer_->write(truth_msg_)) {
+  while (!truth_writer_->write(loop_.truth())) {
     ++write_failures_;
     if (!lockstep_ || dds::stop_requested()) break;
     if (write_failures_ == 1 || write_failures_ % 100 == 0) {
       spdlog::warn("plant truth {} not accepted by the middleware (a reader is not keeping up); retrying", k);
     }
   }
-  if (!joint_writer_->write(joint_msg_)) ++write_failures_;
+  if (!joint_writer_->write(loop_.joint_state())) ++write_failures_;
 }
 
 PlantNode::Answer PlantNode::wait_for_answer(std::uint64_t k, std::int64_t published_ns) {
@@ -594,7 +443,7 @@ PlantNode::Answer PlantNode::wait_for_answer(std::uint64_t k, std::int64_t publi
     take_commands(k);
     // Re-read each time: the owner can change while the plant waits (a stronger answer, a lease
     // run out), and then the new owner's answer to k decides.
-    if (arbiter_.owner_answered(k, now_ns())) {
+    if (loop_.owner_answered(k, now_ns())) {
       a.found = true;
       return a;
     }
@@ -626,102 +475,24 @@ PlantNode::Answer PlantNode::wait_for_answer(std::uint64_t k, std::int64_t publi
 }
 
 void PlantNode::apply(const Decision& decision, std::int64_t published_ns) {
-  const wire::TorqueCommand& command = *decision.command;
-  const bool failover = decision.pick == Pick::failover;
-  last_step_failover_ = false;
-  if (failover) ++late_;  // the owner's answer missed its step all the same
-  const CommandVerdict v = sim_.apply_command(state_, command.forces);
-  std::uint64_t earlier = 0;
-  switch (v.status) {
-    case CommandStatus::Applied:
-    case CommandStatus::Saturated: {
-      applied_answer_ = command.answers_sequence;
-      applied_diagnostics_ = command.diagnostics;
-      if (failover) {
-        ++failover_;
-        last_step_failover_ = true;
-        if (!was_failing_over_) {
-          spdlog::warn("t = {:.4f} s: failover: '{}' missed {} answer(s) in a row; applying '{}' (standby) until it "
-                       "answers again or its lease of {} ms runs out",
-                       sim_time(steps_done_), arbiter_.owner(now_ns()), arbiter_.consecutive_missing(),
-                       command.controller_id, timing_.liveliness_lease.count() / 1'000'000);
-        }
-      } else if (applied_owner_ != command.controller_id || was_failing_over_) {
-        spdlog::info("t = {:.4f} s: applying commands of '{}' (was '{}'{})", sim_time(steps_done_),
-                     command.controller_id, applied_owner_, was_failing_over_ ? ", a failover" : "");
-      }
-      was_failing_over_ = failover;
-      applied_owner_ = command.controller_id;
-      // An arrival not after the publication cannot be this answer's: then the time it was taken.
-      const std::int64_t arrival = arrival_of(decision);
-      const std::int64_t received = arrival > published_ns ? arrival : decision.arrival_ns;
-      applied_latency_us_ = static_cast<double>(received - published_ns) * 1e-3;
-      last_step_held_ = false;
-      if (v.status == CommandStatus::Saturated &&
-          may_log(saturate_log_.last_ns, saturate_log_.suppressed, earlier)) {
-        const int c = v.component;
-        spdlog::warn("saturated command from '{}' answering {}: {} component(s) clamped, first {} = {} beyond ±{}{}",
-                     command.controller_id, command.answers_sequence, v.saturated_components,
-                     sim_.info().actuator_names[static_cast<std::size_t>(c)], v.value, sim_.info().force_limit[c],
-                     earlier ? fmt::format(" ({} more since the last report)", earlier) : std::string());
-      }
-      break;
-    }
-    case CommandStatus::RejectedNonFinite:
-    case CommandStatus::RejectedSize:
-      last_step_held_ = true;
-      applied_latency_us_ = 0.0;
-      if (may_log(reject_log_.last_ns, reject_log_.suppressed, earlier)) {
-        if (v.status == CommandStatus::RejectedSize) {
-          spdlog::warn("rejected command from '{}' answering {}: {} forces, expected {}; previous command held{}",
-                       command.controller_id, command.answers_sequence, v.received_size, sim_.info().actuators,
-                       earlier ? fmt::format(" ({} more since the last report)", earlier) : std::string());
-        } else {
-          spdlog::warn("rejected command from '{}' answering {}: {} = {} is not finite; previous command held{}",
-                       command.controller_id, command.answers_sequence,
-                       sim_.info().actuator_names[static_cast<std::size_t>(v.component)], v.value,
-                       earlier ? fmt::format(" ({} more since the last report)", earlier) : std::string());
-        }
-      }
-      break;
-    case CommandStatus::IgnoredSafeStop:
-      last_step_held_ = true;
-      break;
-  }
+  // An arrival not after the publication cannot be this answer's: then the time it was taken.
+  const std::int64_t arrival = arrival_of(decision);
+  const std::int64_t received = arrival > published_ns ? arrival : decision.arrival_ns;
+  loop_.apply(decision, static_cast<double>(received - published_ns) * 1e-3, now_ns());
 }
 
 void PlantNode::drain_ignored_commands(std::uint64_t k) {
   take_commands(k);
-  const Decision d = arbiter_.decide(k, now_ns(), true);
-  if (d.command != nullptr) sim_.apply_command(state_, d.command->forces);  // counted as ignored: latched
+  loop_.ignore(loop_.decide(k, now_ns(), true));
   batch_newest_source_ns_ = 0;
 }
 
-void PlantNode::count_late(std::uint64_t k) {
-  ++late_;
-  last_step_held_ = true;
-  last_step_failover_ = false;
-  applied_latency_us_ = 0.0;
-  std::uint64_t earlier = 0;
-  if (may_log(late_log_.last_ns, late_log_.suppressed, earlier)) {
-    spdlog::warn("no command answering step {} (t = {:.4f} s){}; previous command held{}", k, sim_time(k),
-                 lockstep_ ? fmt::format(" within {} s", options_.step_timeout_s) : std::string(" at the tick"),
-                 earlier ? fmt::format(" ({} more since the last report)", earlier) : std::string());
-  }
-}
-
-void PlantNode::after_step(bool was_safe_stop) {
-  ++steps_done_;
-  now_sim_s_.store(sim_time(steps_done_), std::memory_order_relaxed);
-  if (state_.safe_stop() && !was_safe_stop) {
+void PlantNode::after_step(bool latched) {
+  now_sim_s_.store(loop_.sim_time(loop_.steps_done()), std::memory_order_relaxed);
+  if (latched) {
     auto& status = node_.status();
     status.state = wire::NodeState::safe_stop;
-    const char* reason = to_string(state_.safe_stop_reason);
-    status.message =
-        state_.safe_stop_reason == SafeStopReason::Watchdog
-            ? fmt::format("safe stop: {} ({} periods without a command) at t = {:.4f} s", reason,
-                          sim_.config().watchdog_periods, sim_time(steps_done_))
-            : fmt::format("safe stop: {} at t = {:.4f} s", reason, sim_time(steps_done_));
+    status.message = loop_.safe_stop_text();
     spdlog::warn("{}; braking to rest, commands ignored until RUN_REARM", status.message);
     update_status(true);
   }
@@ -734,7 +505,7 @@ void PlantNode::await_first_owner() {
   const std::int64_t end = now_ns() + static_cast<std::int64_t>(options_.step_timeout_s * 1e9);
   while (!dds::stop_requested()) {
     take_commands(0);  // idle commands: nothing to answer yet
-    if (arbiter_.owner(now_ns()) == options_.first_owner) return;
+    if (loop_.arbiter().owner(now_ns()) == options_.first_owner) return;
     if (now_ns() >= end) {
       spdlog::warn("no command from '{}' within {} s before step 0: stepping with whichever controller owns the "
                    "plant",
@@ -754,29 +525,22 @@ void PlantNode::run_lockstep(std::uint64_t steps) {
     publish_step(k);
     const std::int64_t published = now_ns();
     update_status();
-    const bool was_safe_stop = state_.safe_stop();
-    if (was_safe_stop) {
+    if (loop_.safe_stop()) {
       drain_ignored_commands(k);
-      last_step_held_ = true;
-      last_step_failover_ = false;
-      applied_latency_us_ = 0.0;
     } else {
       const Answer a = wait_for_answer(k, published);
       if (a.interrupted) return;
       // Past the step timeout a standby's answer stands in at once: the timeout is the lockstep
       // plant's whole patience.
-      const Decision d = arbiter_.decide(k, now_ns(), /*allow_failover_now=*/true);
-      if (state_.safe_stop()) {
-        last_step_held_ = true;  // latched while waiting (no such request yet; kept for safety)
-      } else if (d.command != nullptr) {
+      const Decision d = loop_.decide(k, now_ns(), /*allow_failover_now=*/true);
+      if (d.command != nullptr) {
         apply(d, published);
       } else {
-        count_late(k);
+        loop_.count_late(k, lockstep_, options_.step_timeout_s);
       }
       batch_newest_source_ns_ = 0;
     }
-    sim_.step(state_);
-    after_step(was_safe_stop);
+    after_step(loop_.step());
   }
   // The last published state is k = steps − 1; the state the last step produced is not a sample.
 }
@@ -798,7 +562,7 @@ void PlantNode::run_realtime(std::uint64_t steps) {
   lateness_us_.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(steps, 50'000'000)));
   work_us_.clear();
   work_us_.reserve(lateness_us_.capacity());
-  const auto period_ns = static_cast<std::int64_t>(std::llround(sim_.period_s() * 1e9));
+  const auto period_ns = static_cast<std::int64_t>(std::llround(loop_.sim().period_s() * 1e9));
   // Behind by more than this, the loop gives up catching up and re-anchors its ticks.
   const std::int64_t max_backlog_ns = std::max<std::int64_t>(20 * period_ns, 5'000'000);
   Control control = Control::proceed;
@@ -812,21 +576,16 @@ void PlantNode::run_realtime(std::uint64_t steps) {
     if (lateness_us_.size() < lateness_us_.capacity()) lateness_us_.push_back(static_cast<double>(woke - tick) * 1e-3);
 
     take_commands(k);  // the owner's answers to older states, arrived after their tick, are stale
-    const Decision d = arbiter_.decide(k, woke);
-    const bool was_safe_stop = state_.safe_stop();
-    if (was_safe_stop) {
-      if (d.command != nullptr) sim_.apply_command(state_, d.command->forces);  // counted as ignored
-      last_step_held_ = true;
-      last_step_failover_ = false;
-      applied_latency_us_ = 0.0;
+    const Decision d = loop_.decide(k, woke);
+    if (loop_.safe_stop()) {
+      loop_.ignore(d);
     } else if (d.command != nullptr) {
       apply(d, published);
     } else {
-      count_late(k);
+      loop_.count_late(k, lockstep_, options_.step_timeout_s);
     }
     batch_newest_source_ns_ = 0;
-    sim_.step(state_);
-    after_step(was_safe_stop);
+    after_step(loop_.step());
     if (++k >= steps) return;
 
     if (service_control() != Control::proceed) return;
@@ -860,38 +619,33 @@ void PlantNode::update_status(bool force) {
         static_cast<std::uint32_t>(joint_writer_->status().offered_deadline_missed - offered_deadline_base_);
     s.requested_deadline_missed = static_cast<std::uint32_t>(rs.requested_deadline_missed - requested_deadline_base_);
   }
-  s.sim_time = sim_time(steps_done_);
-  s.samples = steps_done_;
-  s.rejected_commands = static_cast<std::uint32_t>(state_.counters.commands_rejected_non_finite +
-                                                   state_.counters.commands_rejected_size);
-  s.late_commands = static_cast<std::uint32_t>(late_);
-  s.saturated_commands = static_cast<std::uint32_t>(state_.counters.commands_saturated);
+  s.sim_time = loop_.sim_time(loop_.steps_done());
+  s.samples = loop_.steps_done();
+  s.rejected_commands = static_cast<std::uint32_t>(loop_.rejected());
+  s.late_commands = static_cast<std::uint32_t>(loop_.late());
+  s.saturated_commands = static_cast<std::uint32_t>(loop_.saturated());
   node_.publish_status(true);
 }
 
 std::string PlantNode::counters_text() {
-  const auto& c = state_.counters;
   const auto& s = node_.status();
-  // The longest silence is what a watchdog must ride through (periods without a fresh command).
-  return fmt::format("late {}, failover {}, rejected {}, saturated {}, stale {}, safe stops {}, longest silence {} "
-                     "periods, deadline missed offered {} requested {}",
-                     late_, failover_, c.commands_rejected_non_finite + c.commands_rejected_size, c.commands_saturated, stale_,
-                     c.safe_stops, c.longest_silence, s.offered_deadline_missed, s.requested_deadline_missed);
+  return fmt::format("{}, deadline missed offered {} requested {}", loop_.counters_text(), s.offered_deadline_missed,
+                     s.requested_deadline_missed);
 }
 
 void PlantNode::finish_run(std::uint64_t steps) {
   update_status(true);  // takes the deadline counters of the run
   running_ = false;
   auto& status = node_.status();
-  std::string text = fmt::format("done: {} of {} steps ({:.4f} s), {}", steps_done_, steps, sim_time(steps_done_),
-                                 counters_text());
+  std::string text = fmt::format("done: {} of {} steps ({:.4f} s), {}", loop_.steps_done(), steps,
+                                 loop_.sim_time(loop_.steps_done()), counters_text());
   if (!lockstep_) {
     jitter_ = summarize_jitter(lateness_us_);
     text += fmt::format(", overruns {}, jitter p50 {:.1f} us p99 {:.1f} us max {:.1f} us", overruns_, jitter_.p50_us,
                         jitter_.p99_us, jitter_.max_us);
     const JitterSummary work = summarize_jitter(work_us_);
     spdlog::info("realtime loop work per period (step + publish): p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us "
-                 "(period {:.1f} us)", work.p50_us, work.p99_us, work.max_us, sim_.period_s() * 1e6);
+                 "(period {:.1f} us)", work.p50_us, work.p99_us, work.max_us, loop_.sim().period_s() * 1e6);
   }
   if (write_failures_ > 0) text += fmt::format(", {} writes refused (lockstep: retried)", write_failures_);
   spdlog::info("{}", text);

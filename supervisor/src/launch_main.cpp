@@ -15,9 +15,12 @@
 #include "hil/planner/plan.hpp"
 #include "hil/planner/trajectory_stream.hpp"
 #include "hil/robots/robot.hpp"
+#include "hil/supervisor/batch_sweep.hpp"
+#include "hil/supervisor/run_plan.hpp"
 #include "hil/supervisor/run_registry.hpp"
 #include "hil/supervisor/scenario.hpp"
 #include "hil/supervisor/subprocess.hpp"
+#include "plant_node.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -67,30 +70,9 @@ std::string fmt_double(double v) {
   return os.str();
 }
 
-// feed_mm_min is the forward speed F of the program's cutting moves, as the papers state it:
-// the first programmed feed becomes F and any other feeds of the program scale with it.
-double feed_override(const supervisor::Scenario& s) {
-  const auto program = planner::read_gcode_file(s.program);
-  for (const auto& m : program.moves) {
-    if (m.feed > 0) return *s.feed_mm_min / (m.feed * 60'000.0);
-  }
-  throw supervisor::ScenarioError(s.file + ": 'feed_mm_min': the program " + s.program + " has no feed to scale");
-}
-
-// The program as the planner process will take it, checked before any process starts: planned,
-// placed where the planner places it (its defaults: the workspace centre, home orientation) and
-// every sample checked against the workspace and the actuators by the same code the planner runs
-// (TrajectoryStream's constructor). Throws the planner's error, which names the program's line.
-void check_program(const supervisor::Scenario& s) {
-  const std::shared_ptr<const robots::Robot> robot = robots::make_robot(s.robot);
-  planner::PlanParameters params;
-  params.limits = planner::limits_for(robot->info().name);
-  params.period_s = robot->info().period_s;
-  if (s.feed_mm_min) params.path.feed_override = feed_override(s);
-  const auto plan = planner::plan_program(planner::read_gcode_file(s.program), params);
-  const planner::TrajectoryStream stream(plan, robot, planner::default_placement(*robot));
-  (void)stream;
-}
+// The program as the planner process will take it, checked before any process starts, by the
+// same code the planner runs. Throws the planner's error, which names the program's line.
+void check_program(const supervisor::Scenario& s) { (void)supervisor::plan_scenario(s); }
 
 struct Child {
   std::string name;
@@ -189,30 +171,20 @@ std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain
   const auto common = [&](const std::string& vendor, const std::string& name) {
     return node_options(vendor, domain, name, log_level, run_id);
   };
-  const bool wrenches = s.milling.enabled || !s.wrenches.empty();
   std::vector<NodeCommand> commands;
   {
-    std::vector<std::string> a{node_binary("plant"), "--robot", s.robot, "--timing", s.timing, "--seed",
-                               std::to_string(s.seed), "--step-timeout", fmt_double(s.step_timeout_s),
-                               "--mass-scale", fmt_double(s.mass_scale), "--inertia-scale",
-                               fmt_double(s.inertia_scale), "--geometry-offset", fmt_double(s.geometry_offset_m)};
-    if (s.encoder_noise_counts) a.insert(a.end(), {"--encoder-noise", fmt_double(*s.encoder_noise_counts)});
-    if (s.friction && !*s.friction) a.push_back("--no-friction");
-    if (s.watchdog_periods) a.insert(a.end(), {"--watchdog-periods", std::to_string(*s.watchdog_periods)});
-    if (s.failover_after_missing) a.insert(a.end(), {"--failover-after", std::to_string(*s.failover_after_missing)});
-    if (wrenches) a.push_back("--wait-wrench-horizon");
-    if (const auto* strongest = supervisor::strongest_controller(s); strongest && s.timing == "lockstep") {
-      a.insert(a.end(), {"--first-owner", strongest->name});
-    }
+    plant::PlantOptions o = supervisor::plant_options(s);
     // The plant's own report of its stepping thread's scheduling and memory lock.
-    if (sched.fifo_priority > 0) a.insert(a.end(), {"--rt-priority", std::to_string(sched.fifo_priority)});
+    o.rt_priority = sched.fifo_priority;
+    std::vector<std::string> a{node_binary("plant")};
+    for (auto& arg : plant::plant_arguments(o)) a.push_back(std::move(arg));
     auto c = common(s.plant_dds, "plant");
     a.insert(a.end(), c.begin(), c.end());
     commands.push_back({"plant", "plant", a});
   }
   {
     std::vector<std::string> a{node_binary("planner"), "--robot", s.robot, "--program", s.program};
-    if (s.feed_mm_min) a.insert(a.end(), {"--feed-override", fmt_double(feed_override(s))});
+    if (s.feed_mm_min) a.insert(a.end(), {"--feed-override", fmt_double(supervisor::feed_override(s))});
     auto c = common(s.planner_dds, "planner");
     a.insert(a.end(), c.begin(), c.end());
     commands.push_back({"planner", "planner", a});
@@ -837,6 +809,23 @@ int main(int argc, char** argv) {
   inject_cmd->add_option("--dds", vendor, "vendor of this tool")->capture_default_str();
   inject_cmd->add_option("--run", run_arg, run_help);
 
+  supervisor::BatchRequest batch_request;
+  auto* batch_cmd = app.add_subcommand(
+      "batch", "lockstep runs without DDS, each in one process, side by side: scenarios x the --set sweeps; a table "
+               "and a plot of all runs");
+  batch_cmd->add_option("scenarios", batch_request.scenarios, "scenario YAML files")->required()->check(CLI::ExistingFile);
+  batch_cmd->add_option("--set", batch_request.sets,
+                        "KEY=V1,V2,...: one run per value of a scenario key (dotted path, e.g. "
+                        "plant.geometry_offset_m=0,0.0001 or controllers.0.law=rise,rise_ff; seed=1,2,3 for Monte "
+                        "Carlo over the mismatch); several --set sweep their product")
+      ->take_all();
+  batch_cmd->add_option("--jobs", batch_request.jobs, "runs at once (default: one per core)")->check(CLI::NonNegativeNumber);
+  batch_cmd->add_option("--out", batch_request.out, "results folder (default: results/batch-<time>)");
+  batch_cmd->add_option("--figure", batch_request.figure, "summary.json key that batch.png plots against the sweep")
+      ->capture_default_str();
+  bool batch_no_report = false;
+  batch_cmd->add_flag("--no-report", batch_no_report, "no plots and report.md per run (summary.json, signals.csv only)");
+
   std::vector<std::string> dirs;
   auto* compare_cmd = app.add_subcommand("compare", "papers'-style table of several runs");
   compare_cmd->add_option("dirs", dirs, "results folders")->required();
@@ -907,6 +896,18 @@ int main(int argc, char** argv) {
     if (*retire_cmd) return ask_supervisor(wire::RunCommandKind::retire, retiree, force_retire ? 1.0 : 0.0);
     if (*inject_cmd) return inject(vendor, tool_target(run_arg, explicit_domain), force, torque, duration);
     if (*compare_cmd) return compare(dirs);
+    if (*batch_cmd) {
+      batch_request.report = !batch_no_report;
+      batch_request.batch_binary = std::string(HIL_BUILD_DIR) + "/supervisor/hil-batch";
+      batch_request.stop_requested = [] { return dds::stop_requested(); };
+      spdlog::set_level(spdlog::level::warn);  // checking every run's plan would say each one
+      try {
+        return supervisor::run_batch(batch_request);
+      } catch (const supervisor::ScenarioError& e) {
+        std::fprintf(stderr, "hil batch: %s\n", e.what());
+        return 2;
+      }
+    }
     if (*reproduce_cmd) return reproduce(set_name, sets_path, set_out, pinned_domain, log_level);
   } catch (const supervisor::RunError& e) {
     std::fprintf(stderr, "hil: %s\n", e.what());

@@ -309,7 +309,73 @@ std::string project_root() {
 
 std::string default_scenario_path() { return project_root() + "/supervisor/scenarios/default.yaml"; }
 
-Scenario load_scenario(const std::string& path) {
+namespace {
+
+// KEY=VALUE of `hil batch --set` into the tree: KEY a dotted path of mapping keys and sequence
+// indices (plant.geometry_offset_m, controllers.0.law), VALUE a YAML value. Missing mappings are
+// made; the strict reading that follows checks the key and the value as if the file said them.
+void apply_override(YAML::Node root, const std::string& path, const ScenarioOverride& o) {
+  const std::string where = path + ": --set " + o.key + "=" + o.value;
+  if (o.key.empty() || o.key.front() == '.' || o.key.back() == '.' || o.key.find("..") != std::string::npos) {
+    throw ScenarioError(where + ": expected KEY=VALUE with KEY a dotted path such as plant.geometry_offset_m");
+  }
+  YAML::Node value;
+  try {
+    value = YAML::Load(o.value);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(where + ": the value is not valid YAML: " + e.msg);
+  }
+  std::vector<std::string> parts;
+  for (std::size_t a = 0, b; a <= o.key.size(); a = b + 1) {
+    b = o.key.find('.', a);
+    if (b == std::string::npos) b = o.key.size();
+    parts.push_back(o.key.substr(a, b - a));
+  }
+  // Nodes are handles: walking with operator[] on the node itself would re-bind it, so the path
+  // is walked with fresh handles and the last one assigned.
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node here = chain.back();
+    if (here.IsSequence()) {
+      std::size_t index = 0;
+      try {
+        index = std::stoul(parts[i]);
+      } catch (const std::exception&) {
+        throw ScenarioError(where + ": '" + parts[i] + "' indexes a list: expected a number");
+      }
+      if (index >= here.size()) {
+        throw ScenarioError(where + ": '" + parts[i] + "': the list has " + std::to_string(here.size()) + " entries");
+      }
+      chain.push_back(here[index]);
+    } else {
+      if (!here[parts[i]]) here[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      chain.push_back(here[parts[i]]);
+    }
+  }
+  YAML::Node last = chain.back();
+  if (last.IsSequence()) {
+    std::size_t index = 0;
+    try {
+      index = std::stoul(parts.back());
+    } catch (const std::exception&) {
+      throw ScenarioError(where + ": '" + parts.back() + "' indexes a list: expected a number");
+    }
+    if (index >= last.size()) {
+      throw ScenarioError(where + ": '" + parts.back() + "': the list has " + std::to_string(last.size()) + " entries");
+    }
+    last[index] = value;
+  } else if (last.IsMap() || last.IsNull()) {
+    last[parts.back()] = value;
+  } else {
+    throw ScenarioError(where + ": '" + o.key.substr(0, o.key.rfind('.')) + "' is a value, not a mapping");
+  }
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path) { return load_scenario(path, {}); }
+
+Scenario load_scenario(const std::string& path, const std::vector<ScenarioOverride>& overrides) {
   if (!path_exists(path)) throw ScenarioError(path + ": no such scenario file");
   YAML::Node root;
   try {
@@ -317,7 +383,9 @@ Scenario load_scenario(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw ScenarioError(path + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
+  for (const auto& o : overrides) apply_override(root, path, o);
   Scenario s;
+  s.overrides = overrides;
   s.file = path;
   s.name = fs::path(path).stem().string();
   const fs::path base = fs::path(path).parent_path();

@@ -87,26 +87,6 @@ struct RunSpec {
   double step_timeout_s = 5.0;
 };
 
-inline std::vector<std::string> plant_arguments(const plant::PlantOptions& o) {
-  std::ostringstream mass, inertia, offset, noise, timeout;
-  mass.precision(17);
-  inertia.precision(17);
-  offset.precision(17);
-  noise.precision(17);
-  timeout.precision(17);
-  mass << o.mass_scale;
-  inertia << o.inertia_scale;
-  offset << o.geometry_offset_m;
-  noise << o.encoder_noise_counts;
-  timeout << o.step_timeout_s;
-  std::vector<std::string> a{"--robot",        o.robot,         "--timing",          o.timing,
-                             "--seed",         std::to_string(o.seed), "--step-timeout", timeout.str(),
-                             "--mass-scale",   mass.str(),      "--inertia-scale",   inertia.str(),
-                             "--geometry-offset", offset.str(), "--encoder-noise",   noise.str()};
-  if (o.no_friction) a.emplace_back("--no-friction");
-  return a;
-}
-
 // The test's side of the wire: the supervisor's endpoints.
 class Bench {
  public:
@@ -132,7 +112,7 @@ class Bench {
     o.step_timeout_s = spec_.step_timeout_s;
     std::vector<std::string> argv{HIL_PLANT_BINARY, "--dds", vendor_name(spec_.plant_vendor), "--domain",
                                   std::to_string(domain_), "--name", "plant", "--log-level", "info"};
-    for (auto& a : plant_arguments(o)) argv.push_back(a);
+    for (auto& a : plant::plant_arguments(o)) argv.push_back(a);
     plant_ = std::make_unique<Process>("plant", domain_, argv);
   }
   Process& start_controller(const ControllerSpec& c, std::vector<std::string> prefix = {}) {

@@ -7,6 +7,7 @@
 #include "hil/planner/trajectory_stream.hpp"
 #include "hil/robots/robot.hpp"
 #include "hil/supervisor/subprocess.hpp"
+#include "run_records.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -121,50 +122,7 @@ RunResult hil_run(const std::string& scenario, int domain, const std::string& ta
   return finish_run(s);
 }
 
-// The summary without what the wall clock decides (the keys the supervisor names, which must be
-// exactly these: a key moved into that list would hide a difference from this test).
-json deterministic_part(json summary) {
-  const std::set<std::string> wall_clock{"wall_time_s",     "latency_us",           "deadline_misses",
-                                         "nodes",           "observed_events",      "foreign_participants",
-                                         "joined_controllers", "run_id",            "domain",
-                                         "scheduling"};
-  EXPECT_EQ(summary["wall_clock_keys"].get<std::set<std::string>>(), wall_clock);
-  for (const auto& k : wall_clock) summary.erase(k);
-  return summary;
-}
-
-// signals.csv as lines, without the wall-clock columns (latency_us only, as the summary says).
-std::vector<std::string> deterministic_record(const RunResult& r) {
-  EXPECT_EQ(r.summary["wall_clock_csv_columns"], json::array({"latency_us"}));
-  std::ifstream in(r.out / "signals.csv");
-  std::vector<std::string> lines;
-  std::size_t latency_column = std::string::npos;
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> f;
-    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
-      b = line.find(',', a);
-      if (b == std::string::npos) b = line.size();
-      f.push_back(line.substr(a, b - a));
-    }
-    if (lines.empty()) latency_column = static_cast<std::size_t>(std::find(f.begin(), f.end(), "latency_us") - f.begin());
-    std::string kept;
-    for (std::size_t i = 0; i < f.size(); ++i) {
-      if (i != latency_column) kept.append(f[i]).append(",");
-    }
-    lines.push_back(kept);
-  }
-  EXPECT_LT(latency_column, lines.empty() ? 0 : lines.size());
-  return lines;
-}
-
-// The first line where two records differ, or "" when they are equal.
-std::string record_difference(const std::vector<std::string>& a, const std::vector<std::string>& b) {
-  if (a.size() != b.size()) return "rows: " + std::to_string(a.size()) + " vs " + std::to_string(b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (a[i] != b[i]) return "line " + std::to_string(i + 1) + ":\n  " + a[i] + "\n  " + b[i];
-  }
-  return "";
-}
+std::vector<std::string> deterministic_record(const RunResult& r) { return hil::test::deterministic_record(r.out, r.summary); }
 
 // Rows whose diagnostics columns hold the applied law's internals (diag0 not empty).
 std::size_t rows_with_diagnostics(const fs::path& out) {
@@ -395,19 +353,7 @@ TEST(HilRun, TheDefaultRunGivesTheReadmeFigures) {
                                   "default.yaml",
                               kAnyDomain, "default");
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_EQ(r.summary["samples"], 88895);
-  EXPECT_NEAR(r.summary["rmse_cartesian_m"].get<double>(), 217.643e-6, 0.0005e-6);
-  EXPECT_NEAR(r.summary["rmse_joint"].get<double>(), 7.12243e-4, 0.000005e-4);
-  EXPECT_NEAR(r.summary["max_cartesian_error_m"].get<double>(), 3191.268e-6, 0.0005e-6);
-  // Measured the papers' way (from the encoders through the nominal kinematics).
-  const json& enc = r.summary["measured_from_encoders"];
-  EXPECT_NEAR(enc["rmse_cartesian_m"].get<double>(), 214.385e-6, 0.0005e-6);
-  EXPECT_NEAR(enc["rmse_joint"].get<double>(), 7.12241e-4, 0.000005e-4);
-  EXPECT_NEAR(enc["max_cartesian_error_m"].get<double>(), 3188.422e-6, 0.0005e-6);
-  EXPECT_EQ(enc["kinematics_failures"], 0);
-  EXPECT_EQ(r.summary["safe_stops"], 0);
-  EXPECT_EQ(r.summary["late_commands"], 0);
-  EXPECT_GT(r.summary["milling_segments"].get<int>(), 0);
+  expect_readme_figures(r.summary);
 }
 
 // Milling, end to end: a straight full slot along +x in aluminium 7075 (spider4-slot.yaml: M3

@@ -81,8 +81,16 @@ struct RecordSpec {
   bool every_step = false;
 };
 
+// One `hil batch --set KEY=VALUE`: a dotted key path (plant.geometry_offset_m, controllers.0.law)
+// and a YAML value.
+struct ScenarioOverride {
+  std::string key;
+  std::string value;
+};
+
 struct Scenario {
   std::string file;              // where it was read from (for messages)
+  std::vector<ScenarioOverride> overrides;  // applied to the file before it was read
   std::string name;
   std::string robot = "spider4";
   std::string program;           // G-code path, resolved against the scenario's folder
@@ -116,6 +124,8 @@ struct Scenario {
 // Throws ScenarioError. Relative paths in the file are resolved against the file's folder,
 // then against the project root.
 Scenario load_scenario(const std::string& path);
+// The same with KEY=VALUE overrides (hil batch --set) applied to the file's tree before it is read.
+Scenario load_scenario(const std::string& path, const std::vector<ScenarioOverride>& overrides);
 
 // The controller the plant must apply from the first step (the highest strength; strengths are
 // unique), or nullptr when the scenario names none.

@@ -1,0 +1,30 @@
+#pragma once
+// `hil batch`: many lockstep runs, each in its own process without DDS (hil-batch,
+// batch_run.hpp), side by side over the machine's cores. Scenarios × the product of the --set
+// sweeps; every run writes the results folder `hil run` writes (summary.json, signals.csv,
+// plots, report.md), and the batch a table of all runs (batch.csv, batch.md) and a plot of one
+// figure against the swept keys (batch.png, supervisor/batch_plot.py).
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace hil::supervisor {
+
+struct BatchRequest {
+  std::vector<std::string> scenarios;
+  std::vector<std::string> sets;  // KEY=V1,V2,...: one run per value (a [list] value keeps its commas)
+  int jobs = 0;                   // runs at once; 0: one per core
+  std::string out;                // empty: results/batch-<time>
+  std::string figure = "rmse_cartesian_m";  // the summary.json key batch.png plots
+  bool report = true;             // plots and report.md of every run (report.py)
+  std::string batch_binary;       // hil-batch
+  std::function<bool()> stop_requested = [] { return false; };
+};
+
+// Every run is checked (scenario, --set keys, program) before any starts: a bad one is refused
+// with the file, key and value. Returns 0 when every run is ok, 1 when one is not, 2 when
+// nothing ran. Ctrl-C stops the batch: runs not started are not started.
+int run_batch(const BatchRequest& request);
+
+}  // namespace hil::supervisor

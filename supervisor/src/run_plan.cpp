@@ -1,0 +1,48 @@
+#include "hil/supervisor/run_plan.hpp"
+
+#include "hil/planner/gcode.hpp"
+#include "hil/planner/plan.hpp"
+#include "hil/robots/robot.hpp"
+
+namespace hil::supervisor {
+
+double feed_override(const Scenario& s) {
+  if (!s.feed_mm_min) return 1.0;
+  const auto program = planner::read_gcode_file(s.program);
+  for (const auto& m : program.moves) {
+    if (m.feed > 0) return *s.feed_mm_min / (m.feed * 60'000.0);
+  }
+  throw ScenarioError(s.file + ": 'feed_mm_min': the program " + s.program + " has no feed to scale");
+}
+
+std::unique_ptr<planner::TrajectoryStream> plan_scenario(const Scenario& s) {
+  const std::shared_ptr<const robots::Robot> robot = robots::make_robot(s.robot);
+  planner::PlanParameters params;
+  params.limits = planner::limits_for(robot->info().name);
+  params.period_s = robot->info().period_s;
+  params.path.feed_override = feed_override(s);
+  const auto plan = planner::plan_program(planner::read_gcode_file(s.program), params);
+  return std::make_unique<planner::TrajectoryStream>(plan, robot, planner::default_placement(*robot));
+}
+
+plant::PlantOptions plant_options(const Scenario& s) {
+  plant::PlantOptions o;
+  o.robot = s.robot;
+  o.timing = s.timing;
+  o.seed = s.seed;
+  o.step_timeout_s = s.step_timeout_s;
+  o.mass_scale = s.mass_scale;
+  o.inertia_scale = s.inertia_scale;
+  o.geometry_offset_m = s.geometry_offset_m;
+  o.encoder_noise_counts = s.encoder_noise_counts.value_or(o.encoder_noise_counts);
+  o.no_friction = s.friction.has_value() && !*s.friction;
+  o.watchdog_periods = s.watchdog_periods.value_or(o.watchdog_periods);
+  o.failover_after_missing = s.failover_after_missing.value_or(o.failover_after_missing);
+  o.wait_wrench_horizon = s.milling.enabled || !s.wrenches.empty();
+  if (const auto* strongest = strongest_controller(s); strongest && s.timing == "lockstep") {
+    o.first_owner = strongest->name;
+  }
+  return o;
+}
+
+}  // namespace hil::supervisor
