@@ -121,13 +121,17 @@ bool WrenchSchedule::add(std::uint64_t id, double apply_time, double duration, c
   const std::size_t n = std::min(source.size(), kSourceLength);
   std::memcpy(s.source.data(), source.data(), n);
   s.source[n] = '\0';
-  for (auto& existing : segments_) {
-    if (existing.id == id) {
-      existing = s;
-      return true;
-    }
+  // Kept in order of start time (equal starts in the order received), so that a step looks only at
+  // the segments that have begun: the batch hands the plan, and with it the milling schedule, out a
+  // second ahead, and scanning every future segment at each step took 15 % of a run.
+  const auto live = segments_.begin() + static_cast<std::ptrdiff_t>(first_);
+  if (const auto same = std::find_if(live, segments_.end(), [&](const Segment& e) { return e.id == id; });
+      same != segments_.end()) {
+    segments_.erase(same);
   }
-  segments_.push_back(s);
+  const auto at = std::upper_bound(segments_.begin() + static_cast<std::ptrdiff_t>(first_), segments_.end(), s.start,
+                                   [](double start, const Segment& other) { return start < other.start; });
+  segments_.insert(at, s);
   return true;
 }
 
@@ -140,8 +144,10 @@ bool WrenchSchedule::active(const Segment& s, double t) const noexcept {
   if (s.duration > 0.0) return t + kTimeTolerance < s.start + s.duration;
   // Until replaced: by a later-starting (or, at the same start, later-received) duration-0
   // segment of the same source that has begun by t.
-  for (const auto& other : segments_) {
-    if (&other == &s || other.duration > 0.0 || other.start > t + kTimeTolerance) continue;
+  for (auto other_it = segments_.begin() + static_cast<std::ptrdiff_t>(first_); other_it != segments_.end(); ++other_it) {
+    const Segment& other = *other_it;
+    if (other.start > t + kTimeTolerance) break;
+    if (&other == &s || other.duration > 0.0) continue;
     if (std::strcmp(other.source.data(), s.source.data()) != 0) continue;
     if (other.start > s.start || (other.start == s.start && other.id > s.id)) return false;
   }
@@ -150,8 +156,9 @@ bool WrenchSchedule::active(const Segment& s, double t) const noexcept {
 
 Wrench WrenchSchedule::at(double t) const noexcept {
   Wrench sum = Wrench::Zero();
-  for (const auto& s : segments_) {
-    if (active(s, t)) sum += s.wrench;
+  for (auto it = segments_.begin() + static_cast<std::ptrdiff_t>(first_); it != segments_.end(); ++it) {
+    if (it->start > t + kTimeTolerance) break;
+    if (active(*it, t)) sum += it->wrench;
   }
   return sum;
 }
@@ -159,11 +166,29 @@ Wrench WrenchSchedule::at(double t) const noexcept {
 void WrenchSchedule::prune(double t) {
   // A timed segment that has ended, or a duration-0 one already replaced, stays inactive for
   // every later time (replacements only accumulate as t grows).
-  std::erase_if(segments_, [&](const Segment& s) {
-    if (s.start > t + kTimeTolerance) return false;
-    if (s.duration > 0.0) return !(t + kTimeTolerance < s.start + s.duration);
-    return !active(s, t);
-  });
+  const auto live = segments_.begin() + static_cast<std::ptrdiff_t>(first_);
+  const auto begun =
+      std::find_if(live, segments_.end(), [&](const Segment& s) { return s.start > t + kTimeTolerance; });
+  // Decided first, for every begun segment against the schedule as it is; then the kept ones move
+  // to the back of the begun range (in order) and the live range starts after the dropped ones,
+  // without shifting the future segments at every step.
+  bool any = false;
+  for (auto it = live; it != begun; ++it) {
+    it->drop = it->duration > 0.0 ? !(t + kTimeTolerance < it->start + it->duration) : !active(*it, t);
+    any = any || it->drop;
+  }
+  if (!any) return;
+  auto write = begun;
+  for (auto read = begun; read != live;) {
+    --read;
+    if (!read->drop) *--write = *read;
+  }
+  first_ = static_cast<std::size_t>(write - segments_.begin());
+  // The dropped ones are let go of now and then, in one move.
+  if (first_ >= 256 && 2 * first_ >= segments_.size()) {
+    segments_.erase(segments_.begin(), segments_.begin() + static_cast<std::ptrdiff_t>(first_));
+    first_ = 0;
+  }
 }
 
 bool WrenchSchedule::add(const wire::ContactWrench& w, double now_s) {

@@ -76,7 +76,7 @@ class WrenchSchedule {
   [[nodiscard]] hil::robots::Wrench at(double t) const noexcept;
   // Forgets segments that can no longer be active at any time ≥ t.
   void prune(double t);
-  [[nodiscard]] std::size_t size() const noexcept { return segments_.size(); }
+  [[nodiscard]] std::size_t size() const noexcept { return segments_.size() - first_; }
 
  private:
   struct Segment {
@@ -85,9 +85,11 @@ class WrenchSchedule {
     double duration = 0.0;
     hil::robots::Wrench wrench = hil::robots::Wrench::Zero();
     std::array<char, kSourceLength + 1> source{};
+    bool drop = false;  // prune's decision
   };
   [[nodiscard]] bool active(const Segment& s, double t) const noexcept;
-  std::vector<Segment> segments_;
+  std::vector<Segment> segments_;  // by start time; [0, first_) are dropped ones not yet let go of
+  std::size_t first_ = 0;
   double horizon_ = -1.0 / 0.0;
 };
 
