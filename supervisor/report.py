@@ -4,10 +4,11 @@
 Usage: report.py RUN_DIR
 Uses Debian's python3-matplotlib and python3-numpy only.
 """
-import csv
+import io
 import json
 import math
 import os
+import re
 import sys
 
 import matplotlib
@@ -30,23 +31,49 @@ def scheduling_text(sched):
     return text
 
 def load_signals(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    if len(rows) < 2:
+    """signals.csv as columns of numbers by header name (empty cells: NaN) and the owner column."""
+    with open(path) as f:
+        header = f.readline().rstrip("\n").split(",")
+        body = f.read()
+    lines = body.splitlines()
+    if not lines:
         return None, None
-    header = rows[0]
-    owners = [r[1] for r in rows[1:]]
-    data = {}
-    for j, name in enumerate(header):
-        if j == 1:
-            continue
-        col = []
-        for r in rows[1:]:
-            v = r[j] if j < len(r) else ""
-            col.append(float(v) if v not in ("", "nan") else math.nan)
-        data[name] = np.array(col)
+    owners = [line.split(",", 2)[1] if line.count(",") >= 1 else "" for line in lines]
+    # Parsed by numpy in C (a per-cell float() took 5 s of the default run's report): empty cells,
+    # the diagnostics a law does not have, become "nan" first.
+    text = re.sub(r"(?<=,)(?=,|$)", "nan", body, flags=re.M)
+    kept = [j for j in range(len(header)) if j != 1]
+    table = np.loadtxt(io.StringIO(text), delimiter=",", usecols=kept, ndmin=2)
+    data = {header[j]: table[:, k] for k, j in enumerate(kept)}
     data["owner"] = owners
     return header, data
+
+
+# A plot is 1,100 pixels wide: each line is drawn through the smallest and largest value of each of
+# this many slices of the run, which looks the same as every sample (peaks kept) and draws in a
+# fraction of the time (drawing 35,000 points a line took 6 s of the default run's report).
+PLOT_SLICES = 2000
+
+
+def envelope(t, y):
+    """t, y reduced to the minimum and maximum of each of PLOT_SLICES slices, in time order."""
+    n = len(y)
+    width = n // PLOT_SLICES
+    if width < 2:
+        return t, y
+    full = PLOT_SLICES * width
+    block = y[:full].reshape(PLOT_SLICES, width)
+    low = np.argmin(np.where(np.isnan(block), np.inf, block), axis=1)
+    high = np.argmax(np.where(np.isnan(block), -np.inf, block), axis=1)
+    offsets = np.arange(PLOT_SLICES) * width
+    idx = np.sort(np.concatenate([np.minimum(low, high), np.maximum(low, high)]) +
+                  np.concatenate([offsets, offsets]))
+    idx = np.concatenate([idx, np.arange(full, n)])
+    return t[idx], y[idx]
+
+
+def plot(ax, t, y, **style):
+    ax.plot(*envelope(t, y), **style)
 
 
 def columns(header, prefix, suffix=""):
@@ -72,13 +99,13 @@ def main(run_dir):
         fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
         for i, name in zip(range(3), "xyz"):
             e = d[f"x{i}_des"] - d[f"x{i}_act"]
-            ax[0].plot(t, e * 1e6, lw=0.6, label=f"e_{name}")
+            plot(ax[0], t, e * 1e6, lw=0.6, label=f"e_{name}")
         ax[0].set_ylabel("Cartesian error (µm)")
         ax[0].legend(loc="upper right", ncol=3)
         ax[0].grid(alpha=0.3)
         for i in range(joints):
             e = d[f"q{i}_des"] - d[f"q{i}_act"]
-            ax[1].plot(t, e * (180 / math.pi if angle else 1e6), lw=0.6, label=f"q{i + 1}")
+            plot(ax[1], t, e * (180 / math.pi if angle else 1e6), lw=0.6, label=f"q{i + 1}")
         ax[1].set_ylabel("joint error (deg)" if angle else "joint error (µm)")
         ax[1].set_xlabel("time (s)")
         ax[1].legend(loc="upper right", ncol=joints)
@@ -94,7 +121,7 @@ def main(run_dir):
 
         fig, ax = plt.subplots(figsize=(10, 4))
         for c in columns(header, "u"):
-            ax.plot(t, d[c], lw=0.6, label=c)
+            plot(ax, t, d[c], lw=0.6, label=c)
         ax.set_xlabel("time (s)")
         ax.set_ylabel("command (N·m)" if angle else "command (N, N·m)")
         ax.legend(loc="upper right", ncol=4)
@@ -107,7 +134,7 @@ def main(run_dir):
 
         fig, ax = plt.subplots(figsize=(10, 4))
         for c in ["fx", "fy", "fz"]:
-            ax.plot(t, d[c], lw=0.6, label=c)
+            plot(ax, t, d[c], lw=0.6, label=c)
         ax.set_xlabel("time (s)")
         ax.set_ylabel("contact force (N)")
         ax.legend(loc="upper right")
@@ -134,7 +161,7 @@ def main(run_dir):
         if diag:
             fig, ax = plt.subplots(figsize=(10, 4))
             for c, label in diag:
-                ax.plot(t, d[c], lw=0.8, label=label)
+                plot(ax, t, d[c], lw=0.8, label=label)
             ax.set_xlabel("time (s)")
             ax.set_ylabel("law internals")
             ax.legend(loc="upper right", ncol=4)

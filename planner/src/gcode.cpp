@@ -489,4 +489,12 @@ GcodeProgram read_gcode_file(const std::string& path) {
   return parse_gcode(ss.str(), path);
 }
 
+double feed_override_for(const GcodeProgram& program, double feed_mm_min) {
+  for (const auto& m : program.moves) {
+    if (m.feed > 0) return feed_mm_min / (m.feed * 60'000.0);
+  }
+  throw std::invalid_argument(program.source + ": no programmed feed (F) to scale to " + std::to_string(feed_mm_min) +
+                              " mm/min");
+}
+
 }  // namespace hil::planner

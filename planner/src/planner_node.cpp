@@ -116,6 +116,11 @@ void add_planner_options(CLI::App& app, PlannerNodeOptions& o) {
                  "rapid speed; a feed above the machine's maximum after the override is refused naming the line")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  app.add_option("--feed-mm-min", o.feed_mm_min,
+                 "the forward speed F of the program's cutting moves, mm/min, as the papers state it: its first "
+                 "programmed F becomes this feed and the others scale with it (sets the feed override)")
+      ->check(CLI::PositiveNumber)
+      ->excludes("--feed-override");
   app.add_option("--origin", o.origin,
                  "X Y Z in m, robot base frame: where the program origin goes (default: the tool position of "
                  "the robot's home pose, the workspace centre)")
@@ -155,8 +160,9 @@ std::size_t samples_to_publish(std::size_t plant_sample, std::size_t horizon, st
   return std::min(total, kChunkSamples * div_ceil(plant_sample + horizon, kChunkSamples));
 }
 
-int run_planner_node(const hil::dds::NodeOptions& node_options, const PlannerNodeOptions& options) {
+int run_planner_node(const hil::dds::NodeOptions& node_options, const PlannerNodeOptions& given) {
   hil::dds::Node node(node_options, wire::NodeRole::planner);
+  PlannerNodeOptions options = given;
   node.status().state = wire::NodeState::starting;
   node.status().message = "planning " + options.program;
   node.publish_status(true);
@@ -164,9 +170,12 @@ int run_planner_node(const hil::dds::NodeOptions& node_options, const PlannerNod
   // Everything is checked before anything is streamed: the stream's constructor validates
   // every sample against the workspace and the actuators.
   std::unique_ptr<TrajectoryStream> stream;
-  std::string plan_id = options.plan_id.empty() ? default_plan_id(options) : options.plan_id;
+  std::string plan_id;
   std::size_t horizon = 0;
   try {
+    const GcodeProgram program = read_gcode_file(options.program);
+    if (options.feed_mm_min > 0) options.feed_override = feed_override_for(program, options.feed_mm_min);
+    plan_id = options.plan_id.empty() ? default_plan_id(options) : options.plan_id;
     if (plan_id.size() > wire::kPlanIdLength)
       throw std::invalid_argument("--plan-id '" + plan_id + "' is longer than " +
                                   std::to_string(wire::kPlanIdLength) + " characters");
@@ -187,7 +196,7 @@ int run_planner_node(const hil::dds::NodeOptions& node_options, const PlannerNod
     params.limits = limits_for(robot->info().name);
     params.period_s = period_s;
     params.path.feed_override = options.feed_override;
-    const auto plan = plan_program(read_gcode_file(options.program), params);
+    const auto plan = plan_program(program, params);
     StreamOptions stream_options;
     stream_options.force_margin = options.force_margin;
     stream = std::make_unique<TrajectoryStream>(plan, robot, make_placement(*robot, options), stream_options);

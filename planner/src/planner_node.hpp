@@ -40,6 +40,7 @@ struct PlannerNodeOptions {
   std::string robot_parameters;      // empty: the shipped robots/<name>/<name>.yaml
   std::string program;               // G-code file
   double feed_override = 1.0;        // multiplies every programmed F; rapids are not affected
+  double feed_mm_min = 0.0;          // > 0: the override that makes the first programmed F this feed
   std::vector<double> origin;        // m, base frame; empty: the home tool position
   double rotate_z_deg = 0.0;         // program axes turned about the base z axis
   std::vector<double> tool_angles_deg;  // ARROW θz θx, SPIDER4 φ ψ; empty: the home pose's

@@ -167,7 +167,7 @@ void write_table(const fs::path& root, const std::vector<PlannedRun>& runs, cons
 
 }  // namespace
 
-int run_batch(const BatchRequest& request) {
+int run_batch(const BatchRequest& request, std::vector<BatchOutcome>* outcomes) {
   std::vector<Sweep> sweeps;
   for (const auto& text : request.sets) sweeps.push_back(parse_sweep(text));
   const fs::path root = request.out.empty() ? fs::path(project_root()) / "results" / ("batch-" + timestamp())
@@ -295,6 +295,9 @@ int run_batch(const BatchRequest& request) {
     if (!any) std::this_thread::sleep_for(5ms);
   }
 
+  if (outcomes != nullptr) {
+    for (const auto& r : runs) outcomes->push_back({r.scenario, r.out.string(), r.status});
+  }
   write_table(root, runs, sweeps);
   if (!sweeps.empty() && request.report) {
     const std::string cmd = "/usr/bin/python3 '" + project_root() + "/supervisor/batch_plot.py' '" + root.string() +

@@ -184,7 +184,7 @@ std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain
   }
   {
     std::vector<std::string> a{node_binary("planner"), "--robot", s.robot, "--program", s.program};
-    if (s.feed_mm_min) a.insert(a.end(), {"--feed-override", fmt_double(supervisor::feed_override(s))});
+    if (s.feed_mm_min) a.insert(a.end(), {"--feed-mm-min", fmt_double(*s.feed_mm_min)});
     auto c = common(s.planner_dds, "planner");
     a.insert(a.end(), c.begin(), c.end());
     commands.push_back({"planner", "planner", a});
@@ -662,7 +662,7 @@ PaperSet read_paper_set(const fs::path& sets_file, const std::string& set_name) 
 
 // Runs one of the papers' experiment sets and prints our figures beside the paper's.
 int reproduce(const std::string& set_name, const std::string& sets_path, const std::string& out_root,
-              std::optional<int> pinned_domain, const std::string& log_level) {
+              std::optional<int> pinned_domain, const std::string& log_level, bool in_process) {
   const fs::path sets_file =
       sets_path.empty() ? fs::path(supervisor::project_root()) / "supervisor" / "scenarios" / "papers" / "sets.yaml"
                         : fs::path(sets_path);
@@ -682,7 +682,34 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
     int status;
   };
   std::vector<Row> rows;
+  if (in_process) {
+    // The same lockstep numbers without DDS (hil batch), every run side by side.
+    supervisor::BatchRequest request;
+    for (const auto& r : set.runs) request.scenarios.push_back(r.scenario);
+    request.out = root;
+    request.batch_binary = std::string(HIL_BUILD_DIR) + "/supervisor/hil-batch";
+    request.stop_requested = [] { return dds::stop_requested(); };
+    std::vector<supervisor::BatchOutcome> outcomes;
+    try {
+      supervisor::run_batch(request, &outcomes);
+    } catch (const supervisor::ScenarioError& e) {
+      std::fprintf(stderr, "hil reproduce: %s\n", e.what());
+      return 2;
+    }
+    for (std::size_t i = 0; i < set.runs.size() && i < outcomes.size(); ++i) {
+      std::optional<nlohmann::json> ours;
+      if (std::ifstream in(fs::path(outcomes[i].out) / "summary.json"); in) {
+        try {
+          ours = nlohmann::json::parse(in);
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "hil reproduce: %s/summary.json: %s\n", outcomes[i].out.c_str(), e.what());
+        }
+      }
+      if (outcomes[i].status >= 0) rows.push_back({&set.runs[i], std::move(ours), outcomes[i].status});
+    }
+  }
   for (const auto& r : set.runs) {
+    if (in_process) break;
     // Ctrl-C stops the set, not only the run going: the next run would be stopped as it starts.
     if (dds::stop_requested()) break;
     const std::string out = (fs::path(root) / fs::path(r.scenario).stem()).string();
@@ -839,6 +866,10 @@ int main(int argc, char** argv) {
                             "sets file; its scenario paths are relative to it (default: the shipped "
                             "supervisor/scenarios/papers/sets.yaml)");
   reproduce_cmd->add_option("--log-level", log_level, "log level of every process")->capture_default_str();
+  bool reproduce_in_process = false;
+  reproduce_cmd->add_flag("--batch", reproduce_in_process,
+                          "run the set without DDS, each run in one process, side by side (hil batch): the same "
+                          "lockstep numbers in a fraction of the time");
 
   CLI11_PARSE(app, argc, argv);
   dds::install_stop_handlers();
@@ -908,7 +939,7 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
-    if (*reproduce_cmd) return reproduce(set_name, sets_path, set_out, pinned_domain, log_level);
+    if (*reproduce_cmd) return reproduce(set_name, sets_path, set_out, pinned_domain, log_level, reproduce_in_process);
   } catch (const supervisor::RunError& e) {
     std::fprintf(stderr, "hil: %s\n", e.what());
     return 2;

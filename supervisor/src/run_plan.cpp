@@ -8,11 +8,11 @@ namespace hil::supervisor {
 
 double feed_override(const Scenario& s) {
   if (!s.feed_mm_min) return 1.0;
-  const auto program = planner::read_gcode_file(s.program);
-  for (const auto& m : program.moves) {
-    if (m.feed > 0) return *s.feed_mm_min / (m.feed * 60'000.0);
+  try {
+    return planner::feed_override_for(planner::read_gcode_file(s.program), *s.feed_mm_min);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(s.file + ": 'feed_mm_min': " + e.what());
   }
-  throw ScenarioError(s.file + ": 'feed_mm_min': the program " + s.program + " has no feed to scale");
 }
 
 std::unique_ptr<planner::TrajectoryStream> plan_scenario(const Scenario& s) {

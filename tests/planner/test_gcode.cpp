@@ -204,4 +204,21 @@ TEST(Gcode, AcceptedNoOpWordsAndProgramEnd) {
   EXPECT_EQ(p.moves[0].spindle_rpm, 7000.0);
 }
 
+// feed_mm_min (the scenario key, hil-planner --feed-mm-min) is F of the cutting moves: the first
+// programmed feed becomes it and the others keep their ratio to it.
+TEST(Gcode, FeedOverrideMakesTheFirstProgrammedFeedTheGivenOne) {
+  const auto p = parse_gcode("G0 X5\nG1 X1 F600\nG1 X2 F1200\n", "feeds.gcode");
+  const double k = hil::planner::feed_override_for(p, 2400.0);
+  EXPECT_DOUBLE_EQ(k, 4.0);
+  EXPECT_DOUBLE_EQ(p.moves[1].feed * k * 60'000.0, 2400.0);
+  EXPECT_DOUBLE_EQ(p.moves[2].feed * k * 60'000.0, 4800.0);
+  const auto rapids = parse_gcode("G0 X5\nG0 X1\n", "rapids.gcode");
+  try {
+    (void)hil::planner::feed_override_for(rapids, 2400.0);
+    FAIL() << "a program without a feed has nothing to scale";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("rapids.gcode"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace

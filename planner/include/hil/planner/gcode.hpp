@@ -89,4 +89,9 @@ inline constexpr double kArcRadiusMismatchTolerance = 5e-6;  // m
 [[nodiscard]] GcodeProgram parse_gcode(std::string_view text, const std::string& source_name = "<string>");
 [[nodiscard]] GcodeProgram read_gcode_file(const std::string& path);
 
+// The feed override that makes the program's first programmed feed `feed_mm_min`: the forward
+// speed F of its cutting moves, as the papers state it; the program's other feeds scale with it.
+// Throws std::invalid_argument when the program has no feed to scale.
+[[nodiscard]] double feed_override_for(const GcodeProgram& program, double feed_mm_min);
+
 }  // namespace hil::planner

@@ -22,9 +22,17 @@ struct BatchRequest {
   std::function<bool()> stop_requested = [] { return false; };
 };
 
+// One run of the batch, as it ended.
+struct BatchOutcome {
+  std::string scenario;  // as given
+  std::string out;       // its results folder
+  int status = -1;       // hil-batch's exit status (0: ok), 1 when its report failed; -1: not run
+};
+
 // Every run is checked (scenario, --set keys, program) before any starts: a bad one is refused
-// with the file, key and value. Returns 0 when every run is ok, 1 when one is not, 2 when
-// nothing ran. Ctrl-C stops the batch: runs not started are not started.
-int run_batch(const BatchRequest& request);
+// (ScenarioError naming the file, key and value). Returns 0 when every run is ok, 1 when one is
+// not. Ctrl-C stops the batch: runs not started are not started. `outcomes`, if given, gets
+// every run in the order planned.
+int run_batch(const BatchRequest& request, std::vector<BatchOutcome>* outcomes = nullptr);
 
 }  // namespace hil::supervisor
