@@ -22,6 +22,9 @@
 //             --failover-after periods a standby's answer stands in. Overruns and wake-up jitter
 //             are measured.
 // In safe stop the plant ignores commands and does not wait for them.
+// The step itself (wrench, records, arbiter, apply or hold, integrate) is PlantLoop's
+// (plant_loop.hpp), which the batch runner drives in one process; this node paces it and owns the
+// endpoints, run control and status.
 
 #include "plant_loop.hpp"
 #include "hil/dds/node.hpp"

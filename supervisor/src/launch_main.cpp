@@ -689,6 +689,7 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
     request.out = root;
     request.batch_binary = std::string(HIL_BUILD_DIR) + "/supervisor/hil-batch";
     request.stop_requested = [] { return dds::stop_requested(); };
+    spdlog::set_level(spdlog::level::warn);  // checking every run's plan would say each one
     std::vector<supervisor::BatchOutcome> outcomes;
     try {
       supervisor::run_batch(request, &outcomes);
