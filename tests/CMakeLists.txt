@@ -46,8 +46,8 @@ endforeach()
 add_library(hil_malloc_limiter OBJECT support/malloc_limiter.cpp)
 target_include_directories(hil_malloc_limiter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_options(hil_malloc_limiter PRIVATE ${HIL_WARNINGS})
-foreach(t test_arrow_no_alloc test_plant_no_alloc controller_test_no_allocation controller_test_node_no_alloc
-          test_milling_no_alloc)
+foreach(t test_arrow_no_alloc test_plant_no_alloc test_plant_loop_no_alloc controller_test_no_allocation
+          controller_test_node_no_alloc test_milling_no_alloc)
   if(TARGET ${t})
     target_link_libraries(${t} PRIVATE hil_malloc_limiter)
   endif()

@@ -1,10 +1,13 @@
 # Plant simulator tests: one executable per file. The benchmarks are built but not run by ctest.
 file(GLOB HIL_PLANT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_plant_*.cpp)
-list(FILTER HIL_PLANT_TESTS EXCLUDE REGEX "test_plant_(process_|wrench_schedule|command_arbiter)")
+list(FILTER HIL_PLANT_TESTS EXCLUDE REGEX "test_plant_(process_|wrench_schedule|command_arbiter|loop_)")
 foreach(src ${HIL_PLANT_TESTS})
   get_filename_component(name ${src} NAME_WE)
   hil_add_gtest(${name} SOURCES ${src} LIBS hil_plant_sim hil_robots spdlog::spdlog LABELS unit)
 endforeach()
+
+# The plant's step as both the process and the batch run it (plant/src/plant_loop.hpp).
+hil_add_gtest(test_plant_loop_no_alloc SOURCES test_plant_loop_no_alloc.cpp LIBS hil_plant_loop LABELS unit)
 
 add_executable(bench_plant bench_plant.cpp)
 target_link_libraries(bench_plant PRIVATE hil_plant_sim hil_robots benchmark::benchmark)
