@@ -32,7 +32,7 @@ if(HIL_WITH_DDS)
                         spdlog::spdlog)
   target_compile_options(hil_batch PRIVATE ${HIL_WARNINGS})
   add_executable(hil-batch src/batch_main.cpp)
-  target_link_libraries(hil-batch PRIVATE hil_batch CLI11::CLI11 spdlog::spdlog)
+  target_link_libraries(hil-batch PRIVATE hil_batch hil_dds CLI11::CLI11 spdlog::spdlog)
   target_compile_options(hil-batch PRIVATE ${HIL_WARNINGS})
 
   add_executable(hil-supervisor src/supervisor_main.cpp)

@@ -1,6 +1,7 @@
 // hil-batch: one lockstep run of a scenario in this process, without DDS (batch_run.hpp). The
 // launcher's `hil batch` runs many of these side by side; this is one of them.
 
+#include "hil/dds/node.hpp"
 #include "hil/supervisor/batch_run.hpp"
 
 #include <CLI/CLI.hpp>
@@ -32,7 +33,9 @@ int main(int argc, char** argv) {
       overrides.push_back({s.substr(0, eq), s.substr(eq + 1)});
     }
     const auto scenario = hil::supervisor::load_scenario(scenario_path, overrides);
-    return hil::supervisor::run_in_process(scenario, out);
+    // Ctrl-C, or `hil batch` stopping: the run ends "interrupted" with what it recorded.
+    hil::dds::install_stop_handlers();
+    return hil::supervisor::run_in_process(scenario, out, [] { return hil::dds::stop_requested(); });
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil-batch: %s\n", e.what());
     return 2;

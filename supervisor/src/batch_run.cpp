@@ -54,7 +54,7 @@ struct Controller {
 
 }  // namespace
 
-int run_in_process(const Scenario& s, const std::string& out) {
+int run_in_process(const Scenario& s, const std::string& out, const std::function<bool()>& stop_requested) {
   if (s.timing != "lockstep") {
     throw ScenarioError(s.file + ": 'timing': " + s.timing +
                         " runs on the wall clock and needs the processes (hil run); a batch run is lockstep");
@@ -124,6 +124,10 @@ int run_in_process(const Scenario& s, const std::string& out) {
   plant.reset_run();
   std::string failure;
   for (std::uint64_t k = 0; k < steps; ++k) {
+    if (k % 1024 == 0 && stop_requested()) {
+      failure = "interrupted";
+      break;
+    }
     hand_out_until(k);
     const double t = plant.sim_time(k);
     if (plant_options.wait_wrench_horizon) {
@@ -172,9 +176,11 @@ int run_in_process(const Scenario& s, const std::string& out) {
                           {"message", plant.counters_text()}};
   facts.wall_time_s = std::chrono::duration<double>(Clock::now() - started).count();
   recorder.set_milling_segments(feed.milling_segments());
-  const bool completed = recorder.samples() >= recorder.expected_samples();
-  if (!completed) failure = "the plant stepped " + std::to_string(recorder.samples()) + " of " +
-                            std::to_string(recorder.expected_samples()) + " steps";
+  const bool completed = failure.empty() && recorder.samples() >= recorder.expected_samples();
+  if (!completed && failure.empty()) {
+    failure = "the plant stepped " + std::to_string(recorder.samples()) + " of " +
+              std::to_string(recorder.expected_samples()) + " steps";
+  }
   return recorder.finish(completed, failure, facts);
 }
 

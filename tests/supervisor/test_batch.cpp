@@ -12,11 +12,15 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace hil::test {
@@ -196,6 +200,44 @@ TEST(Batch, ABadSweepIsRefusedBeforeAnyRunNamingTheFileAndKey) {
   EXPECT_EQ(realtime.status, 2) << realtime.output;
   EXPECT_NE(realtime.output.find("'timing'"), std::string::npos) << realtime.output;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// Ctrl-C at the terminal reaches `hil batch`: the run going ends "interrupted" with what it
+// recorded, the runs not started are not started, and no hil-batch is left behind.
+TEST(Batch, CtrlCStopsTheBatchAndKeepsWhatTheRunGoingRecorded) {
+  const fs::path out = fresh_dir("ctrl-c");
+  supervisor::Subprocess launcher({HIL_LAUNCH, "batch", (kScenarios / "spider4-long.yaml").string(), "--set",
+                                   "seed=1,2,3", "--jobs", "1", "--no-report", "--out", out.string()});
+  ASSERT_TRUE(launcher.wait_for_line("0/3 runs done", 60s)) << launcher.transcript();
+  // ([h]: the pattern does not match the shell that runs pgrep)
+  const std::string mine = "pgrep -f '[h]il-batch .*" + out.string() + "' > /dev/null";
+  // The first run is going (30 s simulated: seconds of work) once its folder has a record.
+  const auto until = std::chrono::steady_clock::now() + 30s;
+  while (!fs::exists(out / "spider4-long_seed=1" / "signals.csv") && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(50ms);
+  }
+  std::this_thread::sleep_for(500ms);
+  ASSERT_EQ(std::system(mine.c_str()), 0) << "no hil-batch of the batch found";
+  launcher.signal(SIGINT);
+  const int status = launcher.wait(60s).value_or(-1);
+  while (launcher.read_line(100ms)) {
+  }
+  EXPECT_EQ(status, 1) << launcher.transcript();
+  EXPECT_EQ(std::system(mine.c_str()), 256) << "a hil-batch outlived the batch";
+  const json first = read_summary(out / "spider4-long_seed=1");
+  ASSERT_FALSE(first.is_null()) << "the interrupted run wrote no summary";
+  EXPECT_EQ(first["failure"], "interrupted");
+  EXPECT_FALSE(first["ok"].get<bool>());
+  EXPECT_GT(first["samples"].get<int>(), 0);
+  EXPECT_LT(first["samples"].get<int>(), first["expected_samples"].get<int>());
+  EXPECT_FALSE(fs::exists(out / "spider4-long_seed=3" / "summary.json"));
+  // The table has every run; those not started say so.
+  std::ifstream table(out / "batch.csv");
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(table, line);) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 4U);
+  EXPECT_NE(rows[1].find(",no"), std::string::npos) << rows[1];
+  EXPECT_NE(rows[3].find(",no"), std::string::npos) << rows[3];
 }
 
 }  // namespace

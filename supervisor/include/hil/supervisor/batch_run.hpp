@@ -12,6 +12,7 @@
 
 #include "hil/supervisor/scenario.hpp"
 
+#include <functional>
 #include <string>
 
 namespace hil::supervisor {
@@ -19,6 +20,9 @@ namespace hil::supervisor {
 // Runs the scenario and writes OUT/summary.json and OUT/signals.csv; returns 0 when the run is
 // ok, 1 when it is not (the summary says why). Throws (naming the file and key) for a scenario
 // that cannot run in one process: real-time timing, or a program the planner refuses.
-int run_in_process(const Scenario& scenario, const std::string& out);
+// `stop_requested` is asked now and then: once true, the run ends "interrupted" and what it
+// recorded so far is written.
+int run_in_process(const Scenario& scenario, const std::string& out,
+                   const std::function<bool()>& stop_requested = [] { return false; });
 
 }  // namespace hil::supervisor
