@@ -190,7 +190,14 @@ int run_batch(const BatchRequest& request, std::vector<BatchOutcome>* outcomes) 
       }
       // (appended, not "_" + tag(): GCC 12 warns falsely (-Wrestrict) on the temporary)
       for (const auto& o : r.overrides) name.append("_").append(tag(o.key, o.value));
-      const Scenario loaded = load_scenario(scenario, r.overrides);
+      Scenario loaded;
+      try {
+        loaded = load_scenario(scenario, r.overrides);
+      } catch (const ScenarioError& e) {
+        std::string with;
+        for (const auto& o : r.overrides) with += " --set " + o.key + "=" + o.value;
+        throw ScenarioError(std::string(e.what()) + (with.empty() ? "" : " (in the run with" + with + ")"));
+      }
       if (loaded.timing != "lockstep") {
         throw ScenarioError(scenario + ": 'timing': " + loaded.timing +
                             " runs on the wall clock and needs the processes (hil run); a batch run is lockstep");

@@ -325,6 +325,8 @@ void apply_override(YAML::Node root, const std::string& path, const ScenarioOver
   } catch (const YAML::Exception& e) {
     throw ScenarioError(where + ": the value is not valid YAML: " + e.msg);
   }
+  // A scalar made here has no place in the file: a message about it names no line of the file.
+  if (value.IsScalar()) value = YAML::Node(o.value);
   std::vector<std::string> parts;
   for (std::size_t a = 0, b; a <= o.key.size(); a = b + 1) {
     b = o.key.find('.', a);

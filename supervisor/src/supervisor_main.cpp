@@ -12,15 +12,9 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdlib>
 #include <cstdio>
-#include <deque>
-#include <filesystem>
-#include <fstream>
-#include <limits>
 #include <map>
-#include <numbers>
 #include <optional>
 #include <set>
 #include <thread>
@@ -30,7 +24,6 @@ namespace {
 using namespace hil;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
-namespace fs = std::filesystem;
 using nlohmann::json;
 
 struct Options {
