@@ -18,6 +18,8 @@ function(hil_add_gtest name)
   cmake_parse_arguments(ARG "" "SERIAL" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main GTest::gmock)
+  # What several tests share (process harness, vendor pairs, run records, malloc limiter).
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
   target_compile_options(${name} PRIVATE ${HIL_WARNINGS})
   # gtest_discover_tests writes the LABELS value unquoted, so a list would split into extra
   # properties: join the labels into one ("dds_integration"); ctest -L takes a regex, so

@@ -16,6 +16,7 @@
 #include "hil/plant/plant.hpp"
 #include "hil/robots/robot.hpp"
 #include "hil/supervisor/subprocess.hpp"
+#include "process_harness.hpp"
 
 #include <gtest/gtest.h>
 
@@ -37,33 +38,10 @@ using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 using dds::Vendor;
 
-inline std::string vendor_name(Vendor v) { return std::string(dds::to_string(v)); }
-
-inline std::string read_text_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
+using hil::test::read_text_file;
+using hil::test::vendor_name;
 // A bench process with its stderr (spdlog) in a file, shown when a test fails.
-struct Process {
-  std::string name;
-  std::string log_file;
-  std::unique_ptr<supervisor::Subprocess> process;
-
-  Process(const std::string& tag, int domain, std::vector<std::string> argv, std::vector<std::string> prefix = {}) {
-    name = tag;
-    log_file = ::testing::TempDir() + "hil_ctl_" + tag + "_" + std::to_string(domain) + ".log";
-    std::remove(log_file.c_str());  // the process appends; a log shows this run only
-    argv.insert(argv.begin(), prefix.begin(), prefix.end());
-    supervisor::Subprocess::Options options;
-    options.env = {"HIL_DOMAIN_ID=" + std::to_string(domain)};
-    options.stderr_file = log_file;
-    process = std::make_unique<supervisor::Subprocess>(argv, options);
-  }
-  [[nodiscard]] std::string log() const { return read_text_file(log_file); }
-};
+using Process = hil::test::BenchProcess;
 
 struct ControllerSpec {
   std::string name;

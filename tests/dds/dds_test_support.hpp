@@ -1,9 +1,10 @@
 #pragma once
-// What the multi-process DDS tests share: the probe's path, vendor pairs, domains that keep
+// What the multi-process DDS tests share: the probe's path and domains that keep
 // concurrently running tests apart.
 
 #include "hil/dds/participant.hpp"
 #include "hil/supervisor/subprocess.hpp"
+#include "process_harness.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,10 +13,7 @@
 
 namespace hil::test {
 
-using dds::Vendor;
-
-inline std::string vendor_name(Vendor v) { return std::string(dds::to_string(v)); }
-
+// vendor_name, kVendorPairs, pair_name: process_harness.hpp
 // Each test runs in its own DDS domain so ctest -j cannot mix their traffic.
 inline int test_domain(int base, int index) { return base + index; }
 

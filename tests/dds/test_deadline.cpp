@@ -17,10 +17,7 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-struct Pair {
-  Vendor writer;
-  Vendor reader;
-};
+using Pair = VendorPair;
 
 long count_in(const std::string& line) {
   static const std::regex re("offered_deadline_missed=([0-9]+)");
@@ -80,15 +77,8 @@ TEST_P(Deadline, MissedOnBothSidesWhenTheWriterFallsSilent) {
   ASSERT_EQ(probe.wait(10s).value_or(-1), 0);
 }
 
-std::string pair_name(const ::testing::TestParamInfo<Pair>& info) {
-  return vendor_name(info.param.writer) + "_to_" + vendor_name(info.param.reader);
-}
-
 INSTANTIATE_TEST_SUITE_P(Vendors, Deadline,
-                         ::testing::Values(Pair{Vendor::fastdds, Vendor::fastdds},
-                                           Pair{Vendor::cyclonedds, Vendor::cyclonedds},
-                                           Pair{Vendor::fastdds, Vendor::cyclonedds},
-                                           Pair{Vendor::cyclonedds, Vendor::fastdds}),
+                         ::testing::ValuesIn(kVendorPairs),
                          pair_name);
 
 // The loop topics' real-time deadline, offered and requested in one process, with a writer that

@@ -14,10 +14,7 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-struct Pair {
-  Vendor writer;
-  Vendor reader;
-};
+using Pair = VendorPair;
 
 dds::QosProfile interop_qos() {
   dds::QosProfile q;
@@ -93,15 +90,8 @@ TEST_P(Interop, EveryTypeArrivesFieldForField) {
   EXPECT_TRUE(probe.wait(10s).has_value()) << "probe did not exit";
 }
 
-std::string pair_name(const ::testing::TestParamInfo<Pair>& info) {
-  return vendor_name(info.param.writer) + "_to_" + vendor_name(info.param.reader);
-}
-
 INSTANTIATE_TEST_SUITE_P(Vendors, Interop,
-                         ::testing::Values(Pair{Vendor::fastdds, Vendor::fastdds},
-                                           Pair{Vendor::cyclonedds, Vendor::cyclonedds},
-                                           Pair{Vendor::fastdds, Vendor::cyclonedds},
-                                           Pair{Vendor::cyclonedds, Vendor::fastdds}),
+                         ::testing::ValuesIn(kVendorPairs),
                          pair_name);
 
 }  // namespace

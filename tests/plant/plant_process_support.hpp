@@ -14,6 +14,7 @@
 #include "hil/plant/plant.hpp"
 #include "hil/robots/robot.hpp"
 #include "hil/supervisor/subprocess.hpp"
+#include "process_harness.hpp"
 #include "plant_test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -38,32 +39,21 @@ using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 using dds::Vendor;
 
-inline std::string vendor_name(Vendor v) { return std::string(dds::to_string(v)); }
+using hil::test::read_text_file;
+using hil::test::vendor_name;
 
-inline std::string read_text_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+// The plant process (tests/support/process_harness.hpp), its stderr in a file shown when a test fails.
+struct PlantProcess : hil::test::BenchProcess {
+  PlantProcess(Vendor vendor, int domain, const std::vector<std::string>& args, const std::string& tag)
+      : BenchProcess("plant_" + tag, domain, plant_argv(vendor, domain, args)) {}
 
-// The plant process, its stderr (spdlog) in a file shown when a test fails.
-struct PlantProcess {
-  std::string log_file;
-  std::unique_ptr<supervisor::Subprocess> process;
-
-  PlantProcess(Vendor vendor, int domain, const std::vector<std::string>& args, const std::string& tag) {
-    log_file = ::testing::TempDir() + "hil_plant_" + tag + "_" + std::to_string(domain) + ".log";
+  static std::vector<std::string> plant_argv(Vendor vendor, int domain, const std::vector<std::string>& args) {
     std::vector<std::string> argv{HIL_PLANT_BINARY, "--dds", vendor_name(vendor), "--domain", std::to_string(domain),
                                   "--name", "plant"};
     argv.insert(argv.end(), args.begin(), args.end());
     if (std::find(args.begin(), args.end(), "--log-level") == args.end()) argv.insert(argv.end(), {"--log-level", "info"});
-    supervisor::Subprocess::Options options;
-    options.env = {"HIL_DOMAIN_ID=" + std::to_string(domain)};
-    options.stderr_file = log_file;
-    process = std::make_unique<supervisor::Subprocess>(argv, options);
+    return argv;
   }
-  [[nodiscard]] std::string log() const { return read_text_file(log_file); }
 };
 
 // The test's endpoints: it reads what the plant publishes, sends run control and wrenches.

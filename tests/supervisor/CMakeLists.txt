@@ -22,7 +22,6 @@ if(HIL_WITH_DDS)
   target_compile_definitions(test_hil_run PRIVATE HIL_LAUNCH="$<TARGET_FILE:hil-launch>"
                              HIL_CONTROLLER="$<TARGET_FILE:hil-controller>"
                              HIL_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-  target_include_directories(test_hil_run PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
   add_dependencies(test_hil_run hil-launch hil-supervisor)
   foreach(t hil-plant hil-controller hil-planner)
     if(TARGET ${t})
@@ -35,7 +34,6 @@ if(HIL_WITH_DDS)
   # `hil batch` / hil-batch against `hil run` of the same scenarios (real processes, real DDS).
   hil_add_gtest(test_batch SOURCES test_batch.cpp LIBS hil_subprocess nlohmann_json::nlohmann_json
                 LABELS "supervisor;integration")
-  target_include_directories(test_batch PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
   target_compile_definitions(test_batch PRIVATE HIL_LAUNCH="$<TARGET_FILE:hil-launch>"
                              HIL_BATCH="$<TARGET_FILE:hil-batch>"
                              HIL_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
