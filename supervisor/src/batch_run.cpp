@@ -54,20 +54,23 @@ struct Controller {
 
 }  // namespace
 
-int run_in_process(const Scenario& s, const std::string& out, const std::function<bool()>& stop_requested) {
+std::unique_ptr<planner::TrajectoryStream> batch_plan(const Scenario& s) {
   if (s.timing != "lockstep") {
     throw ScenarioError(s.file + ": 'timing': " + s.timing +
                         " runs on the wall clock and needs the processes (hil run); a batch run is lockstep");
   }
-  const auto started = Clock::now();
-  std::unique_ptr<planner::TrajectoryStream> stream;
   try {
-    stream = plan_scenario(s);
+    return plan_scenario(s);
   } catch (const ScenarioError&) {
     throw;
   } catch (const std::exception& e) {
     throw ScenarioError(s.file + ": 'program': " + e.what());
   }
+}
+
+int run_in_process(const Scenario& s, const std::string& out, const std::function<bool()>& stop_requested) {
+  const auto started = Clock::now();
+  const std::unique_ptr<planner::TrajectoryStream> stream = batch_plan(s);
   const plant::PlantOptions plant_options = supervisor::plant_options(s);
   const dds::LoopTiming timing = dds::loop_timing(s.timing, stream->step(), s.step_timeout_s);
   plant::PlantLoop plant(plant_options, static_cast<std::int64_t>(timing.liveliness_lease.count()));
@@ -86,11 +89,13 @@ int run_in_process(const Scenario& s, const std::string& out, const std::functio
   std::uint32_t chunk_index = 0;
   bool plan_done = false;
   const std::string plan_id = "batch";
+  std::uint64_t handed_out = 0;  // samples
   const auto hand_out_next_chunk = [&] {
     if (plan_done || !stream->next_chunk(core_chunk, wire::kMaxChunkSamples)) {
       plan_done = true;
       return false;
     }
+    handed_out += core_chunk.samples.size();
     planner::to_wire(core_chunk, chunk_index++, plan_id, chunk);
     recorder.add_chunk(chunk);
     feed.add_chunk(chunk);
@@ -98,9 +103,9 @@ int run_in_process(const Scenario& s, const std::string& out, const std::functio
     return true;
   };
   const auto ahead = static_cast<std::uint64_t>(std::ceil(kPlanAheadS / stream->step()));
-  std::uint64_t handed_out = 0;
   const auto hand_out_until = [&](std::uint64_t k) {
-    while (handed_out < k + ahead && hand_out_next_chunk()) handed_out += core_chunk.samples.size();
+    while (handed_out < k + ahead && hand_out_next_chunk()) {
+    }
   };
 
   hand_out_until(0);
@@ -131,7 +136,8 @@ int run_in_process(const Scenario& s, const std::string& out, const std::functio
     hand_out_until(k);
     const double t = plant.sim_time(k);
     if (plant_options.wait_wrench_horizon) {
-      while (!plant.wrenches().complete_at(t) && hand_out_next_chunk()) handed_out += core_chunk.samples.size();
+      while (!plant.wrenches().complete_at(t) && hand_out_next_chunk()) {
+      }
       if (!plant.wrenches().complete_at(t)) {
         throw std::logic_error("batch run: the contact-wrench schedule ends at " +
                                std::to_string(plant.wrenches().horizon()) + " s, before step " + std::to_string(k));

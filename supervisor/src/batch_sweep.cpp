@@ -1,6 +1,7 @@
 #include "hil/supervisor/batch_sweep.hpp"
 
-#include "hil/supervisor/run_plan.hpp"
+#include "hil/supervisor/batch_run.hpp"
+
 #include "hil/supervisor/scenario.hpp"
 #include "hil/supervisor/subprocess.hpp"
 
@@ -182,14 +183,11 @@ int run_batch(const BatchRequest& request, std::vector<BatchOutcome>* outcomes) 
       PlannedRun r;
       r.scenario = scenario;
       std::size_t rest = c;
-      std::string name = fs::path(scenario).stem().string();
       for (auto s = sweeps.rbegin(); s != sweeps.rend(); ++s) {
         const std::string& v = s->values[rest % s->values.size()];
         rest /= s->values.size();
         r.overrides.insert(r.overrides.begin(), {s->key, v});
       }
-      // (appended, not "_" + tag(): GCC 12 warns falsely (-Wrestrict) on the temporary)
-      for (const auto& o : r.overrides) name.append("_").append(tag(o.key, o.value));
       Scenario loaded;
       try {
         loaded = load_scenario(scenario, r.overrides);
@@ -198,18 +196,10 @@ int run_batch(const BatchRequest& request, std::vector<BatchOutcome>* outcomes) 
         for (const auto& o : r.overrides) with += " --set " + o.key + "=" + o.value;
         throw ScenarioError(std::string(e.what()) + (with.empty() ? "" : " (in the run with" + with + ")"));
       }
-      if (loaded.timing != "lockstep") {
-        throw ScenarioError(scenario + ": 'timing': " + loaded.timing +
-                            " runs on the wall clock and needs the processes (hil run); a batch run is lockstep");
-      }
-      try {
-        (void)plan_scenario(loaded);
-      } catch (const ScenarioError&) {
-        throw;
-      } catch (const std::exception& e) {
-        throw ScenarioError(scenario + ": 'program': " + e.what());
-      }
-      r.name = loaded.name + name.substr(fs::path(scenario).stem().string().size());
+      (void)batch_plan(loaded);
+      // (appended, not "_" + tag(): GCC 12 warns falsely (-Wrestrict) on the temporary)
+      r.name = loaded.name;
+      for (const auto& o : r.overrides) r.name.append("_").append(tag(o.key, o.value));
       r.out = root / r.name;
       runs.push_back(std::move(r));
     }

@@ -10,12 +10,18 @@
 // tests/supervisor/test_batch.cpp). It writes the results folder `hil run` writes: summary.json
 // and signals.csv here, the plots and report.md by supervisor/report.py.
 
+#include "hil/planner/trajectory_stream.hpp"
 #include "hil/supervisor/scenario.hpp"
 
 #include <functional>
+#include <memory>
 #include <string>
 
 namespace hil::supervisor {
+
+// The scenario's plan, if it can run in one process; throws ScenarioError naming the file and
+// key otherwise (real-time timing, or a program the planner refuses).
+std::unique_ptr<planner::TrajectoryStream> batch_plan(const Scenario& scenario);
 
 // Runs the scenario and writes OUT/summary.json and OUT/signals.csv; returns 0 when the run is
 // ok, 1 when it is not (the summary says why). Throws (naming the file and key) for a scenario
