@@ -2,7 +2,7 @@
 # hil-controller that runs one of them over DDS, as owner or hot standby.
 add_library(hil_control_laws src/arrow_pid.cpp src/factory.cpp src/gains_yaml.cpp src/spider4_laws.cpp)
 target_include_directories(hil_control_laws PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_control_laws PUBLIC hil_robots Eigen3::Eigen PRIVATE spdlog::spdlog yaml-cpp)
+target_link_libraries(hil_control_laws PUBLIC hil_robots Eigen3::Eigen PRIVATE spdlog::spdlog hil_yaml)
 target_compile_options(hil_control_laws PRIVATE ${HIL_WARNINGS})
 # Shipped gains: controller/gains/<robot>/<law>.yaml; overridable at run time with HIL_GAINS_DIR.
 target_compile_definitions(hil_control_laws PRIVATE HIL_CONTROLLER_GAINS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/gains")

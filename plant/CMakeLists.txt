@@ -1,7 +1,7 @@
 # Transport-free plant simulator: the true robot, friction, encoders, saturation and safe stop.
 add_library(hil_plant_sim src/config.cpp src/encoder.cpp src/integrator.cpp src/plant.cpp)
 target_include_directories(hil_plant_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_plant_sim PUBLIC hil_robots Eigen3::Eigen PRIVATE spdlog::spdlog yaml-cpp)
+target_link_libraries(hil_plant_sim PUBLIC hil_robots Eigen3::Eigen PRIVATE spdlog::spdlog hil_yaml)
 target_compile_options(hil_plant_sim PRIVATE ${HIL_WARNINGS})
 
 # The plant process: the simulator behind DDS. The node is a library so tests can use its

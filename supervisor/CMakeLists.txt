@@ -12,7 +12,7 @@ target_compile_options(hil_milling PRIVATE ${HIL_WARNINGS})
 # Scenario files, the papers' error criteria and the registry of runs going on (transport-free).
 add_library(hil_supervisor_core src/scenario.cpp src/metrics.cpp src/run_registry.cpp)
 target_include_directories(hil_supervisor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_supervisor_core PUBLIC Eigen3::Eigen PRIVATE hil_control_laws yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(hil_supervisor_core PUBLIC Eigen3::Eigen PRIVATE hil_control_laws hil_yaml nlohmann_json::nlohmann_json)
 target_compile_options(hil_supervisor_core PRIVATE ${HIL_WARNINGS})
 target_compile_definitions(hil_supervisor_core PRIVATE HIL_PROJECT_ROOT="${CMAKE_SOURCE_DIR}")
 
@@ -42,7 +42,7 @@ if(HIL_WITH_DDS)
 
   add_executable(hil-launch src/launch_main.cpp)
   target_link_libraries(hil-launch PRIVATE hil_batch hil_run_core hil_plant_node hil_supervisor_core hil_subprocess hil_dds hil_planner
-                        CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json yaml-cpp)
+                        CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json hil_yaml)
   target_compile_options(hil-launch PRIVATE ${HIL_WARNINGS})
   target_compile_definitions(hil-launch PRIVATE HIL_BUILD_DIR="${CMAKE_BINARY_DIR}")
   add_dependencies(hil-launch hil-batch)  # `hil batch` starts it

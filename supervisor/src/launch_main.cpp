@@ -25,7 +25,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
-#include <yaml-cpp/yaml.h>
+#include "hil/yaml/strict.hpp"
 
 #include <signal.h>
 #include <unistd.h>
@@ -562,102 +562,69 @@ const std::vector<PaperKey>& paper_keys(const std::string& robot) {
   return robot == "arrow" ? arrow : spider4;
 }
 
-std::string yaml_line(const YAML::Node& n) { return "line " + std::to_string(n.Mark().line + 1); }
-
 // Reads and checks one set of a sets file before any run starts: every key the rows need is
 // there, every scenario loads and its program plans. Scenario paths are relative to the file.
-// Throws SetsError naming the file, the set, the run and the key expected.
+// Throws SetsError naming the file, the line and the field (set.runs[i].key) expected.
 PaperSet read_paper_set(const fs::path& sets_file, const std::string& set_name) {
-  const std::string file = sets_file.string();
-  std::ifstream probe(sets_file);
-  if (!probe) throw SetsError(file + ": cannot read the sets file: " + std::strerror(errno));
-  YAML::Node sets;
-  try {
-    sets = YAML::LoadFile(file);
-  } catch (const YAML::Exception& e) {
-    throw SetsError(file + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
-  if (!sets.IsMap()) throw SetsError(file + ": expected a mapping of set names to sets");
-  std::string names;
-  for (const auto& kv : sets) names += (names.empty() ? "" : ", ") + kv.first.Scalar();
-  const YAML::Node set = sets[set_name];
-  if (!set) throw SetsError(file + ": no set '" + set_name + "' (sets: " + names + ")");
-  const std::string where = file + ": set '" + set_name + "' (" + yaml_line(set) + ")";
-  if (!set.IsMap()) throw SetsError(where + ": expected a mapping with 'title' and 'runs'");
-  for (const auto& kv : set) {
-    const std::string k = kv.first.Scalar();
-    if (k != "title" && k != "runs") throw SetsError(where + ": unknown key '" + k + "' (expected 'title' and 'runs')");
-  }
-  PaperSet out;
-  if (!set["title"] || !set["title"].IsScalar() || set["title"].Scalar().empty()) {
-    throw SetsError(where + ": no 'title' (expected the set's title, a string)");
-  }
-  out.title = set["title"].Scalar();
-  const YAML::Node runs = set["runs"];
-  if (!runs || !runs.IsSequence() || runs.size() == 0) {
-    throw SetsError(where + ": no 'runs' (expected a list of runs, each {scenario: FILE, paper: {...}})");
-  }
-  std::map<std::string, int> stems;  // each run's results folder is named for its scenario
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    const YAML::Node r = runs[i];
-    const std::string at = file + ": set '" + set_name + "', run " + std::to_string(i + 1) + " (" + yaml_line(r) + ")";
-    if (!r.IsMap()) throw SetsError(at + ": expected a mapping {scenario: FILE, paper: {...}}");
-    for (const auto& kv : r) {
-      const std::string k = kv.first.Scalar();
-      if (k != "scenario" && k != "paper") {
-        throw SetsError(at + ": unknown key '" + k + "' (expected 'scenario' and 'paper')");
+  return yaml::rethrow_as<SetsError>([&] {
+    const std::string file = sets_file.string();
+    const yaml::Document doc = yaml::Document::load_file(file, "sets file");
+    yaml::Map sets = doc.root().map("a mapping of set names to sets");
+    std::string names;
+    for (const auto& e : sets.entries()) names += (names.empty() ? "" : ", ") + e.key;
+    if (!sets.has(set_name)) sets.fail("no set '" + set_name + "' (sets: " + names + ")");
+    yaml::Map set = sets[set_name].map("a mapping with 'title' and 'runs'");
+    set.only({"title", "runs"});
+    PaperSet out;
+    const yaml::Value title = set["title"];
+    out.title = title.text();
+    title.require(!out.title.empty(), "expected the set's title");
+    const yaml::Value runs = set["runs"];
+    if (!runs || !runs.is_sequence() || runs.size() == 0) {
+      runs.fail("expected a list of runs, each {scenario: FILE, paper: {...}}");
+    }
+    std::map<std::string, std::size_t> stems;  // each run's results folder is named for its scenario
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      yaml::Map r = runs.item(i).map("a mapping {scenario: FILE, paper: {...}}");
+      r.only({"scenario", "paper"});
+      const yaml::Value scenario = r["scenario"];
+      SetRun run;
+      const std::string relative = scenario.text();
+      scenario.require(!relative.empty(), "expected a scenario file, relative to " + file);
+      run.scenario = (sets_file.parent_path() / relative).lexically_normal().string();
+      const std::string stem = fs::path(run.scenario).stem().string();
+      if (const auto [it, fresh] = stems.emplace(stem, i); !fresh) {
+        scenario.fail(stem + " is also runs[" + std::to_string(it->second) +
+                      "]'s name; their results folders would be the same");
       }
-    }
-    if (!r["scenario"] || !r["scenario"].IsScalar() || r["scenario"].Scalar().empty()) {
-      throw SetsError(at + ": no 'scenario' (expected a scenario file, relative to " + file + ")");
-    }
-    SetRun run;
-    run.scenario = (sets_file.parent_path() / r["scenario"].Scalar()).lexically_normal().string();
-    const std::string stem = fs::path(run.scenario).stem().string();
-    if (const auto [it, fresh] = stems.emplace(stem, static_cast<int>(i + 1)); !fresh) {
-      throw SetsError(at + ": 'scenario': " + stem + " is also run " + std::to_string(it->second) +
-                      "'s name; their results folders would be the same");
-    }
-    supervisor::Scenario s;
-    try {
-      s = supervisor::load_scenario(run.scenario);
-      check_program(s);
-    } catch (const std::exception& e) {
-      throw SetsError(at + ": 'scenario': " + e.what());
-    }
-    run.robot = s.robot;
-    const std::string for_robot = at + " (" + stem + ", " + s.robot + ")";
-    const YAML::Node paper = r["paper"];
-    std::string expected;
-    for (const auto& pk : paper_keys(s.robot)) {
-      if (pk.required) expected += (expected.empty() ? "" : ", ") + std::string(pk.key);
-    }
-    if (!paper || !paper.IsMap()) {
-      throw SetsError(for_robot + ": no 'paper' (expected the paper's figures, a mapping with " + expected + ")");
-    }
-    for (const auto& kv : paper) {
-      const std::string k = kv.first.Scalar();
-      const auto& keys = paper_keys(s.robot);
-      if (std::none_of(keys.begin(), keys.end(), [&](const PaperKey& pk) { return k == pk.key; })) {
-        std::string known;
-        for (const auto& pk : keys) known += (known.empty() ? "" : ", ") + std::string(pk.key);
-        throw SetsError(for_robot + ": 'paper': unknown key '" + k + "' for " + s.robot + " (known: " + known + ")");
-      }
+      supervisor::Scenario s;
       try {
-        run.paper[k] = kv.second.as<double>();
-      } catch (const YAML::Exception&) {
-        throw SetsError(for_robot + ": 'paper." + k + "' (" + yaml_line(kv.second) + "): expected a number");
+        s = supervisor::load_scenario(run.scenario);
+        check_program(s);
+      } catch (const std::exception& e) {
+        scenario.fail(e.what());
       }
-    }
-    for (const auto& pk : paper_keys(s.robot)) {
-      if (pk.required && !run.paper.count(pk.key)) {
-        throw SetsError(for_robot + ": 'paper' has no '" + pk.key + "' (expected the paper's " + pk.what +
-                        " for " + s.robot + ")");
+      run.robot = s.robot;
+      const std::string for_run = " for this run (" + stem + ", " + s.robot + ")";
+      const auto& keys = paper_keys(s.robot);
+      std::vector<std::string> known;
+      std::string required;
+      for (const auto& pk : keys) {
+        known.emplace_back(pk.key);
+        if (pk.required) required += (required.empty() ? "" : ", ") + std::string(pk.key);
       }
+      yaml::Map paper = r["paper"].map("the paper's figures" + for_run + ", a mapping with " + required);
+      paper.only(known);
+      for (auto& [key, value] : paper.entries()) run.paper[key] = value.number();
+      for (const auto& pk : keys) {
+        if (pk.required && !run.paper.count(pk.key)) {
+          paper[pk.key].fail("missing (expected the paper's " + std::string(pk.what) + for_run + ")");
+        }
+      }
+      out.runs.push_back(std::move(run));
     }
-    out.runs.push_back(std::move(run));
-  }
-  return out;
+    return out;
+  });
 }
 
 // Runs one of the papers' experiment sets and prints our figures beside the paper's.

@@ -76,11 +76,11 @@ TEST(GainsFiles, ErrorsNameFileFieldAndLine) {
   expect_error(write("typo", std::string(s).replace(s.find("kd: 10"), 6, "kdd: 1")), "pid",
                {"groups.parallel_module.kdd", ":8"});
   expect_error(write("text", std::string(s).replace(s.find("kp: 100\n"), 8, "kp: lots\n")), "pid",
-               {"groups.turntable.kp", ":12", "finite number"});
+               {"groups.turntable.kp", ":12", "expected a number, got 'lots'"});
   expect_error(write("missing", std::string(s).replace(s.find("[6, 7]"), 6, "[6]")), "pid", {"actuators", "index 7"});
   expect_error(write("law", kGood), "pidff", {"law", "'pidff'"});
   expect_error(write("yaml", "robot: [arrow"), "pid", {"not valid YAML"});
-  expect_error("/nonexistent/gains.yaml", "pid", {"cannot read"});
+  expect_error("/nonexistent/gains.yaml", "pid", {"cannot open the gains file"});
 }
 
 TEST(Spider4Model, ProjectorAgreesWithTheModelsRH) {

@@ -9,11 +9,10 @@ set(HIL_FUZZ_YAML_READERS
     ${CMAKE_SOURCE_DIR}/controller/src/spider4_laws.cpp
     ${CMAKE_SOURCE_DIR}/controller/src/factory.cpp
     ${CMAKE_SOURCE_DIR}/plant/src/config.cpp)
-file(GLOB HIL_FUZZ_YAML_ROBOTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/robots/src/*.cpp)
-set(HIL_FUZZ_YAML_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_yaml.cpp ${HIL_FUZZ_YAML_READERS} ${HIL_FUZZ_YAML_ROBOTS})
+set(HIL_FUZZ_YAML_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_yaml.cpp ${HIL_FUZZ_YAML_READERS} ${HIL_ROBOTS_FUZZ_SOURCES})
 set(HIL_FUZZ_YAML_INCLUDES
     ${CMAKE_SOURCE_DIR}/supervisor/include ${CMAKE_SOURCE_DIR}/controller/include
-    ${CMAKE_SOURCE_DIR}/plant/include ${CMAKE_SOURCE_DIR}/robots/include)
+    ${CMAKE_SOURCE_DIR}/plant/include ${HIL_ROBOTS_FUZZ_INCLUDES})
 set(HIL_FUZZ_YAML_DEFINES
     HIL_PROJECT_ROOT="${CMAKE_SOURCE_DIR}" HIL_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/robots"
     HIL_CONTROLLER_GAINS_DIR="${CMAKE_SOURCE_DIR}/controller/gains")
@@ -76,12 +75,11 @@ set_tests_properties(fuzz_yaml PROPERTIES LABELS "fuzz" TIMEOUT 120)
 # What reaches the plant from DDS (tests/fuzz/fuzz_plant_input.cpp): commands and wrenches of any
 # length and any doubles, safe stops and re-arms, between steps, on both robots. No seed corpus:
 # the input is a byte stream of operations, which libFuzzer explores from nothing.
-file(GLOB HIL_FUZZ_PLANT_ROBOTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/robots/src/*.cpp)
 hil_fuzz_target(fuzz_plant_input
                 SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_plant_input.cpp ${CMAKE_SOURCE_DIR}/plant/src/plant.cpp
                         ${CMAKE_SOURCE_DIR}/plant/src/integrator.cpp ${CMAKE_SOURCE_DIR}/plant/src/encoder.cpp
-                        ${CMAKE_SOURCE_DIR}/plant/src/config.cpp ${HIL_FUZZ_PLANT_ROBOTS}
-                INCLUDES ${CMAKE_SOURCE_DIR}/plant/include ${CMAKE_SOURCE_DIR}/robots/include
+                        ${CMAKE_SOURCE_DIR}/plant/src/config.cpp ${HIL_ROBOTS_FUZZ_SOURCES}
+                INCLUDES ${CMAKE_SOURCE_DIR}/plant/include ${HIL_ROBOTS_FUZZ_INCLUDES}
                 DEFINES HIL_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/robots"
                 LIBS yaml-cpp spdlog::spdlog LINK -lyaml-cpp -lfmt)
 set(HIL_FUZZ_PLANT_CORPUS ${CMAKE_CURRENT_BINARY_DIR}/fuzz_plant_input_corpus)

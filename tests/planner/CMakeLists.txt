@@ -23,7 +23,6 @@ hil_add_gtest(test_planner_trajectory SOURCES test_trajectory.cpp LIBS hil_plann
 # clang (deploy/debian-packages.txt lists clang-14 and libclang-rt-14-dev); see
 # tests/support/libfuzzer.cmake. The ctest entry runs it for 10 s over a corpus seeded with the
 # shipped and the shared programs. Without clang, the same target replays the seed corpus once.
-file(GLOB HIL_PLANNER_FUZZ_ROBOTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/robots/src/*.cpp)
 set(HIL_PLANNER_FUZZ_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_gcode.cpp
     ${CMAKE_SOURCE_DIR}/planner/src/gcode.cpp
@@ -31,12 +30,12 @@ set(HIL_PLANNER_FUZZ_SOURCES
     ${CMAKE_SOURCE_DIR}/planner/src/scurve.cpp
     ${CMAKE_SOURCE_DIR}/planner/src/spline.cpp
     ${CMAKE_SOURCE_DIR}/planner/src/trajectory_stream.cpp
-    ${HIL_PLANNER_FUZZ_ROBOTS})
+    ${HIL_ROBOTS_FUZZ_SOURCES})
 set(HIL_PLANNER_FUZZ_CORPUS ${CMAKE_CURRENT_BINARY_DIR}/fuzz_gcode_corpus)
 file(MAKE_DIRECTORY ${HIL_PLANNER_FUZZ_CORPUS})
 include(${CMAKE_SOURCE_DIR}/tests/support/libfuzzer.cmake)
 hil_fuzz_target(fuzz_gcode SOURCES ${HIL_PLANNER_FUZZ_SOURCES}
-                INCLUDES ${CMAKE_SOURCE_DIR}/planner/include ${CMAKE_SOURCE_DIR}/robots/include
+                INCLUDES ${CMAKE_SOURCE_DIR}/planner/include ${HIL_ROBOTS_FUZZ_INCLUDES}
                 DEFINES HIL_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/robots"
                 LIBS yaml-cpp spdlog::spdlog LINK -lyaml-cpp -lfmt)
 set(HIL_PLANNER_FUZZ_EXE ${fuzz_gcode_EXE})

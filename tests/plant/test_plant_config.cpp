@@ -103,7 +103,7 @@ TEST(PlantConfigYaml, ErrorsNameTheSourceLineAndField) {
   EXPECT_THAT(error_of([] { (void)parse_plant_config("friction:\n  viscous: [1, two, 3]\n", "s.yaml"); }),
               AllOf(HasSubstr("s.yaml:2"), HasSubstr("friction.viscous[1]"), HasSubstr("'two'")));
   EXPECT_THAT(error_of([] { (void)parse_plant_config("watchdog_periods: 0\n", "s.yaml"); }),
-              AllOf(HasSubstr("s.yaml:1"), HasSubstr("watchdog_periods"), HasSubstr("expected 1")));
+              AllOf(HasSubstr("s.yaml:1"), HasSubstr("watchdog_periods"), HasSubstr("expected an integer from 1 to")));
   EXPECT_THAT(error_of([] { (void)parse_plant_config("integrator: {substeps: 2.5}\n", "s.yaml"); }),
               AllOf(HasSubstr("integrator.substeps"), HasSubstr("integer")));
   EXPECT_THAT(error_of([] { (void)parse_plant_config("mismatch: [1, 2]\n", "s.yaml"); }),

@@ -620,7 +620,7 @@ TEST_F(ArrowYaml, NonNumberIsNamedWithItsLine) {
   const std::string e = error_of(path);
   EXPECT_NE(e.find(path + ":"), std::string::npos) << e;
   EXPECT_NE(e.find("table1.platform_mass_kg"), std::string::npos) << e;
-  EXPECT_NE(e.find("expected a number in kg"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected a number > 0 in kg, got 'heavy'"), std::string::npos) << e;
 }
 
 TEST_F(ArrowYaml, NegativeMassUnknownFieldAndEq1AreRejected) {

@@ -135,7 +135,7 @@ TEST(Scenario, ErrorsNameFileLineAndKey) {
 }
 
 // The refusals that used to let a run start and end with a controller's exit status. Each message
-// must name the file, the line of the offending value and the key path; `where` is "file:line: 'key'".
+// must name the file, the line of the offending value and the key path; `where` is "line: field 'key'".
 void expect_refused(const std::string& text, const std::string& where, const std::string& also = "") {
   const std::string e = error_of(text);
   EXPECT_NE(e.find("bad.yaml:" + where), std::string::npos) << "wanted bad.yaml:" << where << "\n got: " << e;
@@ -150,10 +150,10 @@ TEST(Scenario, RefusesALawTheRobotDoesNotHave) {
   // ARROW has pid and pidff only; SPIDER4's laws are spelt pid_ff, not pidff.
   expect_refused("robot: arrow\nprogram: planner/programs/arrow-pyramid.gcode\ncontrollers:\n"
                  "  - {name: a, law: pidff, strength: 20}\n  - {name: b, law: rise, strength: 10}\n",
-                 "5: 'controllers[1].law'", "one of the laws of arrow: pid, pidff (got 'rise')");
-  expect_refused(std::string(kHead) + "  - name: a\n    law: pidff\n", "5: 'controllers[0].law'",
+                 "5: field 'controllers[1].law'", "one of the laws of arrow: pid, pidff (got 'rise')");
+  expect_refused(std::string(kHead) + "  - name: a\n    law: pidff\n", "5: field 'controllers[0].law'",
                  "pid, pid_ff, rise, rise_ff, rise_ff_ag");
-  expect_refused(std::string(kHead) + "  - {law: rice}\n", "4: 'controllers[0].law'", "(got 'rice')");
+  expect_refused(std::string(kHead) + "  - {law: rice}\n", "4: field 'controllers[0].law'", "(got 'rice')");
   // Every law each robot has is accepted.
   for (const char* law : {"pid", "pid_ff", "rise", "rise_ff", "rise_ff_ag"}) {
     EXPECT_NO_THROW(load_scenario(write_scenario("law.yaml", std::string(kHead) + "  - {law: " + law + "}\n"))) << law;
@@ -169,42 +169,42 @@ TEST(Scenario, RefusesALawTheRobotDoesNotHave) {
 TEST(Scenario, RefusesBadControllerNames) {
   // Same name twice, given or defaulted (ctl-<law>).
   expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: 20}\n  - {name: a, law: pid, strength: 10}\n",
-                 "5: 'controllers[1].name'", "'a' is controllers[0]'s");
+                 "5: field 'controllers[1].name'", "'a' is controllers[0]'s");
   expect_refused(std::string(kHead) + "  - {law: rise, strength: 20}\n  - {law: rise, strength: 10}\n",
-                 "5: 'controllers[1].name'", "'ctl-rise' is controllers[0]'s");
+                 "5: field 'controllers[1].name'", "'ctl-rise' is controllers[0]'s");
   // Longer than the wire's string<32>; 32 is accepted.
   expect_refused(std::string(kHead) + "  - {name: " + std::string(33, 'x') + ", law: rise}\n",
-                 "4: 'controllers[0].name'", "at most 32 characters");
+                 "4: field 'controllers[0].name'", "at most 32 characters");
   EXPECT_NO_THROW(load_scenario(
       write_scenario("name32.yaml", std::string(kHead) + "  - {name: " + std::string(32, 'x') + ", law: rise}\n")));
-  expect_refused(std::string(kHead) + "  - law: rise\n    name: \"\"\n", "5: 'controllers[0].name'", "non-empty");
+  expect_refused(std::string(kHead) + "  - law: rise\n    name: \"\"\n", "5: field 'controllers[0].name'", "non-empty");
 }
 
 TEST(Scenario, RefusesBadStrengths) {
-  expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: 0}\n", "4: 'controllers[0].strength'",
-                 "a positive integer");
-  expect_refused(std::string(kHead) + "  - law: rise\n    strength: -5\n", "5: 'controllers[0].strength'",
-                 "a positive integer");
-  expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: 2.5}\n", "4: 'controllers[0].strength'",
-                 "a positive integer");
-  expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: strong}\n", "4: 'controllers[0].strength'",
-                 "a positive integer");
+  expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: 0}\n", "4: field 'controllers[0].strength'",
+                 "an integer >= 1");
+  expect_refused(std::string(kHead) + "  - law: rise\n    strength: -5\n", "5: field 'controllers[0].strength'",
+                 "an integer >= 1");
+  expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: 2.5}\n", "4: field 'controllers[0].strength'",
+                 "an integer >= 1");
+  expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: strong}\n", "4: field 'controllers[0].strength'",
+                 "an integer >= 1");
   // Equal strengths: which one owns the command topic would be the middleware's choice.
   expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: 20}\n  - {name: b, law: pid, strength: 20}\n",
-                 "5: 'controllers[1].strength'", "20 is controllers[0]'s");
+                 "5: field 'controllers[1].strength'", "20 is controllers[0]'s");
   // Both left at the default strength (10) is the same mistake.
   expect_refused(std::string(kHead) + "  - {name: a, law: rise}\n  - {name: b, law: pid}\n",
-                 "5: 'controllers[1].strength'", "10, the default, is controllers[0]'s");
+                 "5: field 'controllers[1].strength'", "10, the default, is controllers[0]'s");
 }
 
 TEST(Scenario, RefusesASwapToNoController) {
   expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: 20}\n  - {name: b, law: pid, strength: 10}\n"
                  "swaps:\n  - {at_s: 1.0, to: b}\n  - at_s: 2.0\n    to: c\n",
-                 "9: 'swaps[1].to'", "(a, b; got 'c')");
+                 "9: field 'swaps[1].to'", "(a, b; got 'c')");
   // A swap names a controller, not a law.
   expect_refused(std::string(kHead) + "  - {name: a, law: rise, strength: 20}\n  - {name: b, law: pid, strength: 10}\n"
                  "swaps: [{at_s: 1.0, to: pid}]\n",
-                 "6: 'swaps[0].to'", "got 'pid'");
+                 "6: field 'swaps[0].to'", "got 'pid'");
 }
 
 }  // namespace
@@ -225,7 +225,7 @@ TEST(Scenario, VerdictThresholdsHaveStatedDefaultsAndAreChecked) {
   EXPECT_TRUE(s.verdict.allow_unrequested_owner_changes);
   EXPECT_EQ(s.verdict.max_lost_samples, 3U);
   const std::string share = error_of(std::string(kGood) + "verdict: {max_late_share: 1.5}\n");
-  EXPECT_NE(share.find("bad.yaml:9: 'verdict.max_late_share': expected a share of the steps from 0 to 1"),
+  EXPECT_NE(share.find("bad.yaml:9: field 'verdict.max_late_share': expected a share of the steps from 0 to 1"),
             std::string::npos)
       << share;
   const std::string key = error_of(std::string(kGood) + "verdict: {max_late: 0.1}\n");
@@ -244,13 +244,13 @@ TEST(Scenario, RealTimeSchedulingHasStatedDefaultsAndIsChecked) {
   EXPECT_FALSE(s.realtime_scheduling.lock_memory);
   EXPECT_EQ(s.realtime_scheduling.cpus, std::vector<int>{1});
   const std::string prio = error_of(std::string(kGood) + "realtime_scheduling: {priority: 99}\n");
-  EXPECT_NE(prio.find("bad.yaml:9: 'realtime_scheduling.priority': expected a SCHED_FIFO priority, 1 to 98"),
+  EXPECT_NE(prio.find("bad.yaml:9: field 'realtime_scheduling.priority': expected a SCHED_FIFO priority, an integer from 1 to 98"),
             std::string::npos)
       << prio;
   const std::string policy = error_of(std::string(kGood) + "realtime_scheduling: {policy: rr}\n");
   EXPECT_NE(policy.find("'realtime_scheduling.policy'"), std::string::npos) << policy;
   const std::string cpus = error_of(std::string(kGood) + "realtime_scheduling: {cpus: [-1]}\n");
-  EXPECT_NE(cpus.find("'realtime_scheduling.cpus': expected CPU numbers of 0 or more"), std::string::npos) << cpus;
+  EXPECT_NE(cpus.find("'realtime_scheduling.cpus[0]': expected a CPU number, an integer from 0 to 4095"), std::string::npos) << cpus;
 }
 
 }  // namespace
