@@ -50,7 +50,7 @@ struct QosHandle {
 void apply(const QosProfile& p, dds_qos_t* q) {
   dds_qset_reliability(q, p.reliability == Reliability::reliable ? DDS_RELIABILITY_RELIABLE
                                                                  : DDS_RELIABILITY_BEST_EFFORT,
-                       DDS_MSECS(100));
+                       detail::to_ns(p.max_blocking));
   dds_qset_durability(q, p.durability == Durability::transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL
                                                                      : DDS_DURABILITY_VOLATILE);
   if (p.history == History::keep_all) {

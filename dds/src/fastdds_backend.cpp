@@ -62,6 +62,7 @@ template <class EntityQos>
 void apply_common(const QosProfile& p, EntityQos& q) {
   q.reliability().kind = p.reliability == Reliability::reliable ? fdds::RELIABLE_RELIABILITY_QOS
                                                                 : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  q.reliability().max_blocking_time = to_fast(p.max_blocking);
   q.durability().kind = p.durability == Durability::transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
                                                                     : fdds::VOLATILE_DURABILITY_QOS;
   q.history().kind = p.history == History::keep_all ? fdds::KEEP_ALL_HISTORY_QOS : fdds::KEEP_LAST_HISTORY_QOS;

@@ -104,6 +104,11 @@ QosProfile trajectory() {
   // per writer. The planner refuses a horizon that needs more (ARROW 2.54 s, SPIDER4 5.08 s).
   p.history = History::keep_last;
   p.depth = 128;
+  // The planner writes its horizon in one burst at start (up to 101 chunks of ~36 KB). Cyclone
+  // starts a writer's unacknowledged-data limit at 30 kB (WhcHighInit) and grows it as acks come,
+  // so every chunk of the burst waits for acks; on a loaded 2-core machine a wait past the 100 ms
+  // default failed a write (seen in the interop test: "WRITTEN ok=0", one of two chunks arrived).
+  p.max_blocking = std::chrono::seconds(2);
   return p;
 }
 

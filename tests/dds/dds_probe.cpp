@@ -17,14 +17,6 @@ using namespace hil;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-dds::QosProfile interop_qos() {
-  dds::QosProfile q;
-  q.reliability = dds::Reliability::reliable;
-  q.durability = dds::Durability::transient_local;
-  q.history = dds::History::keep_all;
-  return q;
-}
-
 template <class W>
 bool wait_matched(W& writer, std::chrono::milliseconds timeout, int at_least = 1) {
   const auto end = Clock::now() + timeout;
@@ -46,13 +38,13 @@ struct TypedWriter {
 };
 
 int write_all(dds::Participant& p, std::uint64_t seed, int count, int linger_ms) {
-  auto js = p.create_writer(dds::topics::joint_state, interop_qos());
-  auto pt = p.create_writer(dds::topics::plant_truth, interop_qos());
-  auto tc = p.create_writer(dds::topics::torque_command, interop_qos());
-  auto tr = p.create_writer(dds::topics::trajectory, interop_qos());
-  auto cw = p.create_writer(dds::topics::contact_wrench, interop_qos());
-  auto rc = p.create_writer(dds::topics::run_control, interop_qos());
-  auto ns = p.create_writer(dds::topics::node_status, interop_qos());
+  auto js = p.create_writer(dds::topics::joint_state, test::interop_qos());
+  auto pt = p.create_writer(dds::topics::plant_truth, test::interop_qos());
+  auto tc = p.create_writer(dds::topics::torque_command, test::interop_qos());
+  auto tr = p.create_writer(dds::topics::trajectory, test::interop_qos());
+  auto cw = p.create_writer(dds::topics::contact_wrench, test::interop_qos());
+  auto rc = p.create_writer(dds::topics::run_control, test::interop_qos());
+  auto ns = p.create_writer(dds::topics::node_status, test::interop_qos());
   const auto timeout = 20s;
   if (!(wait_matched(*js, timeout) && wait_matched(*pt, timeout) && wait_matched(*tc, timeout) &&
         wait_matched(*tr, timeout) && wait_matched(*cw, timeout) && wait_matched(*rc, timeout) &&

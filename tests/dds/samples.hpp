@@ -2,6 +2,7 @@
 // Deterministic, bound-filling samples of every wire type, and a field-by-field comparison
 // that names the first field that differs. Shared by the probe (writer) and the tests (reader).
 
+#include "hil/dds/qos.hpp"
 #include "hil/dds/wire.hpp"
 
 #include <cmath>
@@ -10,6 +11,18 @@
 #include <string>
 
 namespace hil::test {
+
+// The QoS of the field-for-field exchange: every sample kept, and delivered to late joiners.
+// A write may wait 2 s for acknowledgements: the 100 ms default failed a Cyclone write of the
+// second 36 KB TrajectoryChunk on a loaded machine (trajectory() in dds/src/qos.cpp says why).
+inline dds::QosProfile interop_qos() {
+  dds::QosProfile q;
+  q.reliability = dds::Reliability::reliable;
+  q.durability = dds::Durability::transient_local;
+  q.history = dds::History::keep_all;
+  q.max_blocking = std::chrono::seconds(2);
+  return q;
+}
 
 inline double value(std::uint64_t seed, int k, int i) {
   // Distinct, non-round values with a wide exponent range.

@@ -16,14 +16,6 @@ using Clock = std::chrono::steady_clock;
 
 using Pair = VendorPair;
 
-dds::QosProfile interop_qos() {
-  dds::QosProfile q;
-  q.reliability = dds::Reliability::reliable;
-  q.durability = dds::Durability::transient_local;
-  q.history = dds::History::keep_all;
-  return q;
-}
-
 constexpr int kSamplesPerType = 2;
 constexpr std::uint64_t kSeed = 20261213;
 

@@ -29,6 +29,9 @@ struct QosProfile {
   std::int32_t strength = 0;
   Liveliness liveliness = Liveliness::automatic;
   std::optional<Duration> lease;
+  // How long a reliable write may wait for room (the readers' acknowledgements) before it fails.
+  // The vendors' default is 100 ms; see trajectory() in qos.cpp for where that is too short.
+  Duration max_blocking{100'000'000};
 };
 
 // How the control loop keeps time; the deadline of the loop topics derives from it.
