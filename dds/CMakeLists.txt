@@ -3,6 +3,7 @@ add_library(hil_dds
   src/participant.cpp
   src/qos.cpp
   src/node.cpp
+  src/run_protocol.cpp
   src/fastdds_backend.cpp
   src/cyclonedds_backend.cpp)
 target_include_directories(hil_dds

@@ -12,7 +12,7 @@ target_compile_options(hil_milling PRIVATE ${HIL_WARNINGS})
 # Scenario files, the papers' error criteria and the registry of runs going on (transport-free).
 add_library(hil_supervisor_core src/scenario.cpp src/metrics.cpp src/run_registry.cpp)
 target_include_directories(hil_supervisor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_supervisor_core PUBLIC Eigen3::Eigen PRIVATE hil_control_laws hil_yaml nlohmann_json::nlohmann_json)
+target_link_libraries(hil_supervisor_core PUBLIC Eigen3::Eigen hil_plant_sim PRIVATE hil_control_laws hil_yaml nlohmann_json::nlohmann_json)
 target_compile_options(hil_supervisor_core PRIVATE ${HIL_WARNINGS})
 target_compile_definitions(hil_supervisor_core PRIVATE HIL_PROJECT_ROOT="${CMAKE_SOURCE_DIR}")
 

@@ -39,6 +39,6 @@ int main(int argc, char** argv) {
     return node.run();
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
-    return 2;
+    return hil::dds::exit_bad_input;
   }
 }

@@ -364,43 +364,24 @@ void ControllerNode::update_status() {
   }
 }
 
+void ControllerNode::set_strength(std::uint32_t strength, bool swap) {
+  // The strength travels in every command; the plant applies the strongest live one.
+  const auto previous = loop_->command().strength;
+  if (previous == strength) return;
+  loop_->set_strength(strength);
+  spdlog::info("ownership strength {} -> {} ({})", previous, strength, swap ? "RUN_SWAP" : "RUN_SET_STRENGTH");
+}
+
+void ControllerNode::shutdown() { spdlog::info("shutdown requested"); }
+
 bool ControllerNode::housekeeping() {
   const Clock::time_point now = Clock::now();
   if (now - last_housekeeping_ < kHousekeepingInterval) return true;
   last_housekeeping_ = now;
 
-  bool keep_running = true;
-  wire::RunControl command;
-  while (node_.next_command(command)) {
-    switch (command.command) {
-      case wire::RunCommandKind::swap:
-      case wire::RunCommandKind::set_strength: {
-        if (command.target != node_.name()) break;  // a swap names the controller it raises
-        const double v = std::round(command.value);
-        if (!(v >= 0.0 && v <= static_cast<double>(std::numeric_limits<std::int32_t>::max()))) {
-          spdlog::error("run control {}: strength {} is not in 0..{}; kept {}", command.id, command.value,
-                        std::numeric_limits<std::int32_t>::max(), loop_->command().strength);
-          break;
-        }
-        // The supervisor repeats a swap until the plant applies it: once is enough here.
-        if (loop_->command().strength == static_cast<std::uint32_t>(v)) break;
-        {
-          // The strength travels in every command; the plant applies the strongest live one.
-          const auto previous = loop_->command().strength;
-          loop_->set_strength(static_cast<std::uint32_t>(v));
-          spdlog::info("ownership strength {} -> {} ({})", previous, static_cast<std::int64_t>(v),
-                       command.command == wire::RunCommandKind::swap ? "RUN_SWAP" : "RUN_SET_STRENGTH");
-        }
-        break;
-      }
-      case wire::RunCommandKind::shutdown:
-        spdlog::info("shutdown requested");
-        keep_running = false;
-        break;
-      default:
-        break;  // start/stop/rearm/configure concern the plant and the supervisor
-    }
-  }
+  // A stop signal ends the serving loop itself; a shutdown ends it here, saying DONE.
+  (void)protocol_.poll();
+  const bool keep_running = !protocol_.shutdown_requested();
 
   if (plan_id_changed_) {
     spdlog::warn("trajectory plan id changed to '{}'", plan_id_);
@@ -465,7 +446,7 @@ int ControllerNode::run() {
     node_.status().state = wire::NodeState::failed;
     node_.status().message = "real-time settings refused: " + refused;
     node_.publish_status(true);
-    return 3;
+    return dds::exit_realtime_refused;
   }
 
   while (!dds::stop_requested()) {

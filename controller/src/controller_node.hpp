@@ -56,6 +56,7 @@
 #include "hil/controller/law.hpp"
 #include "hil/dds/node.hpp"
 #include "hil/dds/participant.hpp"
+#include "hil/dds/run_protocol.hpp"
 #include "hil/dds/wire.hpp"
 
 #include <CLI/CLI.hpp>
@@ -95,15 +96,15 @@ struct ControllerOptions {
 // Adds the controller's own options (not the node options) to a command line.
 void add_controller_options(CLI::App& app, ControllerOptions& options);
 
-class ControllerNode {
+class ControllerNode final : public dds::RunComponent {
  public:
   // Builds the nominal model, the law (gains validated) and the endpoints. Throws
   // std::invalid_argument / GainsError / std::runtime_error with a message naming the problem.
   ControllerNode(const dds::NodeOptions& node_options, const ControllerOptions& options);
-  ~ControllerNode();
+  ~ControllerNode() override;
 
   // Applies the real-time settings, then serves joint states until RUN_SHUTDOWN or a signal.
-  // Returns the exit code: 0, or 3 when --rt-insist and a setting was refused.
+  // Returns the exit code: exit_ok, or exit_realtime_refused when --rt-insist and a setting was refused.
   int run();
 
   // The pieces of run(), public so that tests can drive the node in-process.
@@ -128,6 +129,10 @@ class ControllerNode {
   [[nodiscard]] const std::string& name() const { return node_.name(); }
 
  private:
+  // The run protocol's verbs a controller answers.
+  void set_strength(std::uint32_t strength, bool swap) override;
+  void shutdown() override;
+
   const Reference* reference_for(std::uint64_t k) noexcept;
   // Before answering a joint state at `sim_time`: applies the scheduled swaps due by then.
   void apply_swap_schedule(double sim_time) noexcept;
@@ -138,6 +143,7 @@ class ControllerNode {
 
   ControllerOptions options_;
   dds::Node node_;
+  dds::RunProtocol protocol_{node_, *this};
   std::unique_ptr<robots::Robot> nominal_;
   std::unique_ptr<ControlLaw> law_;
   std::unique_ptr<ControlLoop> loop_;

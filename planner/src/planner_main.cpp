@@ -4,6 +4,7 @@
 #include "planner_node.hpp"
 
 #include "hil/dds/node.hpp"
+#include "hil/dds/run_protocol.hpp"
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -40,6 +41,6 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     // Before the node exists (no participant) there is nobody to tell but stderr.
     spdlog::error("{}", e.what());
-    return 2;
+    return hil::dds::exit_bad_input;
   }
 }

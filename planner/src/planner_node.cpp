@@ -1,6 +1,7 @@
 #include "planner_node.hpp"
 
 #include "hil/dds/participant.hpp"
+#include "hil/dds/run_protocol.hpp"
 #include "hil/planner/gcode.hpp"
 #include "hil/planner/plan.hpp"
 #include "hil/planner/trajectory_stream.hpp"
@@ -85,20 +86,24 @@ hil::dds::QosProfile joint_state_follower_qos(double period_s) {
   return q;
 }
 
+// A planner answers only RUN_SHUTDOWN.
+struct PlannerVerbs final : hil::dds::RunComponent {
+  void shutdown() override { spdlog::info("shutdown requested"); }
+};
+
 // Publishes FAILED (and logs) until the linger ends, a shutdown arrives or a signal stops us.
-int fail(hil::dds::Node& node, const std::string& why, double linger_s) {
+int fail(hil::dds::Node& node, hil::dds::RunProtocol& protocol, const std::string& why, double linger_s,
+         hil::dds::ExitCode code) {
   spdlog::error("{}", why);
   node.status().state = wire::NodeState::failed;
   node.status().message = why;
   node.publish_status(true);
   const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(linger_s));
-  wire::RunControl command;
-  while (Clock::now() < end && !hil::dds::stop_requested()) {
-    if (node.next_command(command) && command.command == wire::RunCommandKind::shutdown) break;
+  while (Clock::now() < end && protocol.poll()) {
     std::this_thread::sleep_for(20ms);
     node.publish_status(false);
   }
-  return 2;
+  return code;
 }
 
 }  // namespace
@@ -162,6 +167,8 @@ std::size_t samples_to_publish(std::size_t plant_sample, std::size_t horizon, st
 
 int run_planner_node(const hil::dds::NodeOptions& node_options, const PlannerNodeOptions& given) {
   hil::dds::Node node(node_options, wire::NodeRole::planner);
+  PlannerVerbs verbs;
+  hil::dds::RunProtocol protocol(node, verbs);
   PlannerNodeOptions options = given;
   node.status().state = wire::NodeState::starting;
   node.status().message = "planning " + options.program;
@@ -202,7 +209,7 @@ int run_planner_node(const hil::dds::NodeOptions& node_options, const PlannerNod
     stream = std::make_unique<TrajectoryStream>(plan, robot, make_placement(*robot, options), stream_options);
 
   } catch (const std::exception& e) {
-    return fail(node, e.what(), options.failure_linger_s);
+    return fail(node, protocol, e.what(), options.failure_linger_s, hil::dds::exit_bad_input);
   }
 
   const std::size_t total = stream->total_samples();
@@ -236,24 +243,15 @@ int run_planner_node(const hil::dds::NodeOptions& node_options, const PlannerNod
     return true;
   };
 
-  if (!top_up()) return fail(node, "the middleware refused trajectory chunk " + std::to_string(chunk_index),
-                              options.failure_linger_s);
+  if (!top_up()) return fail(node, protocol, "the middleware refused trajectory chunk " + std::to_string(chunk_index),
+                              options.failure_linger_s, hil::dds::exit_failed);
   node.status().state = wire::NodeState::ready;
   node.status().sim_time = stream->duration();
   node.publish_status(true);
   spdlog::info("{}; {} published ({} s horizon)", summary.str(), published, options.horizon_s);
 
   wire::JointState joint_state;
-  wire::RunControl command;
-  while (!hil::dds::stop_requested()) {
-    bool shutdown = false;
-    while (node.next_command(command)) {
-      if (command.command == wire::RunCommandKind::shutdown) shutdown = true;
-    }
-    if (shutdown) {
-      spdlog::info("shutdown requested");
-      break;
-    }
+  while (protocol.poll()) {
     bool advanced = false;
     while (plant->take(joint_state)) {
       if (joint_state.sim_time > plant_time) {
@@ -263,8 +261,10 @@ int run_planner_node(const hil::dds::NodeOptions& node_options, const PlannerNod
       }
     }
     if (advanced) {
-      if (!top_up()) return fail(node, "the middleware refused trajectory chunk " + std::to_string(chunk_index),
-                                  options.failure_linger_s);
+      if (!top_up()) {
+        return fail(node, protocol, "the middleware refused trajectory chunk " + std::to_string(chunk_index),
+                    options.failure_linger_s, hil::dds::exit_failed);
+      }
       node.status().sim_time = plant_time;
       const auto next = published == total ? wire::NodeState::done : wire::NodeState::running;
       if (next != node.status().state) {
@@ -279,7 +279,7 @@ int run_planner_node(const hil::dds::NodeOptions& node_options, const PlannerNod
     std::this_thread::sleep_for(2ms);
   }
   node.publish_status(true);
-  return 0;
+  return hil::dds::exit_ok;
 }
 
 }  // namespace hil::planner

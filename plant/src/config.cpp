@@ -1,11 +1,11 @@
 #include "hil/plant/config.hpp"
 
-#include <yaml-cpp/yaml.h>
+#include "hil/yaml/strict.hpp"
+
+#include <climits>
 
 #include <cmath>
-#include <fstream>
 #include <numbers>
-#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -167,164 +167,65 @@ PlantConfig resolve_plant_config(const PlantConfig& config, const hil::robots::R
 
 namespace {
 
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& field, const std::string& what) const {
-    std::ostringstream os;
-    os << source_;
-    if (node.IsDefined() && node.Mark().line >= 0) os << ":" << node.Mark().line + 1;
-    os << ": field '" << field << "': " << what;
-    throw std::invalid_argument(os.str());
-  }
-
-  void only_keys(const YAML::Node& map, const std::string& where, const std::set<std::string>& keys) const {
-    if (!map.IsMap()) fail(map, where.empty() ? "<top>" : where, "expected a mapping");
-    for (const auto& kv : map) {
-      // A key that is a list or a mapping (`[a]: 1`) has no name: as<std::string>
-      // would throw yaml-cpp's BadConversion, which names no file.
-      if (!kv.first.IsScalar()) fail(kv.first, where.empty() ? "<top>" : where, "keys must be plain names");
-      const std::string key = kv.first.Scalar();
-      if (!keys.contains(key)) {
-        std::string list;
-        for (const auto& k : keys) list += (list.empty() ? "" : ", ") + k;
-        fail(kv.first, where.empty() ? key : where + "." + key, "unknown key; expected one of: " + list);
-      }
-    }
-  }
-
-  double real(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsScalar()) fail(n, field, "expected a number");
-    try {
-      return n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(n, field, "expected a number, got '" + n.Scalar() + "'");
-    }
-  }
-
-  long long integer(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsScalar()) fail(n, field, "expected an integer");
-    try {
-      return n.as<long long>();
-    } catch (const YAML::Exception&) {
-      fail(n, field, "expected an integer, got '" + n.Scalar() + "'");
-    }
-  }
-
-  bool boolean(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsScalar()) fail(n, field, "expected true or false");
-    try {
-      return n.as<bool>();
-    } catch (const YAML::Exception&) {
-      fail(n, field, "expected true or false, got '" + n.Scalar() + "'");
-    }
-  }
-
-  std::string text(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsScalar()) fail(n, field, "expected a string");
-    return n.Scalar();
-  }
-
-  std::vector<double> reals(const YAML::Node& n, const std::string& field) const {
-    if (n.IsScalar()) return {real(n, field)};
-    if (!n.IsSequence()) fail(n, field, "expected a number or a list of numbers");
-    std::vector<double> v;
-    for (std::size_t i = 0; i < n.size(); ++i) v.push_back(real(n[i], field + "[" + std::to_string(i) + "]"));
-    return v;
-  }
-
- private:
-  std::string source_;
-};
-
-PlantConfig parse_node(const YAML::Node& root, const Reader& r) {
+PlantConfig read_plant_config(const yaml::Document& doc) {
   PlantConfig c;
-  if (!root.IsDefined() || root.IsNull()) return c;
-  r.only_keys(root, "",
-              {"robot", "parameter_file", "mismatch", "friction", "encoder", "brake", "integrator",
-               "watchdog_periods", "rest_counts_per_period", "start_pose"});
-  if (root["robot"]) c.robot = r.text(root["robot"], "robot");
-  if (root["parameter_file"]) c.parameter_file = r.text(root["parameter_file"], "parameter_file");
-  if (const auto m = root["mismatch"]) {
-    r.only_keys(m, "mismatch", {"mass_scale", "inertia_scale", "geometry_offset_m", "seed"});
-    if (m["mass_scale"]) c.mismatch.mass_scale = r.real(m["mass_scale"], "mismatch.mass_scale");
-    if (m["inertia_scale"]) c.mismatch.inertia_scale = r.real(m["inertia_scale"], "mismatch.inertia_scale");
-    if (m["geometry_offset_m"]) {
-      c.mismatch.geometry_offset_m = r.real(m["geometry_offset_m"], "mismatch.geometry_offset_m");
-    }
-    if (m["seed"]) {
-      const long long s = r.integer(m["seed"], "mismatch.seed");
-      if (s < 0) r.fail(m["seed"], "mismatch.seed", "expected a non-negative integer");
-      c.mismatch.seed = static_cast<unsigned long>(s);
-    }
+  const yaml::Value top = doc.root();
+  if (top.node().IsNull()) return c;
+  yaml::Map root = top.map();
+  root.only({"robot", "parameter_file", "mismatch", "friction", "encoder", "brake", "integrator", "watchdog_periods",
+             "rest_counts_per_period", "start_pose"});
+  if (const auto v = root["robot"]) c.robot = v.text();
+  if (const auto v = root["parameter_file"]) c.parameter_file = v.text();
+  if (const auto node = root["mismatch"]) {
+    yaml::Map m = node.map();
+    m.only({"mass_scale", "inertia_scale", "geometry_offset_m", "seed"});
+    if (const auto v = m["mass_scale"]) c.mismatch.mass_scale = v.positive();
+    if (const auto v = m["inertia_scale"]) c.mismatch.inertia_scale = v.positive();
+    if (const auto v = m["geometry_offset_m"]) c.mismatch.geometry_offset_m = v.non_negative("m");
+    if (const auto v = m["seed"]) c.mismatch.seed = static_cast<unsigned long>(v.integer(0, LLONG_MAX));
   }
-  if (const auto f = root["friction"]) {
-    r.only_keys(f, "friction", {"enabled", "viscous", "coulomb", "velocity_scale"});
-    if (f["enabled"]) c.friction.enabled = r.boolean(f["enabled"], "friction.enabled");
-    if (f["viscous"]) c.friction.viscous = r.reals(f["viscous"], "friction.viscous");
-    if (f["coulomb"]) c.friction.coulomb = r.reals(f["coulomb"], "friction.coulomb");
-    if (f["velocity_scale"]) c.friction.velocity_scale = r.reals(f["velocity_scale"], "friction.velocity_scale");
+  if (const auto node = root["friction"]) {
+    yaml::Map f = node.map();
+    f.only({"enabled", "viscous", "coulomb", "velocity_scale"});
+    if (const auto v = f["enabled"]) c.friction.enabled = v.boolean();
+    if (const auto v = f["viscous"]) c.friction.viscous = v.number_or_numbers();
+    if (const auto v = f["coulomb"]) c.friction.coulomb = v.number_or_numbers();
+    if (const auto v = f["velocity_scale"]) c.friction.velocity_scale = v.number_or_numbers();
   }
-  if (const auto e = root["encoder"]) {
-    r.only_keys(e, "encoder", {"resolution", "noise_counts", "seed"});
-    if (e["resolution"]) c.encoder.resolution = r.reals(e["resolution"], "encoder.resolution");
-    if (e["noise_counts"]) c.encoder.noise_counts = r.reals(e["noise_counts"], "encoder.noise_counts");
-    if (e["seed"]) {
-      const long long s = r.integer(e["seed"], "encoder.seed");
-      if (s < 0) r.fail(e["seed"], "encoder.seed", "expected a non-negative integer");
-      c.encoder.seed = static_cast<unsigned long long>(s);
-    }
+  if (const auto node = root["encoder"]) {
+    yaml::Map e = node.map();
+    e.only({"resolution", "noise_counts", "seed"});
+    if (const auto v = e["resolution"]) c.encoder.resolution = v.number_or_numbers();
+    if (const auto v = e["noise_counts"]) c.encoder.noise_counts = v.number_or_numbers();
+    if (const auto v = e["seed"]) c.encoder.seed = static_cast<unsigned long long>(v.integer(0, LLONG_MAX));
   }
-  if (const auto b = root["brake"]) {
-    r.only_keys(b, "brake", {"damping"});
-    if (b["damping"]) c.brake.damping = r.reals(b["damping"], "brake.damping");
+  if (const auto node = root["brake"]) {
+    yaml::Map b = node.map();
+    b.only({"damping"});
+    if (const auto v = b["damping"]) c.brake.damping = v.number_or_numbers();
   }
-  if (const auto i = root["integrator"]) {
-    r.only_keys(i, "integrator", {"substeps", "rk4_stiffness_target"});
-    if (i["substeps"]) {
-      const long long s = r.integer(i["substeps"], "integrator.substeps");
-      if (s < 0 || s > 10000) r.fail(i["substeps"], "integrator.substeps", "expected 0 (automatic) to 10000");
-      c.substeps = static_cast<int>(s);
-    }
-    if (i["rk4_stiffness_target"]) {
-      c.rk4_stiffness_target = r.real(i["rk4_stiffness_target"], "integrator.rk4_stiffness_target");
-    }
+  if (const auto node = root["integrator"]) {
+    yaml::Map i = node.map();
+    i.only({"substeps", "rk4_stiffness_target"});
+    if (const auto v = i["substeps"]) c.substeps = static_cast<int>(v.integer(0, 10000));
+    if (const auto v = i["rk4_stiffness_target"]) c.rk4_stiffness_target = v.positive();
   }
-  if (root["watchdog_periods"]) {
-    const long long w = r.integer(root["watchdog_periods"], "watchdog_periods");
-    if (w < 1 || w > 1000000) r.fail(root["watchdog_periods"], "watchdog_periods", "expected 1 to 1000000");
-    c.watchdog_periods = static_cast<int>(w);
-  }
-  if (root["rest_counts_per_period"]) {
-    c.rest_counts_per_period = r.real(root["rest_counts_per_period"], "rest_counts_per_period");
-  }
-  if (root["start_pose"]) {
-    if (!root["start_pose"].IsSequence()) r.fail(root["start_pose"], "start_pose", "expected a list of numbers");
-    c.start_pose = r.reals(root["start_pose"], "start_pose");
-  }
+  if (const auto v = root["watchdog_periods"]) c.watchdog_periods = static_cast<int>(v.integer(1, 1000000));
+  if (const auto v = root["rest_counts_per_period"]) c.rest_counts_per_period = v.positive();
+  if (const auto v = root["start_pose"]) c.start_pose = v.numbers();
   return c;
 }
 
 }  // namespace
 
 PlantConfig parse_plant_config(const std::string& yaml_text, const std::string& source_name) {
-  const Reader reader(source_name);
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw std::invalid_argument(source_name + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
-  return parse_node(root, reader);
+  return yaml::rethrow_as<std::invalid_argument>(
+      [&] { return read_plant_config(yaml::Document::parse(yaml_text, source_name)); });
 }
 
 PlantConfig load_plant_config(const std::string& yaml_file) {
-  std::ifstream in(yaml_file);
-  if (!in) throw std::invalid_argument(yaml_file + ": cannot open the plant config file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parse_plant_config(buffer.str(), yaml_file);
+  return yaml::rethrow_as<std::invalid_argument>(
+      [&] { return read_plant_config(yaml::Document::load_file(yaml_file, "plant config file")); });
 }
 
 }  // namespace hil::plant

@@ -86,15 +86,16 @@ PlantConfig make_plant_config(const PlantOptions& o) {
   const auto& info = nominal->info();
   PlantConfig c = default_plant_config(info);
   c.robot = o.robot;
-  c.mismatch.mass_scale = o.mass_scale;
-  c.mismatch.inertia_scale = o.inertia_scale;
-  c.mismatch.geometry_offset_m = o.geometry_offset_m;
+  const MachineOptions& m = o.machine;
+  c.mismatch.mass_scale = m.mass_scale;
+  c.mismatch.inertia_scale = m.inertia_scale;
+  c.mismatch.geometry_offset_m = m.geometry_offset_m;
   c.mismatch.seed = static_cast<unsigned long>(o.seed);
-  c.friction.enabled = !o.no_friction;
-  c.encoder.noise_counts.assign(static_cast<std::size_t>(info.actuators), o.encoder_noise_counts);
+  c.friction.enabled = m.friction;
+  c.encoder.noise_counts.assign(static_cast<std::size_t>(info.actuators), m.encoder_noise_counts);
   c.encoder.seed = o.seed;
   c.watchdog_periods =
-      o.watchdog_periods > 0 ? o.watchdog_periods : default_watchdog_periods(info.period_s, o.timing == "realtime");
+      m.watchdog_periods > 0 ? m.watchdog_periods : default_watchdog_periods(info.period_s, o.timing == "realtime");
   if (!o.start_pose.empty() && static_cast<int>(o.start_pose.size()) != info.dof) {
     std::string names;
     for (const auto& n : info.pose_names) names += (names.empty() ? "" : ",") + n;
@@ -207,7 +208,7 @@ PlantLoop::PlantLoop(const PlantOptions& options, std::int64_t lease_ns)
     : options_(options),
       sim_(build_simulator(options)),
       state_(build_initial_state(sim_)),
-      arbiter_(ArbiterConfig{lease_ns, options.failover_after_missing}) {
+      arbiter_(ArbiterConfig{lease_ns, options.machine.failover_after_missing}) {
   joint_msg_.positions.setZero(sim_.info().actuators);
 }
 

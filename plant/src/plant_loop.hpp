@@ -11,6 +11,7 @@
 
 #include "command_arbiter.hpp"
 #include "hil/dds/wire.hpp"
+#include "hil/plant/machine.hpp"
 #include "hil/plant/plant.hpp"
 
 #include <array>
@@ -27,21 +28,13 @@ struct PlantOptions {
   std::string timing = "lockstep";
   unsigned long long seed = 1;
   double step_timeout_s = 1.0;
-  double mass_scale = 1.0;
-  double inertia_scale = 1.0;
-  double geometry_offset_m = 0.0;
-  double encoder_noise_counts = 0.0;
-  bool no_friction = false;
+  MachineOptions machine;  // the scenario's `plant:` parameters (hil/plant/machine.hpp)
   bool wait_wrench_horizon = false;
   std::vector<double> start_pose;  // operational coordinates (m, rad); empty: home
-  int watchdog_periods = 0;  // 0: the default for the timing (default_watchdog_periods)
   int rt_priority = 0;  // realtime: SCHED_FIFO priority of the stepping thread (0: normal scheduling)
   // Lockstep: before step 0, wait (at most the step timeout) until this controller's commands
   // reach the plant, so that the first step is the strongest one's.
   std::string first_owner;
-  // The standby's answer replaces the owner's missing one from this many consecutive missing
-  // answers on (command_arbiter.hpp); 0: never, the owner's last command is held until its lease.
-  int failover_after_missing = 2;
 };
 
 // The simulator's configuration from the options: robot defaults, mismatch and encoder seeded by

@@ -22,9 +22,9 @@ int main(int argc, char** argv) {
     return node.run();
   } catch (const std::invalid_argument& e) {
     spdlog::error("{}", e.what());
-    return 2;
+    return hil::dds::exit_bad_input;
   } catch (const std::exception& e) {
     spdlog::error("hil-plant: {}", e.what());
-    return 1;
+    return hil::dds::exit_failed;
   }
 }

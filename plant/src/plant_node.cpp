@@ -67,17 +67,6 @@ CLI::Validator positive() {
       },
       "POSITIVE");
 }
-CLI::Validator non_negative() {
-  return CLI::Validator(
-      [](std::string& v) {
-        double x = 0.0;
-        if (!CLI::detail::lexical_cast(v, x) || !std::isfinite(x) || x < 0.0) {
-          return "expected a number >= 0, got '" + v + "'";
-        }
-        return std::string();
-      },
-      "NONNEGATIVE");
-}
 
 // The loop topics' timing (deadline, lease) of the robot's period.
 dds::LoopTiming lease_timing(const PlantOptions& o) {
@@ -94,6 +83,34 @@ dds::LoopTiming lease_timing(const PlantOptions& o) {
 
 // ---------------------------------------------------------------- options
 
+namespace {
+
+// The machine's parameters, from their one table.
+void add_machine_options(CLI::App& app, MachineOptions& m) {
+  for (const MachineParameter& p : kMachineParameters) {
+    const std::string flag(p.flag);
+    const std::string help(p.help);
+    if (p.on != nullptr) {
+      app.add_flag_callback(flag, [&m, on = p.on] { m.*on = false; }, help);
+      continue;
+    }
+    // The table's own range check, so a bad option reads as a bad scenario key does.
+    const CLI::Validator in_range(
+        [&p](std::string& text) {
+          double v = 0.0;
+          if (!CLI::detail::lexical_cast(text, v)) return "expected a number, got '" + text + "'";
+          return out_of_range(p, v);
+        },
+        p.range == MachineRange::positive       ? "POSITIVE"
+        : p.range == MachineRange::non_negative ? "NONNEGATIVE"
+                                                : "INT in [" + std::to_string(p.min) + " - " + std::to_string(p.max) + "]");
+    CLI::Option* option = p.real != nullptr ? app.add_option(flag, m.*p.real, help) : app.add_option(flag, m.*p.count, help);
+    option->check(in_range)->capture_default_str();
+  }
+}
+
+}  // namespace
+
 void add_plant_options(CLI::App& app, PlantOptions& o) {
   app.add_option("--robot", o.robot, "robot to simulate")->check(CLI::IsMember({"arrow", "spider4"}))->capture_default_str();
   app.add_option("--timing", o.timing, "lockstep (wait for each answer) or realtime (wall-clock ticks)")
@@ -106,22 +123,7 @@ void add_plant_options(CLI::App& app, PlantOptions& o) {
   app.add_option("--first-owner", o.first_owner,
                  "lockstep: before step 0, wait (at most the step timeout) until this controller's commands reach "
                  "the plant (the strongest one: ownership has then settled)");
-  app.add_option("--failover-after", o.failover_after_missing,
-                 "apply a hot standby's answer once the owner has sent nothing for this many periods (0: never; "
-                 "hold the owner's last command until its liveliness lease runs out)")
-      ->check(CLI::Range(0, 1'000'000))
-      ->capture_default_str();
-  app.add_option("--mass-scale", o.mass_scale, "true masses = nominal × this")->check(positive())->capture_default_str();
-  app.add_option("--inertia-scale", o.inertia_scale, "true inertias = nominal × this")
-      ->check(positive())
-      ->capture_default_str();
-  app.add_option("--geometry-offset", o.geometry_offset_m, "m, standard deviation of attachment-point offsets")
-      ->check(non_negative())
-      ->capture_default_str();
-  app.add_option("--encoder-noise", o.encoder_noise_counts, "encoder noise, standard deviation in counts")
-      ->check(non_negative())
-      ->capture_default_str();
-  app.add_flag("--no-friction", o.no_friction, "no actuator friction (the papers' idealisation)");
+  add_machine_options(app, o.machine);
   app.add_flag("--wait-wrench-horizon", o.wait_wrench_horizon,
                "lockstep: before stepping at t, wait until the contact-wrench schedule is complete past t");
   app.add_option("--start-pose", o.start_pose, "start pose, comma-separated operational coordinates (m, rad)")
@@ -129,10 +131,6 @@ void add_plant_options(CLI::App& app, PlantOptions& o) {
   app.add_option("--rt-priority", o.rt_priority,
                  "realtime: SCHED_FIFO priority 1-99 of the stepping thread, memory locked (0: normal scheduling)")
       ->check(CLI::Range(0, 99))
-      ->capture_default_str();
-  app.add_option("--watchdog-periods", o.watchdog_periods,
-                 "safe stop after this many periods without a command (0: 5 in lockstep, 25 ms of periods in realtime)")
-      ->check(CLI::Range(0, 1'000'000))
       ->capture_default_str();
 }
 
@@ -142,14 +140,12 @@ std::vector<std::string> plant_arguments(const PlantOptions& o) {
   std::vector<std::string> a{"--robot",         o.robot,
                              "--timing",        o.timing,
                              "--seed",          std::to_string(o.seed),
-                             "--step-timeout",  exact(o.step_timeout_s),
-                             "--mass-scale",    exact(o.mass_scale),
-                             "--inertia-scale", exact(o.inertia_scale),
-                             "--geometry-offset", exact(o.geometry_offset_m),
-                             "--encoder-noise", exact(o.encoder_noise_counts),
-                             "--failover-after", std::to_string(o.failover_after_missing)};
-  if (o.no_friction) a.emplace_back("--no-friction");
-  if (o.watchdog_periods > 0) a.insert(a.end(), {"--watchdog-periods", std::to_string(o.watchdog_periods)});
+                             "--step-timeout",  exact(o.step_timeout_s)};
+  for (const MachineParameter& p : kMachineParameters) {
+    if (p.real != nullptr) a.insert(a.end(), {std::string(p.flag), exact(o.machine.*p.real)});
+    if (p.count != nullptr) a.insert(a.end(), {std::string(p.flag), std::to_string(o.machine.*p.count)});
+    if (p.on != nullptr && !(o.machine.*p.on)) a.emplace_back(p.flag);
+  }
   if (o.wait_wrench_horizon) a.emplace_back("--wait-wrench-horizon");
   if (!o.first_owner.empty()) a.insert(a.end(), {"--first-owner", o.first_owner});
   if (o.rt_priority > 0) a.insert(a.end(), {"--rt-priority", std::to_string(o.rt_priority)});
@@ -214,11 +210,11 @@ PlantNode::PlantNode(const PlantOptions& options, const dds::NodeOptions& node_o
   const auto& info = sim.info();
   spdlog::info("plant {}: {} timing, period {} ms, {} RK4 sub-steps, step timeout {} s, watchdog {} periods{}{}",
                info.name, options_.timing, sim.period_s() * 1e3, sim.substeps(), options_.step_timeout_s,
-               sim.config().watchdog_periods, options_.no_friction ? ", no friction" : "",
+               sim.config().watchdog_periods, options_.machine.friction ? "" : ", no friction",
                options_.wait_wrench_horizon ? ", waits for the wrench horizon" : "");
   spdlog::info("plant {}: mismatch mass ×{} inertia ×{} geometry σ {} m (seed {}), encoder noise {} counts; start at {}",
-               info.name, options_.mass_scale, options_.inertia_scale, options_.geometry_offset_m, options_.seed,
-               options_.encoder_noise_counts, pose_text(info, loop_.state().pose));
+               info.name, options_.machine.mass_scale, options_.machine.inertia_scale, options_.machine.geometry_offset_m,
+               options_.seed, options_.machine.encoder_noise_counts, pose_text(info, loop_.state().pose));
   if (!lockstep_ && options_.wait_wrench_horizon) {
     spdlog::warn("--wait-wrench-horizon has no effect in realtime timing (the wall clock does not wait)");
   }
@@ -260,37 +256,11 @@ int PlantNode::run() {
   update_status(true);
   on_wrench_data();
   try {
-    while (!dds::stop_requested()) {
-      wire::RunControl rc;
-      while (node_.next_command(rc)) {
-        switch (rc.command) {
-          case wire::RunCommandKind::start: {
-            if (ran_) {
-              spdlog::warn("RUN_START ignored: this plant already ran (one run per process)");
-              break;
-            }
-            const double steps = std::round(rc.value / loop_.sim().period_s());
-            if (!std::isfinite(rc.value) || rc.value <= 0.0 || steps < 1.0 || steps > 1e12) {
-              spdlog::warn("RUN_START ignored: value {} is not a run duration (s, at least one period of {} s)",
-                           rc.value, loop_.sim().period_s());
-              break;
-            }
-            run_steps(static_cast<std::uint64_t>(steps));
-            if (dds::stop_requested() || shutdown_requested_) return 0;
-            break;
-          }
-          case wire::RunCommandKind::shutdown:
-            spdlog::info("RUN_SHUTDOWN: exiting");
-            return 0;
-          case wire::RunCommandKind::rearm:
-            if (loop_.rearm()) {
-              spdlog::info("re-armed after the run");
-              status.state = ran_ ? wire::NodeState::done : wire::NodeState::ready;
-            }
-            break;
-          default:
-            break;
-        }
+    while (protocol_.poll()) {
+      if (pending_run_s_ > 0.0) {
+        const double duration_s = std::exchange(pending_run_s_, 0.0);
+        run_steps(static_cast<std::uint64_t>(std::round(duration_s / loop_.sim().period_s())));
+        if (!protocol_.poll()) break;
       }
       // Nothing is stepping: keep the queue empty so a new run starts from fresh answers, and
       // the arbiter up to date on who is live and how strong.
@@ -300,15 +270,15 @@ int PlantNode::run() {
       update_status();
       std::this_thread::sleep_for(kPollSlice);
     }
-    spdlog::info("stop signal: exiting");
+    spdlog::info(protocol_.shutdown_requested() ? "RUN_SHUTDOWN: exiting" : "stop signal: exiting");
   } catch (const std::exception& e) {
     spdlog::error("plant failed: {}", e.what());
     status.state = wire::NodeState::failed;
     status.message = std::string("failed: ") + e.what();
     update_status(true);
-    return 1;
+    return dds::exit_failed;
   }
-  return 0;
+  return dds::exit_ok;
 }
 
 void PlantNode::run_steps(std::uint64_t steps) {
@@ -332,39 +302,55 @@ void PlantNode::run_steps(std::uint64_t steps) {
 }
 
 PlantNode::Control PlantNode::service_control() {
-  if (dds::stop_requested()) {
-    shutdown_requested_ = true;
-    return Control::shutdown;
+  if (!protocol_.poll()) return Control::shutdown;
+  return std::exchange(stop_stepping_, false) ? Control::stop_stepping : Control::proceed;
+}
+
+void PlantNode::start(double duration_s) {
+  if (running_) {
+    spdlog::warn("RUN_START ignored: a run is in progress");
+    return;
   }
-  wire::RunControl rc;
-  while (node_.next_command(rc)) {
-    switch (rc.command) {
-      case wire::RunCommandKind::stop:
-        spdlog::info("RUN_STOP at t = {:.4f} s: stepping ends", loop_.sim_time(loop_.steps_done()));
-        return Control::stop_stepping;
-      case wire::RunCommandKind::shutdown:
-        spdlog::info("RUN_SHUTDOWN at t = {:.4f} s", loop_.sim_time(loop_.steps_done()));
-        shutdown_requested_ = true;
-        return Control::shutdown;
-      case wire::RunCommandKind::rearm:
-        if (loop_.rearm()) {
-          spdlog::info("RUN_REARM at t = {:.4f} s: safe stop cleared, holding until the next command",
-                       loop_.sim_time(loop_.steps_done()));
-          node_.status().state = wire::NodeState::running;
-          node_.status().message = fmt::format("running: re-armed at t = {:.4f} s", loop_.sim_time(loop_.steps_done()));
-          update_status(true);
-        } else {
-          spdlog::info("RUN_REARM ignored: not in safe stop");
-        }
-        break;
-      case wire::RunCommandKind::start:
-        spdlog::warn("RUN_START ignored: a run is in progress");
-        break;
-      default:
-        break;
+  if (ran_ || pending_run_s_ > 0.0) {
+    spdlog::warn("RUN_START ignored: this plant already ran (one run per process)");
+    return;
+  }
+  const double steps = std::round(duration_s / loop_.sim().period_s());
+  if (steps < 1.0 || steps > 1e12) {
+    spdlog::warn("RUN_START ignored: {} s is not a run duration of at least one period of {} s", duration_s,
+                 loop_.sim().period_s());
+    return;
+  }
+  pending_run_s_ = duration_s;
+}
+
+void PlantNode::stop() {
+  if (!running_) return;
+  spdlog::info("RUN_STOP at t = {:.4f} s: stepping ends", loop_.sim_time(loop_.steps_done()));
+  stop_stepping_ = true;
+}
+
+void PlantNode::rearm() {
+  if (!running_) {
+    if (loop_.rearm()) {
+      spdlog::info("re-armed after the run");
+      node_.status().state = ran_ ? wire::NodeState::done : wire::NodeState::ready;
     }
+    return;
   }
-  return Control::proceed;
+  if (loop_.rearm()) {
+    spdlog::info("RUN_REARM at t = {:.4f} s: safe stop cleared, holding until the next command",
+                 loop_.sim_time(loop_.steps_done()));
+    node_.status().state = wire::NodeState::running;
+    node_.status().message = fmt::format("running: re-armed at t = {:.4f} s", loop_.sim_time(loop_.steps_done()));
+    update_status(true);
+  } else {
+    spdlog::info("RUN_REARM ignored: not in safe stop");
+  }
+}
+
+void PlantNode::shutdown() {
+  if (running_) spdlog::info("RUN_SHUTDOWN at t = {:.4f} s", loop_.sim_time(loop_.steps_done()));
 }
 
 bool PlantNode::prepare_wrench(std::uint64_t k, Control& control) {

@@ -28,6 +28,7 @@
 
 #include "plant_loop.hpp"
 #include "hil/dds/node.hpp"
+#include "hil/dds/run_protocol.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -57,18 +58,24 @@ struct JitterSummary {
 };
 JitterSummary summarize_jitter(std::vector<double> lateness_us);
 
-class PlantNode {
+class PlantNode final : public dds::RunComponent {
  public:
   // Builds the simulator (throws std::invalid_argument naming the option) and the endpoints.
   PlantNode(const PlantOptions& options, const dds::NodeOptions& node_options);
-  ~PlantNode();
+  ~PlantNode() override;
   PlantNode(const PlantNode&) = delete;
   PlantNode& operator=(const PlantNode&) = delete;
 
-  // Runs the protocol until RUN_SHUTDOWN or a stop signal. Returns the exit code (0).
+  // Runs the protocol until RUN_SHUTDOWN or a stop signal. Returns the exit code (dds::ExitCode).
   int run();
 
  private:
+  // The run protocol's verbs a plant answers; between steps and while idle alike.
+  void start(double duration_s) override;
+  void stop() override;
+  void rearm() override;
+  void shutdown() override;
+
   enum class Control { proceed, stop_stepping, shutdown };
   struct Answer {
     bool found = false;
@@ -110,6 +117,9 @@ class PlantNode {
   bool lockstep_ = true;
 
   dds::Node node_;
+  dds::RunProtocol protocol_{node_, *this};
+  double pending_run_s_ = 0.0;  // a RUN_START taken, to step once the command queue is read
+  bool stop_stepping_ = false;  // a RUN_STOP taken during the run
   std::unique_ptr<dds::Writer<wire::JointState>> joint_writer_;
   std::unique_ptr<dds::Writer<wire::PlantTruth>> truth_writer_;
   std::unique_ptr<dds::Reader<wire::TorqueCommand>> command_reader_;
@@ -140,7 +150,6 @@ class PlantNode {
   JitterSummary jitter_;
   bool ran_ = false;
   bool running_ = false;
-  bool shutdown_requested_ = false;
   std::int64_t last_status_ns_ = 0;
   std::int64_t last_idle_state_ns_ = 0;
 };

@@ -31,13 +31,7 @@ plant::PlantOptions plant_options(const Scenario& s) {
   o.timing = s.timing;
   o.seed = s.seed;
   o.step_timeout_s = s.step_timeout_s;
-  o.mass_scale = s.mass_scale;
-  o.inertia_scale = s.inertia_scale;
-  o.geometry_offset_m = s.geometry_offset_m;
-  o.encoder_noise_counts = s.encoder_noise_counts.value_or(o.encoder_noise_counts);
-  o.no_friction = s.friction.has_value() && !*s.friction;
-  o.watchdog_periods = s.watchdog_periods.value_or(o.watchdog_periods);
-  o.failover_after_missing = s.failover_after_missing.value_or(o.failover_after_missing);
+  o.machine = s.machine;
   o.wait_wrench_horizon = s.milling.enabled || !s.wrenches.empty();
   if (const auto* strongest = strongest_controller(s); strongest && s.timing == "lockstep") {
     o.first_owner = strongest->name;

@@ -59,14 +59,18 @@ void read_machine(Map& m, Scenario& s) {
   if (!node) return;
   Map plant = node.map();
   if (const auto v = plant["dds"]) s.plant_dds = v.choice(kVendors);
-  if (const auto v = plant["mass_scale"]) s.mass_scale = v.positive();
-  if (const auto v = plant["inertia_scale"]) s.inertia_scale = v.positive();
-  if (const auto v = plant["geometry_offset_m"]) s.geometry_offset_m = v.non_negative("m");
-  if (const auto v = plant["encoder_noise_counts"]) s.encoder_noise_counts = v.non_negative("counts");
-  if (const auto v = plant["friction"]) s.friction = v.boolean();
-  if (const auto v = plant["watchdog_periods"]) s.watchdog_periods = static_cast<int>(v.integer(1, 1000000, "a whole number of periods"));
-  // 0: never.
-  if (const auto v = plant["failover_after_missing"]) s.failover_after_missing = whole(v, 0, 1000000);
+  for (const plant::MachineParameter& p : plant::kMachineParameters) {
+    const Value v = plant[std::string(p.key)];
+    if (!v) continue;
+    if (p.on != nullptr) {
+      s.machine.*p.on = v.boolean();
+      continue;
+    }
+    const double x = p.real != nullptr ? v.number(p.unit) : static_cast<double>(v.integer(p.min, p.max));
+    if (const std::string why = plant::out_of_range(p, x); !why.empty()) v.fail(why);
+    if (p.real != nullptr) s.machine.*p.real = x;
+    if (p.count != nullptr) s.machine.*p.count = static_cast<int>(x);
+  }
   plant.finish();
 }
 

@@ -3,6 +3,7 @@
 // signal and writes the run's results.
 
 #include "hil/dds/node.hpp"
+#include "hil/dds/run_protocol.hpp"
 #include "hil/supervisor/disturbance_feed.hpp"
 #include "hil/supervisor/run_recorder.hpp"
 #include "hil/supervisor/scenario.hpp"
@@ -47,7 +48,7 @@ struct Sighting {
   double seen_at_sim_time = 0;
 };
 
-class Supervisor {
+class Supervisor final : public dds::RunComponent {
  public:
   Supervisor(const Options& options, supervisor::Scenario scenario)
       : options_(options),
@@ -385,6 +386,11 @@ class Supervisor {
 
   // hil swap: to a controller by name or by the law a scenario controller runs; a controller that
   // joined must be tracking (a hot standby) before it may take the plant.
+  // The run protocol's verbs a supervisor answers: the tools' requests, and a shutdown.
+  void swap_request(const wire::RunControl& rc) override { request_swap(rc); }
+  void retire_request(const wire::RunControl& rc) override { request_retire(rc); }
+  void shutdown() override { failure_ = "shut down by request"; }
+
   void request_swap(const wire::RunControl& rc) {
     std::string to = rc.argument;
     for (const auto& c : scenario_.controllers) {
@@ -496,18 +502,7 @@ class Supervisor {
 
   // hil swap / hil inject from another terminal.
   void poll_requests() {
-    wire::RunControl rc;
-    while (node_.next_command(rc)) {
-      // Tools repeat a request (their writer may match us late); act on each id once.
-      if (rc.target == node_.name() && !handled_requests_.insert(rc.id).second) continue;
-      if (rc.command == wire::RunCommandKind::swap && rc.target == node_.name()) {
-        request_swap(rc);
-      } else if (rc.command == wire::RunCommandKind::retire && rc.target == node_.name()) {
-        request_retire(rc);
-      } else if (rc.command == wire::RunCommandKind::shutdown) {
-        failure_ = "shut down by request";
-      }
-    }
+    (void)protocol_.poll();
     wire::ContactWrench w;
     while (injected_reader_->take(w)) {
       if (w.source == "inject") {
@@ -579,6 +574,7 @@ class Supervisor {
   Options options_;
   supervisor::Scenario scenario_;
   dds::Node node_;
+  dds::RunProtocol protocol_{node_, *this};
   supervisor::RunRecorder recorder_;
   supervisor::DisturbanceFeed feed_;
   std::unique_ptr<dds::Reader<wire::NodeStatus>> status_reader_;
@@ -592,7 +588,6 @@ class Supervisor {
   std::map<std::string, std::string> laws_;
   std::set<std::string> reported_failures_;
   std::set<std::string> idle_from_;  // controllers whose idle commands our reader delivered
-  std::set<std::uint64_t> handled_requests_;
   std::map<std::string, Sighting> foreign_;
   std::map<std::string, Sighting> joined_;  // controllers that joined the run, by name
   std::set<std::string> retired_;
@@ -645,6 +640,6 @@ int main(int argc, char** argv) {
     std::_Exit(code);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
-    return 2;
+    return dds::exit_bad_input;
   }
 }

@@ -31,9 +31,9 @@ TEST_P(Lockstep, TrackingOverDdsEqualsTheInProcessRun) {
   spec.test_vendor = c.controller;
   spec.controllers = {ControllerSpec{"ctl", c.law, 10, c.controller, {}}};
   // A machine that differs from the nominal model: heavier, with geometry errors and friction.
-  spec.plant.mass_scale = 1.1;
-  spec.plant.inertia_scale = 1.1;
-  spec.plant.geometry_offset_m = 2e-5;
+  spec.plant.machine.mass_scale = 1.1;
+  spec.plant.machine.inertia_scale = 1.1;
+  spec.plant.machine.geometry_offset_m = 2e-5;
   spec.plant.seed = 7;
   spec.duration_s = c.robot == "arrow" ? 0.5 : 0.8;  // 2500 / 2000 steps
 

@@ -55,9 +55,9 @@ TEST_P(LiveSwap, HandsOverWithoutRestartOrBump) {
   const std::vector<std::string> schedule{"--swap-at", "0.3:new:30"};
   spec.controllers = {ControllerSpec{"old", c.from_law, 20, c.from, schedule},
                       ControllerSpec{"new", c.to_law, 10, c.to, schedule}};
-  spec.plant.mass_scale = 1.1;
-  spec.plant.inertia_scale = 1.1;
-  spec.plant.geometry_offset_m = 2e-5;
+  spec.plant.machine.mass_scale = 1.1;
+  spec.plant.machine.inertia_scale = 1.1;
+  spec.plant.machine.geometry_offset_m = 2e-5;
   spec.plant.seed = 11;
   spec.duration_s = 0.7;
 

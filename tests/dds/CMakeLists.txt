@@ -2,7 +2,7 @@ add_executable(hil_dds_probe dds_probe.cpp)
 target_link_libraries(hil_dds_probe PRIVATE hil_dds CLI11::CLI11 spdlog::spdlog)
 target_compile_options(hil_dds_probe PRIVATE ${HIL_WARNINGS})
 
-foreach(name test_interop test_deadline test_ownership test_loopback)
+foreach(name test_interop test_deadline test_ownership test_loopback test_run_protocol)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
     set(extra_libs "")
     if(name STREQUAL "test_ownership")

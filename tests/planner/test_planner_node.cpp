@@ -11,6 +11,7 @@
 #include "hil/planner/trajectory_stream.hpp"
 #include "hil/robots/robot.hpp"
 #include "hil/supervisor/subprocess.hpp"
+#include "process_harness.hpp"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -41,7 +42,6 @@ using planner::TrajectoryStream;
 constexpr std::size_t kChunk = wire::kMaxChunkSamples;
 constexpr double kHorizonS = 2.0;  // the planner's default, stated here independently
 
-std::string vendor_name(Vendor v) { return std::string(dds::to_string(v)); }
 Vendor other(Vendor v) { return v == Vendor::fastdds ? Vendor::cyclonedds : Vendor::fastdds; }
 
 // About 9.5 s for SPIDER4 (F2400 = 40 mm/s over 360 mm, stops at every corner).

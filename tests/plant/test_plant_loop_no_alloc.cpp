@@ -19,8 +19,8 @@ class PlantLoopNoAlloc : public testing::TestWithParam<std::string> {};
 TEST_P(PlantLoopNoAlloc, AStepWithTwoControllersAndWrenchesDoesNotAllocate) {
   PlantOptions o;
   o.robot = GetParam();
-  o.encoder_noise_counts = 0.5;
-  o.geometry_offset_m = 1e-4;
+  o.machine.encoder_noise_counts = 0.5;
+  o.machine.geometry_offset_m = 1e-4;
   PlantLoop loop(o, 200'000'000);
   const int n = loop.sim().info().actuators;
   const auto period_ns = static_cast<std::int64_t>(loop.sim().period_s() * 1e9);

@@ -95,11 +95,13 @@ TEST(Scenario, ErrorsNameFileLineAndKey) {
   e = error_of("robot: spider4\nprogram: nowhere.gcode\ncontrollers: [{law: pid}]\n");
   EXPECT_NE(e.find("'program'"), std::string::npos) << e;
 
-  e = error_of(std::string(kGood) + "plant: {watchdog_periods: 0}\n");
-  EXPECT_NE(e.find("plant.watchdog_periods"), std::string::npos) << e;
-  EXPECT_NE(load_scenario(write_scenario("wd.yaml", std::string(kGood) + "plant: {watchdog_periods: 40}\n"))
-                .watchdog_periods.value_or(0),
-            0);
+  // The range is the plant option's (hil/plant/machine.hpp): 0 is the timing's default.
+  e = error_of(std::string(kGood) + "plant: {watchdog_periods: -1}\n");
+  EXPECT_NE(e.find("field 'plant.watchdog_periods': expected an integer from 0 to 1000000, got -1"), std::string::npos)
+      << e;
+  EXPECT_EQ(load_scenario(write_scenario("wd.yaml", std::string(kGood) + "plant: {watchdog_periods: 40}\n"))
+                .machine.watchdog_periods,
+            40);
 
   e = error_of("robot: spider4\nprogram: planner/programs/spider4-milling.gcode\nfeed_mm_min: fast\n"
                "controllers: [{law: pid}]\n");

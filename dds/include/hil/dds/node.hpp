@@ -1,19 +1,7 @@
 #pragma once
 // What every bench process has in common: command-line options for the middleware, logging,
 // its status on the wire, the run-control commands addressed to it, and a clean stop on
-// SIGINT/SIGTERM.
-//
-// The run protocol (how the supervisor drives plant, controllers and planner):
-//   1. Each node starts, publishes NodeStatus (state READY once its endpoints exist; the
-//      planner once its whole plan is published) about every 100 ms, and its own settings
-//      come from its command line.
-//   2. The supervisor waits until every expected node is READY and the plant reports as
-//      matched_writers the number of controllers, then sends RUN_START with value = run
-//      duration in simulated seconds. The plant steps until then and reports DONE.
-//   3. RUN_SWAP (target = controller, value = strength) makes that controller raise its
-//      ownership strength; RUN_SET_STRENGTH does the same for any value. RUN_REARM clears a
-//      latched safe stop in the plant. RUN_STOP ends stepping early. RUN_SHUTDOWN: every node
-//      exits cleanly, whether addressed by name or with an empty target.
+// SIGINT/SIGTERM. The run protocol the commands belong to is run_protocol.hpp's.
 
 #include "hil/dds/participant.hpp"
 

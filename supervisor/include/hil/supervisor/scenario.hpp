@@ -7,6 +7,8 @@
 // a swap names one of the scenario's controllers. Not checked here: that the program lies inside
 // the robot's workspace (that needs the planner and the robot models).
 
+#include "hil/plant/machine.hpp"
+
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -105,14 +107,8 @@ struct Scenario {
   std::string planner_dds = "fastdds";
   std::string supervisor_dds = "fastdds";
   std::vector<ControllerSpec> controllers;
-  // Simulated machine.
-  double mass_scale = 1.0;
-  double inertia_scale = 1.0;
-  double geometry_offset_m = 0.0;
-  std::optional<double> encoder_noise_counts;  // standard deviation, in encoder counts
-  std::optional<bool> friction;                // false: friction off
-  std::optional<int> watchdog_periods;         // silent periods before the plant's safe stop
-  std::optional<int> failover_after_missing;   // periods of the owner's silence before a standby's answer stands in
+  // Simulated machine: the `plant:` keys, one per entry of hil::plant::kMachineParameters.
+  plant::MachineOptions machine;
   MillingSpec milling;
   VerdictSpec verdict;
   SchedulingSpec realtime_scheduling;
