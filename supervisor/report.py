@@ -7,8 +7,8 @@ Uses Debian's python3-matplotlib and python3-numpy only.
 import io
 import json
 import math
+import multiprocessing
 import os
-import re
 import sys
 
 import matplotlib
@@ -41,7 +41,10 @@ def load_signals(path):
     owners = [line.split(",", 2)[1] if line.count(",") >= 1 else "" for line in lines]
     # Parsed by numpy in C (a per-cell float() took 5 s of the default run's report): empty cells,
     # the diagnostics a law does not have, become "nan" first.
-    text = re.sub(r"(?<=,)(?=,|$)", "nan", body, flags=re.M)
+    # str.replace, not a regex (0.4 s of the default run's report): two passes for runs of empty cells.
+    text = body.replace(",,", ",nan,").replace(",,", ",nan,").replace(",\n", ",nan\n")
+    if text.endswith(","):
+        text += "nan"
     kept = [j for j in range(len(header)) if j != 1]
     table = np.loadtxt(io.StringIO(text), delimiter=",", usecols=kept, ndmin=2)
     data = {header[j]: table[:, k] for k, j in enumerate(kept)}
@@ -49,10 +52,11 @@ def load_signals(path):
     return header, data
 
 
-# A plot is 1,100 pixels wide: each line is drawn through the smallest and largest value of each of
-# this many slices of the run, which looks the same as every sample (peaks kept) and draws in a
-# fraction of the time (drawing 35,000 points a line took 6 s of the default run's report).
-PLOT_SLICES = 2000
+# A plot is 1,100 pixels wide, its axes about 950: each line is drawn through the smallest and
+# largest value of each of this many slices of the run, about one per pixel column, which looks the
+# same as every sample (peaks kept) and draws in a fraction of the time (drawing 35,000 points a
+# line took 6 s of the default run's report).
+PLOT_SLICES = 1000
 
 
 def envelope(t, y):
@@ -85,105 +89,131 @@ def columns(header, prefix, suffix=""):
     return out
 
 
+def tracking_figure(run_dir, s, header, d):
+    robot = s.get("robot", "?")
+    t = d["t"]
+    joints = 6 if robot == "arrow" else 4
+    angle = robot != "arrow"  # SPIDER4 actuators are rotary (rad); ARROW's linear (m)
+    fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    for i, name in zip(range(3), "xyz"):
+        e = d[f"x{i}_des"] - d[f"x{i}_act"]
+        plot(ax[0], t, e * 1e6, lw=0.6, label=f"e_{name}")
+    ax[0].set_ylabel("Cartesian error (µm)")
+    ax[0].legend(loc="upper right", ncol=3)
+    ax[0].grid(alpha=0.3)
+    for i in range(joints):
+        e = d[f"q{i}_des"] - d[f"q{i}_act"]
+        plot(ax[1], t, e * (180 / math.pi if angle else 1e6), lw=0.6, label=f"q{i + 1}")
+    ax[1].set_ylabel("joint error (deg)" if angle else "joint error (µm)")
+    ax[1].set_xlabel("time (s)")
+    ax[1].legend(loc="upper right", ncol=joints)
+    ax[1].grid(alpha=0.3)
+    for sw in s.get("swaps", []):
+        for a in ax:
+            a.axvline(sw["time_s"], color="k", ls="--", lw=0.8)
+    fig.suptitle(f"Tracking errors — {robot}, {s['controllers'][0]['law']}")
+    return save(fig, run_dir, "tracking_errors.png", "Tracking errors in Cartesian and joint space")
+
+
+def commands_figure(run_dir, s, header, d):
+    fig, ax = plt.subplots(figsize=(10, 4))
+    for c in columns(header, "u"):
+        plot(ax, d["t"], d[c], lw=0.6, label=c)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("command (N, N·m)" if s.get("robot") == "arrow" else "command (N·m)")
+    ax.legend(loc="upper right", ncol=4)
+    ax.grid(alpha=0.3)
+    ax.set_title("Commands applied by the plant")
+    return save(fig, run_dir, "commands.png", "Commands applied")
+
+
+def forces_figure(run_dir, s, header, d):
+    fig, ax = plt.subplots(figsize=(10, 4))
+    for c in ["fx", "fy", "fz"]:
+        plot(ax, d["t"], d[c], lw=0.6, label=c)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("contact force (N)")
+    ax.legend(loc="upper right")
+    ax.grid(alpha=0.3)
+    ax.set_title("Contact forces at the tool")
+    return save(fig, run_dir, "contact_forces.png", "Contact forces")
+
+
+def diagnostics_figure(run_dir, s, header, d):
+    # The order each law publishes its internals in (hil-controller's diagnostic_names()).
+    robot = s.get("robot", "?")
+    law = s["controllers"][0]["law"]
+    if robot == "spider4" and law.startswith("rise"):
+        names = [f"Ks{i}" for i in range(1, 5)] + [f"Λ2_{i}" for i in range(1, 5)]  # eq. 17-19
+        shown = list(range(8)) if law == "rise_ff_ag" else list(range(4))
+    elif robot == "spider4":
+        names = [f"KI∫e1_{i}" for i in range(1, 5)]
+        shown = list(range(4))
+    else:
+        names = [f"Γ_I{i}" for i in range(1, 9)]  # eq. 43-45
+        shown = list(range(8))
+    diag = [(f"diag{i}", names[k]) for k, i in enumerate(shown)
+            if f"diag{i}" in header and np.isfinite(d[f"diag{i}"]).any()]
+    if not diag:
+        return None
+    fig, ax = plt.subplots(figsize=(10, 4))
+    for c, label in diag:
+        plot(ax, d["t"], d[c], lw=0.8, label=label)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("law internals")
+    ax.legend(loc="upper right", ncol=4)
+    ax.grid(alpha=0.3)
+    ax.set_title("Controller diagnostics (for RISE FF AG: adaptive gains Ks, Λ2)")
+    return save(fig, run_dir, "adaptive_gains.png", "Controller diagnostics / adaptive gains")
+
+
+def latency_figure(run_dir, s, header, d):
+    lat = d["latency_us"]
+    lat = lat[np.isfinite(lat) & (lat > 0)]
+    if not lat.size:
+        return None
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.hist(lat, bins=100, log=True)
+    ax.set_xlabel("command round trip (µs)")
+    ax.set_ylabel("samples")
+    ax.set_title("Round trip: joint state out, torque command applied")
+    return save(fig, run_dir, "latency_histogram.png", "Round-trip latency histogram")
+
+
+def save(fig, run_dir, png, title):
+    fig.tight_layout()
+    fig.savefig(os.path.join(run_dir, png), dpi=110)
+    plt.close(fig)
+    return title, png
+
+
+FIGURES = [tracking_figure, commands_figure, forces_figure, diagnostics_figure, latency_figure]
+_drawing = None  # (run_dir, summary, header, data) of the figures being drawn, for the workers
+
+
+def draw(k):
+    return FIGURES[k](*_drawing)
+
+
+def draw_all(run_dir, s, header, d):
+    """Every figure, drawn over the machine's cores: rendering is most of the report's time (2 of
+    4 s on the default run, one core), and the figures share nothing but the data read once."""
+    global _drawing
+    _drawing = (run_dir, s, header, d)
+    workers = min(len(FIGURES), os.cpu_count() or 1)
+    if workers < 2:
+        return [draw(k) for k in range(len(FIGURES))]
+    # fork: the workers inherit the data instead of receiving a copy.
+    with multiprocessing.get_context("fork").Pool(workers) as pool:
+        return pool.map(draw, range(len(FIGURES)))
+
+
 def main(run_dir):
     with open(os.path.join(run_dir, "summary.json")) as f:
         s = json.load(f)
     header, d = load_signals(os.path.join(run_dir, "signals.csv"))
-    plots = []
     robot = s.get("robot", "?")
-    if d is not None:
-        t = d["t"]
-        joints = 6 if robot == "arrow" else 4
-        angle = robot != "arrow"  # SPIDER4 actuators are rotary (rad); ARROW's linear (m)
-
-        fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
-        for i, name in zip(range(3), "xyz"):
-            e = d[f"x{i}_des"] - d[f"x{i}_act"]
-            plot(ax[0], t, e * 1e6, lw=0.6, label=f"e_{name}")
-        ax[0].set_ylabel("Cartesian error (µm)")
-        ax[0].legend(loc="upper right", ncol=3)
-        ax[0].grid(alpha=0.3)
-        for i in range(joints):
-            e = d[f"q{i}_des"] - d[f"q{i}_act"]
-            plot(ax[1], t, e * (180 / math.pi if angle else 1e6), lw=0.6, label=f"q{i + 1}")
-        ax[1].set_ylabel("joint error (deg)" if angle else "joint error (µm)")
-        ax[1].set_xlabel("time (s)")
-        ax[1].legend(loc="upper right", ncol=joints)
-        ax[1].grid(alpha=0.3)
-        for sw in s.get("swaps", []):
-            for a in ax:
-                a.axvline(sw["time_s"], color="k", ls="--", lw=0.8)
-        fig.suptitle(f"Tracking errors — {robot}, {s['controllers'][0]['law']}")
-        fig.tight_layout()
-        fig.savefig(os.path.join(run_dir, "tracking_errors.png"), dpi=110)
-        plots.append(("Tracking errors in Cartesian and joint space", "tracking_errors.png"))
-        plt.close(fig)
-
-        fig, ax = plt.subplots(figsize=(10, 4))
-        for c in columns(header, "u"):
-            plot(ax, t, d[c], lw=0.6, label=c)
-        ax.set_xlabel("time (s)")
-        ax.set_ylabel("command (N·m)" if angle else "command (N, N·m)")
-        ax.legend(loc="upper right", ncol=4)
-        ax.grid(alpha=0.3)
-        ax.set_title("Commands applied by the plant")
-        fig.tight_layout()
-        fig.savefig(os.path.join(run_dir, "commands.png"), dpi=110)
-        plots.append(("Commands applied", "commands.png"))
-        plt.close(fig)
-
-        fig, ax = plt.subplots(figsize=(10, 4))
-        for c in ["fx", "fy", "fz"]:
-            plot(ax, t, d[c], lw=0.6, label=c)
-        ax.set_xlabel("time (s)")
-        ax.set_ylabel("contact force (N)")
-        ax.legend(loc="upper right")
-        ax.grid(alpha=0.3)
-        ax.set_title("Contact forces at the tool")
-        fig.tight_layout()
-        fig.savefig(os.path.join(run_dir, "contact_forces.png"), dpi=110)
-        plots.append(("Contact forces", "contact_forces.png"))
-        plt.close(fig)
-
-        # The order each law publishes its internals in (hil-controller's diagnostic_names()).
-        law = s["controllers"][0]["law"]
-        if robot == "spider4" and law.startswith("rise"):
-            names = [f"Ks{i}" for i in range(1, 5)] + [f"Λ2_{i}" for i in range(1, 5)]  # eq. 17-19
-            shown = list(range(8)) if law == "rise_ff_ag" else list(range(4))
-        elif robot == "spider4":
-            names = [f"KI∫e1_{i}" for i in range(1, 5)]
-            shown = list(range(4))
-        else:
-            names = [f"Γ_I{i}" for i in range(1, 9)]  # eq. 43-45
-            shown = list(range(8))
-        diag = [(f"diag{i}", names[k]) for k, i in enumerate(shown)
-                if f"diag{i}" in header and np.isfinite(d[f"diag{i}"]).any()]
-        if diag:
-            fig, ax = plt.subplots(figsize=(10, 4))
-            for c, label in diag:
-                plot(ax, t, d[c], lw=0.8, label=label)
-            ax.set_xlabel("time (s)")
-            ax.set_ylabel("law internals")
-            ax.legend(loc="upper right", ncol=4)
-            ax.grid(alpha=0.3)
-            ax.set_title("Controller diagnostics (for RISE FF AG: adaptive gains Ks, Λ2)")
-            fig.tight_layout()
-            fig.savefig(os.path.join(run_dir, "adaptive_gains.png"), dpi=110)
-            plots.append(("Controller diagnostics / adaptive gains", "adaptive_gains.png"))
-            plt.close(fig)
-
-        lat = d["latency_us"]
-        lat = lat[np.isfinite(lat) & (lat > 0)]
-        if lat.size:
-            fig, ax = plt.subplots(figsize=(8, 4))
-            ax.hist(lat, bins=100, log=True)
-            ax.set_xlabel("command round trip (µs)")
-            ax.set_ylabel("samples")
-            ax.set_title("Round trip: joint state out, torque command applied")
-            fig.tight_layout()
-            fig.savefig(os.path.join(run_dir, "latency_histogram.png"), dpi=110)
-            plots.append(("Round-trip latency histogram", "latency_histogram.png"))
-            plt.close(fig)
+    plots = [] if d is None else [p for p in draw_all(run_dir, s, header, d) if p is not None]
 
     lat = s.get("latency_us", {})
     lines = [
