@@ -35,7 +35,7 @@ if(HIL_WITH_DDS)
   target_link_libraries(hil-batch PRIVATE hil_batch hil_dds CLI11::CLI11 spdlog::spdlog)
   target_compile_options(hil-batch PRIVATE ${HIL_WARNINGS})
 
-  add_executable(hil-supervisor src/supervisor_main.cpp)
+  add_executable(hil-supervisor src/supervisor_main.cpp src/supervisor_node.cpp)
   target_link_libraries(hil-supervisor PRIVATE hil_run_core hil_supervisor_core hil_milling hil_planner hil_dds
                         CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
   target_compile_options(hil-supervisor PRIVATE ${HIL_WARNINGS})

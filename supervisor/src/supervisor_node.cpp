@@ -1,0 +1,642 @@
+// The supervisor node: drives one HIL run (dds/include/hil/dds/run_protocol.hpp), injects contact
+// wrenches, performs scheduled and requested controller swaps, records every signal and writes the
+// run's results.
+
+#include "supervisor_node.hpp"
+
+#include "hil/dds/node.hpp"
+#include "hil/dds/run_protocol.hpp"
+#include "hil/supervisor/disturbance_feed.hpp"
+#include "hil/supervisor/run_recorder.hpp"
+#include "hil/supervisor/scenario.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstdio>
+#include <map>
+#include <optional>
+#include <set>
+#include <thread>
+
+namespace {
+
+using namespace hil;
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+using nlohmann::json;
+
+using Options = supervisor::SupervisorOptions;
+
+struct NodeRecord {
+  wire::NodeStatus last;
+  Clock::time_point seen;
+};
+
+// A node seen on the run's domain, as it first showed itself: one of another run, or a controller
+// that joined this one.
+struct Sighting {
+  wire::NodeStatus first;
+  double seen_at_sim_time = 0;
+};
+
+class Supervisor final : public dds::RunComponent {
+ public:
+  Supervisor(const Options& options, supervisor::Scenario scenario)
+      : options_(options),
+        scenario_(std::move(scenario)),
+        node_(options.node, wire::NodeRole::supervisor),
+        recorder_(scenario_, options.out),
+        feed_(scenario_, [this](const wire::ContactWrench& w) { publish_wrench(w); }) {
+    auto& p = node_.participant();
+    status_reader_ = p.create_reader(dds::topics::node_status, dds::profiles::node_status());
+    truth_reader_ = p.create_reader(dds::topics::plant_truth, dds::profiles::plant_truth());
+    trajectory_reader_ = p.create_reader(dds::topics::trajectory, dds::profiles::trajectory());
+    // Every controller's commands (shared): the laws for the record, and who has announced itself.
+    // Requests no deadline and a lease no writer exceeds: compatible with every controller's
+    // offer (requested deadline and lease must not be shorter than offered). The plant is the
+    // one that counts deadlines and liveliness; the supervisor only logs.
+    dds::LoopTiming timing;
+    timing.deadline_slack = std::chrono::seconds(3600);
+    timing.liveliness_lease = std::chrono::seconds(3600);
+    command_reader_ = p.create_reader(dds::topics::torque_command, dds::profiles::torque_command(timing));
+    injected_reader_ = p.create_reader(dds::topics::contact_wrench, dds::profiles::contact_wrench());
+    control_writer_ = p.create_writer(dds::topics::run_control, dds::profiles::run_control());
+    wrench_writer_ = p.create_writer(dds::topics::contact_wrench, dds::profiles::contact_wrench());
+  }
+
+  int run() {
+    node_.status().state = wire::NodeState::ready;
+    node_.publish_status(true);
+    if (!wait_for_nodes()) return finish(false);
+    feed_.emit_scripted();
+    start_run();
+    const bool completed = supervise();
+    if (completed) await_plant_done();
+    return finish(completed);
+  }
+
+ private:
+  // The plant's final status carries its whole-run figures (tick lateness, counts frozen at
+  // the last step); it comes just after the last truth.
+  void await_plant_done() {
+    const auto end = Clock::now() + 3s;
+    while (Clock::now() < end) {
+      poll_status();
+      const auto plant = nodes_.find("plant");
+      if (plant != nodes_.end() && (plant->second.last.state == wire::NodeState::done ||
+                                     plant->second.last.state == wire::NodeState::failed)) {
+        return;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+    spdlog::warn("the plant's final status did not come within 3 s; its last one is recorded");
+  }
+
+  // ---------------------------------------------------------------- discovery
+  bool wait_for_nodes() {
+    const auto deadline = Clock::now() + std::chrono::duration<double>(options_.discovery_timeout_s);
+    auto last_report = Clock::now();
+    for (;;) {
+      poll_status();
+      // Contact wrenches are volatile: the first milling segments (sent as the plan arrives) reach
+      // only the readers this writer has matched when it sends them. Our own reader of injected
+      // wrenches is one of them; the plant's is the other.
+      const int wrench_readers = wrench_writer_->status().matched_readers;
+      if (wrench_readers >= 2) poll_trajectory();
+      node_.publish_status();
+      std::vector<std::string> missing;
+      if (wrench_readers < 2) missing.push_back("the plant's contact-wrench reader");
+      for (const auto& name : options_.expect) {
+        auto it = nodes_.find(name);
+        if (it == nodes_.end()) {
+          missing.push_back(name + " (not seen)");
+          continue;
+        }
+        const auto s = it->second.last.state;
+        if (s == wire::NodeState::failed) {
+          spdlog::error("{} failed before the start: {}", name, it->second.last.message);
+          failure_ = name + " failed: " + it->second.last.message;
+          return false;
+        }
+        if (s != wire::NodeState::ready && s != wire::NodeState::running && s != wire::NodeState::standby &&
+            s != wire::NodeState::done) {
+          missing.push_back(name + " (" + dds::state_name(s) + ")");
+        }
+      }
+      // Joint states are volatile: a controller whose reader has not matched the plant's writer
+      // (both sides: discovery completes on each separately) misses the first steps.
+      const auto plant = nodes_.find("plant");
+      const std::size_t n_controllers = scenario_.controllers.size();
+      if (plant != nodes_.end() && plant->second.last.matched_writers < n_controllers) {
+        missing.push_back("plant sees " + std::to_string(plant->second.last.matched_writers) + " of " +
+                          std::to_string(n_controllers) + " controllers");
+      }
+      if (plant != nodes_.end() && plant->second.last.matched_readers < n_controllers) {
+        missing.push_back("plant's joint states reach " + std::to_string(plant->second.last.matched_readers) + " of " +
+                          std::to_string(n_controllers) + " controllers");
+      }
+      for (const auto& c : scenario_.controllers) {
+        const auto it = nodes_.find(c.name);
+        if (it != nodes_.end() && it->second.last.matched_writers < 1) missing.push_back(c.name + " sees no plant");
+      }
+      // Exclusive ownership settles on the strongest writer once its first sample arrives; before
+      // that the weaker one owns the plant's reader. Matched is not enough: a fresh-clone CI run
+      // (three runs at once beside other tests) applied the weaker controller for the first 9
+      // steps. Our reader of commands has the same ownership: the run starts once the strongest
+      // controller's idle commands are delivered here, so they are flowing to the plant too.
+      poll_commands();
+      if (const auto* strongest = supervisor::strongest_controller(scenario_);
+          strongest && idle_from_.count(strongest->name) == 0) {
+        missing.push_back("no idle command from " + strongest->name + " yet");
+      }
+      // RUN_START is volatile: every node's run-control reader must have matched our writer
+      // (discovery is not symmetric in time), and our own reader is matched too.
+      const int control_readers = control_writer_->status().matched_readers;
+      if (control_readers < static_cast<int>(options_.expect.size()) + 1) {
+        missing.push_back("run control reaches " + std::to_string(control_readers - 1) + " of " +
+                          std::to_string(options_.expect.size()) + " nodes");
+      }
+      if (missing.empty() && recorder_.step() > 0) return true;
+      if (dds::stop_requested()) {
+        failure_ = "interrupted before the start";
+        return false;
+      }
+      if (Clock::now() > deadline) {
+        std::string list;
+        for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+        if (recorder_.step() <= 0) list += (list.empty() ? "" : ", ") + std::string("no trajectory yet");
+        failure_ = "discovery timed out after " + std::to_string(static_cast<int>(options_.discovery_timeout_s)) +
+                   " s waiting for: " + list;
+        spdlog::error("{}", failure_);
+        return false;
+      }
+      if (Clock::now() - last_report > 2s) {
+        std::string list;
+        for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+        spdlog::info("waiting for: {}", list);
+        last_report = Clock::now();
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+
+  // ---------------------------------------------------------------- wrenches
+  void publish_wrench(const wire::ContactWrench& msg) {
+    wrench_writer_->write(msg);
+    if (resend_wrenches_) sent_wrenches_.push_back(msg);
+  }
+
+  // Contact wrenches are volatile, and discovery is not symmetric in time: our writer can see the
+  // plant's reader before that reader knows our writer, and what we send in between never arrives
+  // (seen once in CI: supervisor on Fast DDS, plant on Cyclone DDS, the plant waiting at t = 0 for
+  // a horizon it never got, until the test's 300 s ran out). Until the plant's first record, say
+  // again everything sent so far, as RUN_START is said again; the plant replaces a segment of the
+  // same id, so nothing is counted twice.
+  void resend_wrenches_until_the_plant_steps() {
+    if (!resend_wrenches_) return;
+    if (recorder_.samples() > 0) {
+      resend_wrenches_ = false;
+      sent_wrenches_.clear();
+      sent_wrenches_.shrink_to_fit();
+      return;
+    }
+    if (sent_wrenches_.empty() || Clock::now() - last_wrench_resend_ < 1s) return;
+    last_wrench_resend_ = Clock::now();
+    spdlog::info("no plant record yet: sending the {} contact-wrench message(s) so far again", sent_wrenches_.size());
+    for (const auto& msg : sent_wrenches_) wrench_writer_->write(msg);
+  }
+
+  // ---------------------------------------------------------------- the run
+  void start_run() {
+    double plan = 0.0;
+    if (auto it = nodes_.find("planner"); it != nodes_.end()) plan = it->second.last.sim_time;
+    recorder_.start(scenario_.duration_s.value_or(plan + scenario_.settle_s));
+    send(wire::RunCommandKind::start, "", recorder_.duration());
+    start_id_ = command_id_;
+    started_ = Clock::now();
+    last_start_sent_ = started_;
+    spdlog::info("run started: {:.3f} s simulated ({} steps of {:.1f} us), {} controller(s), timing {}",
+                 recorder_.duration(), recorder_.expected_samples(), recorder_.step() * 1e6,
+                 scenario_.controllers.size(), scenario_.timing);
+  }
+
+  void send(wire::RunCommandKind kind, const std::string& target, double value, const std::string& arg = {},
+            std::uint64_t id = 0) {
+    wire::RunControl rc;
+    rc.id = id != 0 ? id : ++command_id_;
+    rc.command = kind;
+    rc.target = target;
+    rc.value = value;
+    rc.argument = arg;
+    control_writer_->write(rc);
+  }
+
+  // A scheduled swap is carried out by the controllers themselves (each has the schedule on its
+  // command line: the hand-over step is then the same on every run); the recorder notes it at
+  // its step. A requested one is sent, with a strength above the whole schedule's.
+  void request_swap_to(const std::string& name) {
+    int top = 0;
+    for (const auto& [n, s] : recorder_.strengths()) top = std::max(top, s);
+    for (const auto& sw : scenario_.swaps) top = std::max(top, sw.strength);
+    recorder_.swap_to(name, true, top + 10);
+    send(wire::RunCommandKind::swap, name, top + 10);
+    // Run control is volatile: a controller that joined late may not have matched our writer
+    // yet. Said again until the plant applies the new owner (the controller acts on it once).
+    pending_swap_ = PendingSwap{name, command_id_, Clock::now(), Clock::now()};
+  }
+
+  void repeat_pending_swap() {
+    if (!pending_swap_) return;
+    const auto swap_over = [&] {
+      pending_swap_.reset();
+      if (retire_after_swap_) send(wire::RunCommandKind::shutdown, *retire_after_swap_, 0);
+      retire_after_swap_.reset();
+    };
+    if (recorder_.swap_effective(pending_swap_->to)) {
+      swap_over();
+      return;
+    }
+    const auto now = Clock::now();
+    if (now - pending_swap_->first_sent > 10s) {
+      spdlog::warn("swap to {}: the plant still applies {} 10 s after the request", pending_swap_->to,
+                   recorder_.owner());
+      recorder_.observe("swap to " + pending_swap_->to + " did not take effect within 10 s");
+      swap_over();
+    } else if (now - pending_swap_->last_sent > 200ms) {
+      send(wire::RunCommandKind::swap, pending_swap_->to, recorder_.strengths().at(pending_swap_->to), {},
+           pending_swap_->id);
+      pending_swap_->last_sent = now;
+    }
+  }
+
+  bool supervise() {
+    auto last_progress = Clock::now();
+    auto last_truth = Clock::now();
+    for (;;) {
+      poll_status();
+      poll_trajectory();
+      poll_commands();
+      poll_requests();
+      repeat_pending_swap();
+      node_.status().state = wire::NodeState::running;
+      node_.status().sim_time = recorder_.sim_time();
+      node_.status().samples = recorder_.samples();
+      node_.publish_status();  // throttled to ~10 Hz; tools wait for it
+      const bool got = poll_truth();
+      if (got) last_truth = Clock::now();
+      resend_wrenches_until_the_plant_steps();
+      if (recorder_.samples() >= recorder_.expected_samples()) return true;
+      const auto plant = nodes_.find("plant");
+      if (plant != nodes_.end()) {
+        const auto st = plant->second.last.state;
+        // Run control is volatile and a reader may match our writer after we saw it match: until
+        // the plant leaves READY, say RUN_START again (the same command; a running plant ignores it).
+        if (st == wire::NodeState::ready && recorder_.samples() == 0 && Clock::now() - last_start_sent_ > 500ms) {
+          send(wire::RunCommandKind::start, "", recorder_.duration(), {}, start_id_);
+          last_start_sent_ = Clock::now();
+        }
+        if (st == wire::NodeState::failed) {
+          failure_ = "plant failed: " + plant->second.last.message;
+          return false;
+        }
+        // The plant stops publishing once done or braking to rest; wait for the last samples.
+        if ((st == wire::NodeState::done) && Clock::now() - last_truth > 1s) {
+          failure_ = "plant finished after " + std::to_string(recorder_.samples()) + " of " +
+                     std::to_string(recorder_.expected_samples()) + " steps";
+          return false;
+        }
+        if (Clock::now() - plant->second.seen > 3s) {
+          failure_ = "plant fell silent (no status for 3 s)";
+          return false;
+        }
+      }
+      for (const auto& [name, rec] : nodes_) {
+        if (rec.last.state == wire::NodeState::failed && !reported_failures_.count(name)) {
+          reported_failures_.insert(name);
+          recorder_.observe(name + " failed: " + rec.last.message);
+          spdlog::warn("{} failed: {}", name, rec.last.message);
+        }
+      }
+      if (dds::stop_requested()) {
+        failure_ = "interrupted";
+        return false;
+      }
+      if (Clock::now() - last_progress > 1s) {
+        last_progress = Clock::now();
+        progress();
+      }
+      if (!got) truth_reader_->wait(5ms);
+    }
+  }
+
+  void progress() {
+    const double wall = std::chrono::duration<double>(Clock::now() - started_).count();
+    std::string standby;
+    for (const auto& [name, rec] : nodes_) {
+      if (rec.last.role == wire::NodeRole::controller && rec.last.state == wire::NodeState::standby &&
+          !retired_.count(name)) {
+        standby += (standby.empty() ? "" : " ") + name;
+      }
+    }
+    std::printf("progress t=%.2f/%.2f s sim (%.0f%%), %.1f s wall, owner %s, standby [%s], rmse %.2f um\n", recorder_.sim_time(),
+                recorder_.duration(), 100.0 * recorder_.sim_time() / std::max(recorder_.duration(), 1e-9), wall, recorder_.owner().c_str(), standby.c_str(),
+                recorder_.rmse_cartesian() * 1e6);
+    std::fflush(stdout);
+  }
+
+  // Ours: the same run id; or no run id and a name this run expects, or a controller (someone
+  // joining this run by hand: the domain is the run's own; admitted as a hot standby). Another
+  // run's nodes carry their own run id, whatever their names.
+  bool of_this_run(const wire::NodeStatus& s) const {
+    if (!s.run_id.empty()) return s.run_id == options_.node.run_id;
+    if (s.node == node_.name() || s.role == wire::NodeRole::controller) return true;
+    return std::find(options_.expect.begin(), options_.expect.end(), s.node) != options_.expect.end();
+  }
+
+  bool in_scenario(const std::string& name) const {
+    return std::any_of(scenario_.controllers.begin(), scenario_.controllers.end(),
+                       [&](const supervisor::ControllerSpec& c) { return c.name == name; });
+  }
+
+  // A controller that joined the run: logged and recorded once, when first seen.
+  void note_joined(const wire::NodeStatus& s) {
+    if (s.role != wire::NodeRole::controller || in_scenario(s.node) || joined_.count(s.node)) return;
+    joined_[s.node] = {s, recorder_.sim_time()};
+    spdlog::info("controller '{}' joined the run at t = {:.3f} s ({}, {})", s.node, recorder_.sim_time(), s.vendor, s.message);
+    recorder_.observe("controller " + s.node + " joined (" + s.vendor + ", " + s.message + ")");
+  }
+
+  // The controllers of the run: the scenario's and those that joined it.
+  bool is_controller(const std::string& name) const { return in_scenario(name) || joined_.count(name) > 0; }
+
+  void answer_request(const wire::RunControl& rc, bool done, const std::string& what) {
+    node_.status().message = "request " + std::to_string(rc.id) + (done ? " done: " : " refused: ") + what;
+    node_.publish_status(true);
+    if (!done) spdlog::warn("{}", node_.status().message);
+  }
+
+  // hil swap: to a controller by name or by the law a scenario controller runs; a controller that
+  // joined must be tracking (a hot standby) before it may take the plant.
+  // The run protocol's verbs a supervisor answers: the tools' requests, and a shutdown.
+  void swap_request(const wire::RunControl& rc) override { request_swap(rc); }
+  void retire_request(const wire::RunControl& rc) override { request_retire(rc); }
+  void shutdown() override { failure_ = "shut down by request"; }
+
+  void request_swap(const wire::RunControl& rc) {
+    std::string to = rc.argument;
+    for (const auto& c : scenario_.controllers) {
+      if (c.law == rc.argument) to = c.name;
+    }
+    if (!is_controller(to)) {
+      answer_request(rc, false, "no controller named or running law '" + rc.argument + "'");
+      return;
+    }
+    const auto it = nodes_.find(to);
+    const auto state = it == nodes_.end() ? wire::NodeState::starting : it->second.last.state;
+    if (state != wire::NodeState::standby && state != wire::NodeState::running) {
+      answer_request(rc, false, to + " is " + dds::state_name(state) + ", not yet tracking the plant as a standby");
+      return;
+    }
+    if (to == recorder_.owner()) {
+      answer_request(rc, true, to + " already owns the plant");
+      return;
+    }
+    request_swap_to(to);
+    answer_request(rc, true, "swap to " + to);
+  }
+
+  // hil retire: stop a controller cleanly. The owner only when forced, and then the strongest
+  // other controller takes over, or, with none, the plant's watchdog brakes it to a safe stop.
+  void request_retire(const wire::RunControl& rc) {
+    const std::string& name = rc.argument;
+    if (!is_controller(name)) {
+      answer_request(rc, false, "no controller named '" + name + "'");
+      return;
+    }
+    if (retired_.count(name)) {
+      answer_request(rc, true, name + " was retired already");
+      return;
+    }
+    std::optional<std::string> successor;
+    const auto& strengths = recorder_.strengths();
+    for (const auto& [n, strength] : strengths) {
+      if (n == name || retired_.count(n)) continue;
+      if (!successor || strength > strengths.at(*successor)) successor = n;
+    }
+    for (const auto& [n, j] : joined_) {
+      if (n != name && !retired_.count(n) && !successor) successor = n;
+    }
+    const std::string then = successor ? *successor + " takes over" : "no controller is left: the plant's watchdog brakes it to a safe stop";
+    if (name == recorder_.owner() && rc.value < 0.5) {
+      answer_request(rc, false, name + " owns the plant; retire it with --force (then " + then + ")");
+      return;
+    }
+    retired_.insert(name);
+    if (name == recorder_.owner() && successor) {
+      // Hand the plant over first, as a requested swap (bumpless, and in lockstep no step waits
+      // for an owner that is gone), then stop the old owner once the plant applies the new one.
+      request_swap_to(*successor);
+      retire_after_swap_ = name;
+    } else {
+      send(wire::RunCommandKind::shutdown, name, 0);
+    }
+    recorder_.observe("retire " + name + (name == recorder_.owner() ? " (the owner, forced: " + then + ")" : ""));
+    answer_request(rc, true, "retire " + name + (name == recorder_.owner() ? "; " + then : ""));
+  }
+
+  void note_foreign(const wire::NodeStatus& s) {
+    const std::string key = s.run_id + "/" + s.node;
+    if (foreign_.count(key)) return;
+    foreign_[key] = {s, recorder_.sim_time()};
+    const std::string who = "node '" + s.node + "' (" + std::string(dds::role_name(s.role)) + ", " + s.vendor + ", " +
+                            (s.run_id.empty() ? std::string("no run id") : "run " + s.run_id) + ")";
+    spdlog::warn("a participant of another run is on domain {}: {}; it is left out of this run's record",
+                 options_.node.domain_id, who);
+    recorder_.observe("foreign participant on the domain: " + who);
+  }
+
+  void poll_status() {
+    wire::NodeStatus s;
+    while (status_reader_->take(s)) {
+      if (!of_this_run(s)) {
+        note_foreign(s);
+        continue;
+      }
+      note_joined(s);
+      auto& rec = nodes_[s.node];
+      if (rec.last.state != s.state && !rec.last.node.empty()) {
+        recorder_.observe(s.node + " " + dds::state_name(rec.last.state) + " -> " + dds::state_name(s.state));
+      }
+      rec.last = s;
+      rec.seen = Clock::now();
+    }
+  }
+
+  void poll_trajectory() {
+    wire::TrajectoryChunk c;
+    while (trajectory_reader_->take(c)) {
+      recorder_.add_chunk(c);
+      feed_.add_chunk(c);
+    }
+  }
+
+  void poll_commands() {
+    wire::TorqueCommand c;
+    while (command_reader_->take(c)) {
+      if (c.answers_sequence == wire::kAnswersNothing) {
+        idle_from_.insert(c.controller_id);
+        continue;
+      }
+      laws_[c.controller_id] = c.law;
+    }
+  }
+
+  // hil swap / hil inject from another terminal.
+  void poll_requests() {
+    (void)protocol_.poll();
+    wire::ContactWrench w;
+    while (injected_reader_->take(w)) {
+      if (w.source == "inject") {
+        recorder_.injected_wrench();
+        recorder_.observe("wrench injected: id " + std::to_string(w.id));
+      }
+    }
+  }
+
+  bool poll_truth() {
+    bool any = false;
+    wire::PlantTruth t;
+    while (truth_reader_->take(t)) {
+      any = true;
+      recorder_.record(t);
+    }
+    return any;
+  }
+
+  // ---------------------------------------------------------------- results
+  int finish(bool completed) {
+    send(wire::RunCommandKind::shutdown, "", 0);
+    node_.status().state = completed ? wire::NodeState::done : wire::NodeState::failed;
+    node_.status().message = failure_;
+    node_.publish_status(true);
+
+    supervisor::RunFacts facts;
+    facts.run_id = options_.node.run_id;
+    facts.domain = options_.node.domain_id;
+    facts.wall_time_s = std::chrono::duration<double>(Clock::now() - started_).count();
+    for (const auto& [name, rec] : nodes_) {
+      facts.deadline_misses += rec.last.offered_deadline_missed + rec.last.requested_deadline_missed;
+      if (rec.last.role == wire::NodeRole::plant) {
+        facts.rejected_commands += rec.last.rejected_commands;
+        facts.late_commands += rec.last.late_commands;
+      }
+      facts.nodes[name] = {{"state", dds::state_name(rec.last.state)},
+                           {"vendor", rec.last.vendor},
+                           {"offered_deadline_missed", rec.last.offered_deadline_missed},
+                           {"requested_deadline_missed", rec.last.requested_deadline_missed},
+                           {"rejected_commands", rec.last.rejected_commands},
+                           {"late_commands", rec.last.late_commands},
+                           {"saturated_commands", rec.last.saturated_commands},
+                           {"message", rec.last.message}};
+    }
+    for (const auto& [key, f] : foreign_) {
+      facts.foreign_participants.push_back({{"node", f.first.node},
+                                            {"role", dds::role_name(f.first.role)},
+                                            {"vendor", f.first.vendor},
+                                            {"run_id", f.first.run_id},
+                                            {"state", dds::state_name(f.first.state)},
+                                            {"seen_at_sim_time_s", f.seen_at_sim_time}});
+    }
+    for (const auto& [name, j] : joined_) {
+      const auto it = nodes_.find(name);
+      facts.joined_controllers.push_back({{"name", name},
+                                          {"vendor", j.first.vendor},
+                                          {"joined_at_sim_time_s", j.seen_at_sim_time},
+                                          {"law", laws_.count(name) ? json(laws_.at(name)) : json(nullptr)},
+                                          {"announced", j.first.message},
+                                          {"retired", retired_.count(name) > 0},
+                                          {"state", it == nodes_.end() ? "?" : dds::state_name(it->second.last.state)}});
+    }
+    if (!options_.scheduling.empty()) facts.scheduling = json::parse(options_.scheduling, nullptr, false);
+    recorder_.set_milling_segments(feed_.milling_segments());
+    return recorder_.finish(completed, failure_, facts);
+  }
+
+  Options options_;
+  supervisor::Scenario scenario_;
+  dds::Node node_;
+  dds::RunProtocol protocol_{node_, *this};
+  supervisor::RunRecorder recorder_;
+  supervisor::DisturbanceFeed feed_;
+  std::unique_ptr<dds::Reader<wire::NodeStatus>> status_reader_;
+  std::unique_ptr<dds::Reader<wire::PlantTruth>> truth_reader_;
+  std::unique_ptr<dds::Reader<wire::TrajectoryChunk>> trajectory_reader_;
+  std::unique_ptr<dds::Reader<wire::TorqueCommand>> command_reader_;
+  std::unique_ptr<dds::Reader<wire::ContactWrench>> injected_reader_;
+  std::unique_ptr<dds::Writer<wire::RunControl>> control_writer_;
+  std::unique_ptr<dds::Writer<wire::ContactWrench>> wrench_writer_;
+  std::map<std::string, NodeRecord> nodes_;
+  std::map<std::string, std::string> laws_;
+  std::set<std::string> reported_failures_;
+  std::set<std::string> idle_from_;  // controllers whose idle commands our reader delivered
+  std::map<std::string, Sighting> foreign_;
+  std::map<std::string, Sighting> joined_;  // controllers that joined the run, by name
+  std::set<std::string> retired_;
+  struct PendingSwap {
+    std::string to;
+    std::uint64_t id;
+    Clock::time_point first_sent, last_sent;
+  };
+  std::optional<PendingSwap> pending_swap_;
+  std::optional<std::string> retire_after_swap_;  // a forced retirement waiting for its hand-over
+  std::string failure_;
+  bool resend_wrenches_ = true;                  // until the plant's first record
+  std::vector<wire::ContactWrench> sent_wrenches_;
+  Clock::time_point last_wrench_resend_ = Clock::now();
+  std::uint64_t command_id_ = 0;
+  Clock::time_point started_ = Clock::now();
+  Clock::time_point last_start_sent_ = Clock::now();
+  std::uint64_t start_id_ = 0;
+};
+
+}  // namespace
+
+namespace hil::supervisor {
+
+void add_supervisor_options(CLI::App& app, SupervisorOptions& options) {
+  dds::add_node_options(app, options.node, "supervisor");
+  app.add_option("--scenario", options.scenario, "scenario YAML")->required();
+  app.add_option("--out", options.out, "results folder")->capture_default_str();
+  app.add_option("--discovery-timeout", options.discovery_timeout_s, "seconds to wait for every node")
+      ->capture_default_str();
+  app.add_option("--expect", options.expect, "nodes that must be ready (default: plant, planner, controllers)");
+  app.add_option("--scheduling", options.scheduling,
+                 "JSON: the real-time scheduling the launcher got for the plant and controllers (kept in summary.json)");
+}
+
+int run_supervisor(SupervisorOptions options) {
+  try {
+    auto scenario = load_scenario(options.scenario);
+    if (options.expect.empty()) {
+      options.expect = {"plant", "planner"};
+      for (const auto& c : scenario.controllers) options.expect.push_back(c.name);
+    }
+    // The supervisor object is never destroyed: every result is on disk once run() returns, and
+    // tearing a DDS participant down was seen to hang now and then (twice in many runs), which
+    // kept the launcher waiting. The process leaves without running destructors.
+    auto* sup = new Supervisor(options, std::move(scenario));
+    const int code = sup->run();
+    std::fflush(stdout);
+    std::fflush(stderr);
+    std::_Exit(code);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return dds::exit_bad_input;
+  }
+}
+
+}  // namespace hil::supervisor
