@@ -1,6 +1,6 @@
 # Plant simulator tests: one executable per file. The benchmarks are built but not run by ctest.
 file(GLOB HIL_PLANT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_plant_*.cpp)
-list(FILTER HIL_PLANT_TESTS EXCLUDE REGEX "test_plant_(process_|wrench_schedule|command_arbiter|loop_)")
+list(FILTER HIL_PLANT_TESTS EXCLUDE REGEX "test_plant_(process_|wrench_schedule|command_arbiter|loop_|machine_options)")
 foreach(src ${HIL_PLANT_TESTS})
   get_filename_component(name ${src} NAME_WE)
   hil_add_gtest(${name} SOURCES ${src} LIBS hil_plant_sim hil_robots spdlog::spdlog LABELS unit)
@@ -18,6 +18,7 @@ if(HIL_WITH_DDS)
     hil_add_gtest(test_plant_wrench_schedule SOURCES test_plant_wrench_schedule.cpp LIBS hil_plant_node LABELS unit)
   endif()
   hil_add_gtest(test_plant_command_arbiter SOURCES test_plant_command_arbiter.cpp LIBS hil_plant_node LABELS unit)
+  hil_add_gtest(test_plant_machine_options SOURCES test_plant_machine_options.cpp LIBS hil_plant_node LABELS unit)
 
   # The plant process over real DDS: each test in its own domain (60-79), so ctest -j is safe.
   foreach(name test_plant_process_lockstep test_plant_process_safety test_plant_process_modes)

@@ -255,5 +255,31 @@ TEST(Scenario, RealTimeSchedulingHasStatedDefaultsAndIsChecked) {
   EXPECT_NE(cpus.find("'realtime_scheduling.cpus[0]': expected a CPU number, an integer from 0 to 4095"), std::string::npos) << cpus;
 }
 
+// The scenario's `plant:` keys are the machine table's (hil/plant/machine.hpp), refused in its words,
+// the same words hil-plant's options use (MachineOptions.* in tests/plant).
+TEST(Scenario, PlantKeysAreTheMachineTablesWithItsRanges) {
+  for (const plant::MachineParameter& p : plant::kMachineParameters) {
+    SCOPED_TRACE(std::string(p.key));
+    const std::string key(p.key);
+    if (p.on != nullptr) {
+      const Scenario off = load_scenario(write_scenario("m.yaml", std::string(kGood) + "plant: {" + key + ": false}\n"));
+      EXPECT_FALSE(off.machine.*p.on);
+      EXPECT_NE(error_of(std::string(kGood) + "plant: {" + key + ": maybe}\n")
+                    .find("field 'plant." + key + "': expected true or false, got 'maybe'"),
+                std::string::npos);
+      continue;
+    }
+    const std::string e = error_of(std::string(kGood) + "plant: {" + key + ": -1}\n");
+    EXPECT_NE(e.find("bad.yaml:9: field 'plant." + key + "': " + plant::out_of_range(p, -1.0)), std::string::npos) << e;
+    const Scenario s = load_scenario(write_scenario("m.yaml", std::string(kGood) + "plant: {" + key + ": 3}\n"));
+    if (p.real != nullptr) {
+      EXPECT_EQ(s.machine.*p.real, 3.0);
+    }
+    if (p.count != nullptr) {
+      EXPECT_EQ(s.machine.*p.count, 3);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace hil::supervisor

@@ -1,0 +1,68 @@
+// The machine's parameters have one table (hil/plant/machine.hpp): hil-plant's options are built
+// from it, the launcher's argument list parses back into the same values, and a value out of a
+// parameter's range is refused with the table's words.
+#include "plant_node.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+namespace hil::plant {
+namespace {
+
+// Parses `args` as hil-plant's command line; returns CLI11's message when it refuses them.
+std::string parse(const std::vector<std::string>& args, PlantOptions& out) {
+  CLI::App app;
+  add_plant_options(app, out);
+  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them last first
+  try {
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(MachineOptions, TheLaunchersArgumentsParseBackIntoTheSameMachine) {
+  PlantOptions given;
+  given.robot = "spider4";
+  given.machine = MachineOptions{1.07, 0.93, 1.25e-4, 0.37, false, 17, 0};
+  PlantOptions parsed;
+  ASSERT_EQ(parse(plant_arguments(given), parsed), "");
+  EXPECT_EQ(parsed.robot, "spider4");
+  for (const MachineParameter& p : kMachineParameters) {
+    SCOPED_TRACE(std::string(p.key));
+    if (p.real != nullptr) {
+      EXPECT_EQ(parsed.machine.*p.real, given.machine.*p.real);  // bit for bit
+    }
+    if (p.count != nullptr) {
+      EXPECT_EQ(parsed.machine.*p.count, given.machine.*p.count);
+    }
+    if (p.on != nullptr) {
+      EXPECT_EQ(parsed.machine.*p.on, given.machine.*p.on);
+    }
+  }
+  // The defaults give the defaults back.
+  PlantOptions defaults;
+  ASSERT_EQ(parse(plant_arguments(PlantOptions{}), defaults), "");
+  EXPECT_TRUE(defaults.machine.friction);
+  EXPECT_EQ(defaults.machine.failover_after_missing, MachineOptions{}.failover_after_missing);
+}
+
+TEST(MachineOptions, AnOptionOutOfItsRangeIsRefusedInTheTablesWords) {
+  for (const MachineParameter& p : kMachineParameters) {
+    if (p.on != nullptr) continue;
+    SCOPED_TRACE(std::string(p.key));
+    PlantOptions o;
+    const std::string error = parse({std::string(p.flag), "-1"}, o);
+    EXPECT_NE(error.find(out_of_range(p, -1.0)), std::string::npos) << error;
+    EXPECT_FALSE(out_of_range(p, -1.0).empty());
+  }
+  PlantOptions o;
+  EXPECT_NE(parse({"--mass-scale", "heavy"}, o).find("expected a number, got 'heavy'"), std::string::npos);
+  EXPECT_EQ(out_of_range(kMachineParameters[0], 1.0), "");
+}
+
+}  // namespace
+}  // namespace hil::plant
