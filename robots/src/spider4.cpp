@@ -149,17 +149,13 @@ void Spider4::plate_inverse_kinematics(const Eigen::Vector3d& plate, Spider4Chai
   for (int i = 0; i < kChains; ++i) q[i] = chains[i].q;
 }
 
-void Spider4::parallel_inverse_jacobian(const Eigen::Vector3d& plate, Spider4ParallelJacobian& Jp) const noexcept {
-  std::array<ChainState, 4> chains;
-  chain_states(plate, chains);
+void Spider4::jacobian_of(const std::array<ChainState, 4>& chains, Spider4ParallelJacobian& Jp) const noexcept {
   for (int i = 0; i < kChains; ++i) Jp.row(i) = chains[i].forearm.transpose() / chains[i].lever;
 }
 
-void Spider4::parallel_inverse_jacobian_derivative(const Eigen::Vector3d& plate, const Eigen::Vector3d& plate_velocity,
-                                                   Spider4ParallelJacobian& Jpd) const noexcept {
+void Spider4::jacobian_derivative_of(const std::array<ChainState, 4>& chains, const Eigen::Vector3d& plate_velocity,
+                                     Spider4ParallelJacobian& Jpd) const noexcept {
   const double L = params_.rear_arm_length;
-  std::array<ChainState, 4> chains;
-  chain_states(plate, chains);
   for (int i = 0; i < kChains; ++i) {
     const ChainState& c = chains[i];
     const double qd = c.forearm.dot(plate_velocity) / c.lever;
@@ -168,6 +164,19 @@ void Spider4::parallel_inverse_jacobian_derivative(const Eigen::Vector3d& plate,
     const double lever_rate = L * (forearm_rate.dot(c.arm_rate) - qd * c.forearm.dot(c.arm));
     Jpd.row(i) = (forearm_rate / c.lever - c.forearm * (lever_rate / (c.lever * c.lever))).transpose();
   }
+}
+
+void Spider4::parallel_inverse_jacobian(const Eigen::Vector3d& plate, Spider4ParallelJacobian& Jp) const noexcept {
+  std::array<ChainState, 4> chains;
+  chain_states(plate, chains);
+  jacobian_of(chains, Jp);
+}
+
+void Spider4::parallel_inverse_jacobian_derivative(const Eigen::Vector3d& plate, const Eigen::Vector3d& plate_velocity,
+                                                   Spider4ParallelJacobian& Jpd) const noexcept {
+  std::array<ChainState, 4> chains;
+  chain_states(plate, chains);
+  jacobian_derivative_of(chains, plate_velocity, Jpd);
 }
 
 void Spider4::pseudo_inverse_jacobian(const Eigen::Vector3d& plate, Spider4PseudoInverseJacobian& H) const noexcept {
@@ -260,11 +269,15 @@ void Spider4::inverse_jacobian_derivative(const PoseVector& x, const PoseVector&
 void Spider4::dynamics(const PoseVector& x, const PoseVector& xd, OperationalDynamics& out) const noexcept {
   const Eigen::Vector3d plate = x.head<3>();
   const Eigen::Vector3d plate_velocity = xd.head<3>();
+  // One solution of eq. 1 serves the Jacobian, its derivative and the joint angles (the plant
+  // evaluates this 20 times a period: the chain states were most of its step).
+  std::array<ChainState, 4> chains;
+  chain_states(plate, chains);
   Spider4ParallelJacobian Jp, Jpd;
-  parallel_inverse_jacobian(plate, Jp);
-  parallel_inverse_jacobian_derivative(plate, plate_velocity, Jpd);
+  jacobian_of(chains, Jp);
+  jacobian_derivative_of(chains, plate_velocity, Jpd);
   Spider4ChainVector q;
-  plate_inverse_kinematics(plate, q);
+  for (int i = 0; i < kChains; ++i) q[i] = chains[i].q;
   Spider4ChainVector G_rfa;
   rear_arm_gravity(q, G_rfa);
 

@@ -147,6 +147,10 @@ class Spider4 final : public Robot {
  private:
   struct ChainState;  // per-chain kinematic quantities at one plate position
   void chain_states(const Eigen::Vector3d& plate, std::array<ChainState, 4>& chains) const noexcept;
+  // The parallel inverse Jacobian's rows (q̇_i = s_i·Ṅ / a_i) and their time derivative, from the chain states.
+  void jacobian_of(const std::array<ChainState, 4>& chains, Spider4ParallelJacobian& Jp) const noexcept;
+  void jacobian_derivative_of(const std::array<ChainState, 4>& chains, const Eigen::Vector3d& plate_velocity,
+                              Spider4ParallelJacobian& Jpd) const noexcept;
   void rear_arm_gravity(const Spider4ChainVector& q, Spider4ChainVector& G) const noexcept;
 
   Spider4Parameters params_;
