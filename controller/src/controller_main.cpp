@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include <exception>
+#include <memory>
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -20,8 +21,8 @@ int main(int argc, char** argv) {
       "Real time: --rt-policy/--rt-priority, --lock-memory and --cpu are each reported as granted or refused; "
       "a refusal is a warning and the controller carries on, unless --rt-insist is given: then it exits with "
       "code 3 naming what was refused.\n"
-      "Exit codes: 0 after RUN_SHUTDOWN or SIGINT/SIGTERM; 2 for usage or configuration errors (unknown law, "
-      "bad gains file); 3 for refused real-time settings with --rt-insist.");
+      "Exit codes: 0 after RUN_SHUTDOWN or SIGINT/SIGTERM; 1 for a failure while running; 2 for usage or "
+      "configuration errors (unknown law, bad gains file); 3 for refused real-time settings with --rt-insist.");
   hil::dds::NodeOptions node_options;
   hil::controller::ControllerOptions options;
   hil::dds::add_node_options(app, node_options, "controller");
@@ -30,15 +31,21 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    return code == 0 ? hil::dds::exit_ok : hil::dds::exit_bad_input;
   }
   hil::dds::setup_logging(node_options);
   hil::dds::install_stop_handlers();
+  std::unique_ptr<hil::controller::ControllerNode> node;
   try {
-    hil::controller::ControllerNode node(node_options, options);
-    return node.run();
+    node = std::make_unique<hil::controller::ControllerNode>(node_options, options);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return hil::dds::exit_bad_input;
+  }
+  try {
+    return node->run();
+  } catch (const std::exception& e) {
+    spdlog::error("controller failed: {}", e.what());
+    return hil::dds::exit_failed;
   }
 }
