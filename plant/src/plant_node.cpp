@@ -257,9 +257,8 @@ int PlantNode::run() {
   on_wrench_data();
   try {
     while (protocol_.poll()) {
-      if (pending_run_s_ > 0.0) {
-        const double duration_s = std::exchange(pending_run_s_, 0.0);
-        run_steps(static_cast<std::uint64_t>(std::round(duration_s / loop_.sim().period_s())));
+      if (pending_steps_ > 0) {
+        run_steps(std::exchange(pending_steps_, 0));
         if (!protocol_.poll()) break;
       }
       // Nothing is stepping: keep the queue empty so a new run starts from fresh answers, and
@@ -311,7 +310,7 @@ void PlantNode::start(double duration_s) {
     spdlog::warn("RUN_START ignored: a run is in progress");
     return;
   }
-  if (ran_ || pending_run_s_ > 0.0) {
+  if (ran_ || pending_steps_ > 0) {
     spdlog::warn("RUN_START ignored: this plant already ran (one run per process)");
     return;
   }
@@ -321,7 +320,7 @@ void PlantNode::start(double duration_s) {
                  loop_.sim().period_s());
     return;
   }
-  pending_run_s_ = duration_s;
+  pending_steps_ = static_cast<std::uint64_t>(steps);
 }
 
 void PlantNode::stop() {

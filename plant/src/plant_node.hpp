@@ -118,7 +118,7 @@ class PlantNode final : public dds::RunComponent {
 
   dds::Node node_;
   dds::RunProtocol protocol_{node_, *this};
-  double pending_run_s_ = 0.0;  // a RUN_START taken, to step once the command queue is read
+  std::uint64_t pending_steps_ = 0;  // a RUN_START taken, to step once the command queue is read
   bool stop_stepping_ = false;  // a RUN_STOP taken during the run
   std::unique_ptr<dds::Writer<wire::JointState>> joint_writer_;
   std::unique_ptr<dds::Writer<wire::PlantTruth>> truth_writer_;

@@ -66,7 +66,7 @@ void read_machine(Map& m, Scenario& s) {
       s.machine.*p.on = v.boolean();
       continue;
     }
-    const double x = p.real != nullptr ? v.number(p.unit) : static_cast<double>(v.integer(p.min, p.max));
+    const double x = p.real != nullptr ? v.number(p.unit) : static_cast<double>(v.integer(LLONG_MIN, LLONG_MAX));
     if (const std::string why = plant::out_of_range(p, x); !why.empty()) v.fail(why);
     if (p.real != nullptr) s.machine.*p.real = x;
     if (p.count != nullptr) s.machine.*p.count = static_cast<int>(x);
@@ -267,14 +267,8 @@ void apply_override(YAML::Node root, const std::string& path, const ScenarioOver
 }
 
 Scenario read_scenario(const std::string& path, const std::vector<ScenarioOverride>& overrides) {
-  YAML::Node tree;
-  try {
-    tree = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(path + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
-  for (const auto& o : overrides) apply_override(tree, path, o);
-  const yaml::Document doc = yaml::Document::adopt(tree, path);
+  yaml::Document doc = yaml::Document::load_file(path, "scenario file");
+  for (const auto& o : overrides) apply_override(doc.tree(), path, o);
   Scenario s;
   s.overrides = overrides;
   s.file = path;

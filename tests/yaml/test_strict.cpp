@@ -92,9 +92,8 @@ TEST(StrictYaml, RefusesUnknownKeysNonFiniteNumbersAndKeysThatAreNotNames) {
 }
 
 TEST(StrictYaml, ANodeMadeInMemoryNamesNoLine) {
-  YAML::Node tree = YAML::Load("a: 1\n");
-  tree["b"] = YAML::Node("x");
-  const Document doc = Document::adopt(tree, "m.yaml");
+  Document doc = Document::parse("a: 1\n", "m.yaml");
+  doc.tree()["b"] = YAML::Node("x");
   Map m = doc.root().map();
   EXPECT_EQ(error_of([&] { (void)m["b"].number(); }), "m.yaml: field 'b': expected a number, got 'x'");
 }

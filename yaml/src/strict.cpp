@@ -233,8 +233,6 @@ Document Document::parse(const std::string& text, const std::string& source) {
   }
 }
 
-Document Document::adopt(YAML::Node root, const std::string& source) { return Document(std::move(root), source); }
-
 Value Document::root() const { return Value(root_, root_, source_, ""); }
 
 }  // namespace hil::yaml

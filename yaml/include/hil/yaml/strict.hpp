@@ -114,15 +114,17 @@ class Map {
   std::set<std::string> read_;
 };
 
-// A parsed file (or text, or a tree already edited in memory).
+// A parsed file or text.
 class Document {
  public:
   // `kind` names the file in messages: "cannot open the gains file".
   static Document load_file(const std::string& path, std::string_view kind);
   static Document parse(const std::string& text, const std::string& source);
-  static Document adopt(YAML::Node root, const std::string& source);
 
   [[nodiscard]] Value root() const;
+  // The tree itself, to edit before it is read (hil batch --set): a node made in memory has no
+  // line, and a message about it names none.
+  [[nodiscard]] YAML::Node tree() { return root_; }
 
  private:
   Document(YAML::Node root, const std::string& source);
