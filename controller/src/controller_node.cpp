@@ -280,6 +280,12 @@ bool ControllerNode::take_and_answer() noexcept {
 
 void ControllerNode::apply_swap_schedule(double sim_time) noexcept {
   withhold_answer_ = swap_schedule_.before_answer(sim_time, *loop_);
+  auto& timed = timed_strength_;
+  if (timed && timed->applied_at_s < 0.0 && sim_time + 0.5 * nominal_->info().period_s >= timed->at_s) {
+    timed->previous = loop_->command().strength;
+    timed->applied_at_s = sim_time;
+    loop_->set_strength(timed->strength);
+  }
 }
 
 void ControllerNode::publish_answer() noexcept {
@@ -364,12 +370,22 @@ void ControllerNode::update_status() {
   }
 }
 
-void ControllerNode::set_strength(std::uint32_t strength, bool swap) {
+void ControllerNode::set_strength(std::uint32_t strength, bool swap, double at_s) {
+  const char* const why = swap ? "RUN_SWAP" : "RUN_SET_STRENGTH";
+  // A later step's: the stepping path applies it at that step (the same step on every lockstep
+  // run). One is kept: a newer request replaces one not yet due.
+  if (at_s > 0.0 && at_s > last_sim_time_ + 0.5 * nominal_->info().period_s) {
+    timed_strength_ = TimedStrength{at_s, strength, swap};
+    spdlog::info("ownership strength {} -> {} ({}) from the step at t = {} s", loop_->command().strength, strength, why,
+                 at_s);
+    return;
+  }
   // The strength travels in every command; the plant applies the strongest live one.
   const auto previous = loop_->command().strength;
   if (previous == strength) return;
   loop_->set_strength(strength);
-  spdlog::info("ownership strength {} -> {} ({})", previous, strength, swap ? "RUN_SWAP" : "RUN_SET_STRENGTH");
+  spdlog::info("ownership strength {} -> {} ({}{})", previous, strength, why,
+               at_s > 0.0 ? fmt::format(", due at t = {} s, arrived at t = {} s", at_s, last_sim_time_) : "");
 }
 
 void ControllerNode::shutdown() { spdlog::info("shutdown requested"); }
@@ -378,6 +394,12 @@ bool ControllerNode::housekeeping() {
   const Clock::time_point now = Clock::now();
   if (now - last_housekeeping_ < kHousekeepingInterval) return true;
   last_housekeeping_ = now;
+  if (timed_strength_ && timed_strength_->applied_at_s >= 0.0) {
+    spdlog::info("ownership strength {} -> {} ({}) at the step at t = {} s", timed_strength_->previous,
+                 timed_strength_->strength, timed_strength_->swap ? "RUN_SWAP" : "RUN_SET_STRENGTH",
+                 timed_strength_->applied_at_s);
+    timed_strength_.reset();
+  }
 
   // A stop signal ends the serving loop itself; a shutdown ends it here, saying DONE.
   (void)protocol_.poll();

@@ -209,6 +209,7 @@ inline bool to_vendor(const wire::RunControl& in, hil_msg_RunControl& out, Scrat
   out.id = in.id;
   out.command = static_cast<hil_msg_RunCommandKind>(in.command);
   out.value = in.value;
+  out.at_time_s = in.at_time_s;
   return put(out.target, in.target) && put(out.argument, in.argument);
 }
 inline void from_vendor(const hil_msg_RunControl& in, wire::RunControl& out) {
@@ -217,6 +218,7 @@ inline void from_vendor(const hil_msg_RunControl& in, wire::RunControl& out) {
   get(out.target, in.target);
   get(out.argument, in.argument);
   out.value = in.value;
+  out.at_time_s = in.at_time_s;
 }
 
 inline bool to_vendor(const wire::NodeStatus& in, hil_msg_NodeStatus& out, Scratch&) {

@@ -189,6 +189,7 @@ inline bool to_vendor(const wire::RunControl& in, hil::msg::RunControl& out) {
   out.id(in.id);
   out.command(static_cast<hil::msg::RunCommandKind>(in.command));
   out.value(in.value);
+  out.at_time_s(in.at_time_s);
   return put(out.target(), in.target) && put(out.argument(), in.argument);
 }
 inline void from_vendor(const hil::msg::RunControl& in, wire::RunControl& out) {
@@ -197,6 +198,7 @@ inline void from_vendor(const hil::msg::RunControl& in, wire::RunControl& out) {
   get(out.target, in.target());
   get(out.argument, in.argument());
   out.value = in.value();
+  out.at_time_s = in.at_time_s();
 }
 
 inline bool to_vendor(const wire::NodeStatus& in, hil::msg::NodeStatus& out) {

@@ -14,7 +14,7 @@ bool RunProtocol::poll() {
 }
 
 void RunProtocol::dispatch(const wire::RunControl& c) {
-  if (!seen_.emplace(c.id, static_cast<int>(c.command), c.target, c.argument, c.value).second) return;
+  if (!seen_.emplace(c.id, static_cast<int>(c.command), c.target, c.argument, c.value, c.at_time_s).second) return;
   const bool by_name = c.target == node_.name();
   switch (c.command) {
     case wire::RunCommandKind::start:
@@ -37,6 +37,10 @@ void RunProtocol::dispatch(const wire::RunControl& c) {
         if (c.command == wire::RunCommandKind::swap) component_.swap_request(c);
         return;
       }
+      if (!std::isfinite(c.at_time_s) || c.at_time_s < 0.0) {
+        spdlog::error("run control {}: at_time_s {} is not a simulated time (s, >= 0); ignored", c.id, c.at_time_s);
+        return;
+      }
       const double v = std::round(c.value);
       constexpr auto kMax = static_cast<double>(std::numeric_limits<std::int32_t>::max());
       if (!(v >= 0.0 && v <= kMax)) {
@@ -44,7 +48,7 @@ void RunProtocol::dispatch(const wire::RunControl& c) {
                       std::numeric_limits<std::int32_t>::max());
         return;
       }
-      component_.set_strength(static_cast<std::uint32_t>(v), c.command == wire::RunCommandKind::swap);
+      component_.set_strength(static_cast<std::uint32_t>(v), c.command == wire::RunCommandKind::swap, c.at_time_s);
       return;
     }
     case wire::RunCommandKind::retire:

@@ -782,6 +782,12 @@ int main(int argc, char** argv) {
   const std::string run_help = "the run: its name or results folder (default: the only run going)";
   auto* swap_cmd = app.add_subcommand("swap", "hand the running plant to another controller");
   swap_cmd->add_option("--to", to, "law or controller name")->required();
+  double swap_at = 0.0;
+  swap_cmd
+      ->add_option("--at", swap_at,
+                   "hand over at the first step at or after this simulated time (s; in lockstep the same step on "
+                   "every run), not as soon as the request arrives; refused once the run is past it")
+      ->check(CLI::PositiveNumber);
   swap_cmd->add_option("--run", run_arg, run_help);
   swap_cmd->add_option("--dds", vendor, "vendor of this tool")->capture_default_str();
 
@@ -882,17 +888,19 @@ int main(int argc, char** argv) {
       return 2;
     }
     // A request to the run's supervisor, with an id it acts on once however often it is repeated.
-    const auto ask_supervisor = [&](wire::RunCommandKind kind, const std::string& argument, double value) {
+    const auto ask_supervisor = [&](wire::RunCommandKind kind, const std::string& argument, double value,
+                                    double at_time_s) {
       wire::RunControl rc;
       rc.id = static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
       rc.command = kind;
       rc.target = "supervisor";
       rc.argument = argument;
       rc.value = value;
+      rc.at_time_s = at_time_s;
       return tool_send(vendor, tool_target(run_arg, explicit_domain), rc);
     };
-    if (*swap_cmd) return ask_supervisor(wire::RunCommandKind::swap, to, 0.0);
-    if (*retire_cmd) return ask_supervisor(wire::RunCommandKind::retire, retiree, force_retire ? 1.0 : 0.0);
+    if (*swap_cmd) return ask_supervisor(wire::RunCommandKind::swap, to, 0.0, swap_at);
+    if (*retire_cmd) return ask_supervisor(wire::RunCommandKind::retire, retiree, force_retire ? 1.0 : 0.0, 0.0);
     if (*inject_cmd) return inject(vendor, tool_target(run_arg, explicit_domain), force, torque, duration);
     if (*compare_cmd) return compare(dirs);
     if (*batch_cmd) {

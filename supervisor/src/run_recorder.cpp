@@ -75,17 +75,19 @@ void RunRecorder::start(double duration_s) {
   expected_steps_ = static_cast<std::uint64_t>(std::llround(duration_ / desired_.step()));
 }
 
-void RunRecorder::swap_to(const std::string& name, bool requested, int strength) {
+void RunRecorder::swap_to(const std::string& name, bool requested, int strength, double at_s) {
   strengths_[name] = strength;
   SwapRecord r;
   r.time = sim_time_;
   r.from = owner_;
   r.to = name;
   r.requested = requested;
+  if (at_s > 0.0) r.at = at_s;
   swaps_.push_back(r);
   // A requested swap happens when the request arrives (wall clock); a scheduled one at its step.
-  (requested ? observed_events_ : events_)
-      .push_back({sim_time_, "swap to " + name + " (strength " + std::to_string(strength) + ")"});
+  std::string what = "swap to " + name + " (strength " + std::to_string(strength) + ")";
+  if (at_s > 0.0) what.append(" from the step at t = ").append(fmt::format("{}", at_s)).append(" s");
+  (requested ? observed_events_ : events_).push_back({sim_time_, what});
   spdlog::info("t={:.3f} s: swap {} -> {}", sim_time_, owner_, name);
 }
 
@@ -343,6 +345,7 @@ int RunRecorder::finish(bool completed, const std::string& failure_, const RunFa
                      {"from", s.from},
                      {"to", s.to},
                      {"requested", s.requested},
+                     {"at_time_s", s.at ? json(*s.at) : json(nullptr)},
                      {"peak_cartesian_error_m", s.peak_cartesian_error},
                      {"peak_cartesian_error_before_m", s.peak_cartesian_error_before},
                      {"peak_command_jump", s.peak_command_jump}});

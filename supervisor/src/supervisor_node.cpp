@@ -225,28 +225,30 @@ class Supervisor final : public dds::RunComponent {
   }
 
   void send(wire::RunCommandKind kind, const std::string& target, double value, const std::string& arg = {},
-            std::uint64_t id = 0) {
+            std::uint64_t id = 0, double at_time_s = 0.0) {
     wire::RunControl rc;
     rc.id = id != 0 ? id : ++command_id_;
     rc.command = kind;
     rc.target = target;
     rc.value = value;
     rc.argument = arg;
+    rc.at_time_s = at_time_s;
     control_writer_->write(rc);
   }
 
   // A scheduled swap is carried out by the controllers themselves (each has the schedule on its
   // command line: the hand-over step is then the same on every run); the recorder notes it at
   // its step. A requested one is sent, with a strength above the whole schedule's.
-  void request_swap_to(const std::string& name) {
+  // `at_s` > 0: the controller raises its strength at the first step at or after that time.
+  void request_swap_to(const std::string& name, double at_s = 0.0) {
     int top = 0;
     for (const auto& [n, s] : recorder_.strengths()) top = std::max(top, s);
     for (const auto& sw : scenario_.swaps) top = std::max(top, sw.strength);
-    recorder_.swap_to(name, true, top + 10);
-    send(wire::RunCommandKind::swap, name, top + 10);
+    recorder_.swap_to(name, true, top + 10, at_s);
+    send(wire::RunCommandKind::swap, name, top + 10, {}, 0, at_s);
     // Run control is volatile: a controller that joined late may not have matched our writer
     // yet. Said again until the plant applies the new owner (the controller acts on it once).
-    pending_swap_ = PendingSwap{name, command_id_, Clock::now(), Clock::now()};
+    pending_swap_ = PendingSwap{name, command_id_, at_s, Clock::now(), Clock::now()};
   }
 
   void repeat_pending_swap() {
@@ -261,6 +263,8 @@ class Supervisor final : public dds::RunComponent {
       return;
     }
     const auto now = Clock::now();
+    // The 10 s to take effect count from the step it is for.
+    if (recorder_.sim_time() < pending_swap_->at_s) pending_swap_->first_sent = now;
     if (now - pending_swap_->first_sent > 10s) {
       spdlog::warn("swap to {}: the plant still applies {} 10 s after the request", pending_swap_->to,
                    recorder_.owner());
@@ -268,7 +272,7 @@ class Supervisor final : public dds::RunComponent {
       swap_over();
     } else if (now - pending_swap_->last_sent > 200ms) {
       send(wire::RunCommandKind::swap, pending_swap_->to, recorder_.strengths().at(pending_swap_->to), {},
-           pending_swap_->id);
+           pending_swap_->id, pending_swap_->at_s);
       pending_swap_->last_sent = now;
     }
   }
@@ -401,12 +405,31 @@ class Supervisor final : public dds::RunComponent {
       answer_request(rc, false, to + " is " + dds::state_name(state) + ", not yet tracking the plant as a standby");
       return;
     }
+    const double at = rc.at_time_s;
+    if (!std::isfinite(at) || at < 0.0) {
+      answer_request(rc, false, fmt::format("--at {} is not a simulated time (s, > 0)", at));
+      return;
+    }
+    if (at > 0.0 && at <= recorder_.sim_time()) {
+      answer_request(rc, false, fmt::format("--at {} s has passed: the run is at t = {:.3f} s", at, recorder_.sim_time()));
+      return;
+    }
+    if (at > 0.0 && at >= recorder_.duration()) {
+      answer_request(rc, false, fmt::format("--at {} s is not before the run's end ({} s)", at, recorder_.duration()));
+      return;
+    }
+    // A timed one not yet due stands: its controller raises itself at its step whatever follows.
+    if (pending_swap_ && pending_swap_->at_s > recorder_.sim_time()) {
+      answer_request(rc, false, fmt::format("the swap to {} at t = {} s is still to come", pending_swap_->to,
+                                            pending_swap_->at_s));
+      return;
+    }
     if (to == recorder_.owner()) {
       answer_request(rc, true, to + " already owns the plant");
       return;
     }
-    request_swap_to(to);
-    answer_request(rc, true, "swap to " + to);
+    request_swap_to(to, at);
+    answer_request(rc, true, "swap to " + to + (at > 0.0 ? fmt::format(" from the step at t = {} s", at) : std::string()));
   }
 
   // hil retire: stop a controller cleanly. The owner only when forced, and then the strongest
@@ -589,6 +612,7 @@ class Supervisor final : public dds::RunComponent {
   struct PendingSwap {
     std::string to;
     std::uint64_t id;
+    double at_s;  // hil swap --at, or 0
     Clock::time_point first_sent, last_sent;
   };
   std::optional<PendingSwap> pending_swap_;

@@ -115,6 +115,7 @@ inline void make(wire::RunControl& s, std::uint64_t seed, int k) {
   s.target = text(wire::kNameLength, seed, k);
   s.argument = text(k == 0 ? wire::kArgumentLength : 40, seed, k);
   s.value = value(seed, k, 29);
+  s.at_time_s = value(seed, k, 34);
 }
 inline void make(wire::NodeStatus& s, std::uint64_t seed, int k) {
   s.node = text(wire::kNameLength, seed, k);

@@ -57,9 +57,11 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -388,6 +390,10 @@ class OwnController {
     }
     if (clipped) ++saturated_;
 
+    if (timed_strength_ && js_.sim_time + 0.5 * kPeriod >= timed_strength_->first) {
+      command_.strength = timed_strength_->second;
+      timed_strength_.reset();
+    }
     command_.answers_sequence = k;
     command_.forces = u;
     // The law's internals for the bench's record (signals.csv diag*): the bias of q1..q4, the
@@ -416,6 +422,14 @@ class OwnController {
           if (!(v >= 0.0 && v <= static_cast<double>(std::numeric_limits<std::int32_t>::max()))) {
             spdlog::error("run control {}: strength {} is not in 0..{}; kept {}", rc.id, rc.value,
                           std::numeric_limits<std::int32_t>::max(), command_.strength);
+            break;
+          }
+          // `hil swap --at T`: from the first step at or after T (the same step on every lockstep run).
+          if (rc.at_time_s > last_sim_time_ + 0.5 * kPeriod) {
+            if (!timed_strength_ || timed_strength_->first != rc.at_time_s) {
+              spdlog::info("ownership strength {} -> {} from the step at t = {} s", command_.strength, v, rc.at_time_s);
+            }
+            timed_strength_ = {rc.at_time_s, static_cast<std::uint32_t>(v)};
             break;
           }
           // The supervisor repeats a swap until the plant applies it: act once.
@@ -520,6 +534,7 @@ class OwnController {
   std::uint64_t last_k_ = 0;
   bool seen_ = false, standby_ = false;
   double last_sim_time_ = 0.0;
+  std::optional<std::pair<double, std::uint32_t>> timed_strength_;  // (from t, strength)
 
   std::uint64_t answered_ = 0, owned_ = 0, tracked_ = 0, gaps_ = 0, unanswered_ = 0, refused_ = 0;
   std::uint64_t late_ = 0, saturated_ = 0, bad_chunks_ = 0, bad_states_ = 0;

@@ -7,7 +7,9 @@
 //      matched_writers the number of controllers, then sends RUN_START with value = run
 //      duration in simulated seconds. The plant steps until then and reports DONE.
 //   3. RUN_SWAP (target = controller, value = strength) makes that controller raise its
-//      ownership strength; RUN_SET_STRENGTH does the same for any value. RUN_SWAP and RUN_RETIRE
+//      ownership strength; RUN_SET_STRENGTH does the same for any value. With at_time_s > 0
+//      the controller changes it at the first step at or after that simulated time (in
+//      lockstep the hand-over step is then the same on every run). RUN_SWAP and RUN_RETIRE
 //      addressed to the supervisor are a tool's requests (hil swap, hil retire; argument = the
 //      controller). RUN_REARM clears a latched safe stop in the plant. RUN_STOP ends stepping
 //      early. RUN_SHUTDOWN: every node exits cleanly, whether addressed by name or with an
@@ -42,12 +44,15 @@ class RunComponent {
   virtual void start(double duration_s) { (void)duration_s; }
   virtual void stop() {}
   virtual void rearm() {}
-  // RUN_SWAP (swap = true) or RUN_SET_STRENGTH addressed to this node: its new ownership strength.
-  virtual void set_strength(std::uint32_t strength, bool swap) {
+  // RUN_SWAP (swap = true) or RUN_SET_STRENGTH addressed to this node: its new ownership
+  // strength, from the step at or after simulated time `at_s` on (0: at once; finite, >= 0).
+  virtual void set_strength(std::uint32_t strength, bool swap, double at_s) {
     (void)strength;
     (void)swap;
+    (void)at_s;
   }
-  // A tool's request to the supervisor: the whole command (argument = the controller).
+  // A tool's request to the supervisor: the whole command (argument = the controller; a swap's
+  // at_time_s as above).
   virtual void swap_request(const wire::RunControl& command) { (void)command; }
   virtual void retire_request(const wire::RunControl& command) { (void)command; }
   // RUN_SHUTDOWN: after it, poll() is false and no verb is called again.
@@ -70,7 +75,7 @@ class RunProtocol {
   RunComponent& component_;
   bool shutdown_ = false;
   // The commands acted on: a repeat is the same command, id, target, argument and value.
-  std::set<std::tuple<std::uint64_t, int, std::string, std::string, double>> seen_;
+  std::set<std::tuple<std::uint64_t, int, std::string, std::string, double, double>> seen_;
 };
 
 }  // namespace hil::dds

@@ -141,6 +141,7 @@ struct RunControl {
   std::string target;
   std::string argument;
   double value = 0.0;
+  double at_time_s = 0.0;  // RUN_SWAP, RUN_SET_STRENGTH: 0 = at once, else from this simulated time on
   bool operator==(const RunControl&) const = default;
 };
 

@@ -59,8 +59,8 @@ class RunRecorder {
   // One plant record, in order. Scheduled swaps are recorded at their step.
   void record(const wire::PlantTruth& truth);
   // A hand-over to `name` at the current time, at `strength`: scheduled (at its step) or
-  // requested (by a tool, when the request arrived).
-  void swap_to(const std::string& name, bool requested, int strength);
+  // requested (by a tool, when the request arrived; `at_s` > 0: for the step at that time).
+  void swap_to(const std::string& name, bool requested, int strength, double at_s = 0.0);
   // Whether a requested swap to `name` has taken effect (the plant applies it).
   [[nodiscard]] bool swap_effective(const std::string& name) const { return owner_ == name; }
   // Something seen on the wall clock (node states, requests): observed_events.
@@ -119,6 +119,7 @@ class RunRecorder {
     std::optional<double> effective;         // when the plant first applied the new owner's command
     double peak_command_jump = 0;            // largest one-step change of any actuator command
     bool requested = false;                  // by hil swap, not the scenario
+    std::optional<double> at;                // hil swap --at: the simulated time asked for
   };
 
   void track_failover(const wire::PlantTruth& t, double cart);
