@@ -169,7 +169,7 @@ PlantState PlantSimulator::initial_state(const PoseVector& pose, const PoseVecto
   s.pose = pose;
   s.velocity = velocity;
   s.commanded_force = ActuatorVector::Zero(info.actuators);
-  s.noise = NoiseGenerator(config_.encoder.seed);
+  s.noise = robots::RandomSource(config_.encoder.seed);
   refresh_outputs(s);
   return s;
 }

@@ -2,6 +2,7 @@
 // coordinates and robots/arrow/README.md for the geometry and how the dynamics relate to eq. 16-21.
 
 #include "hil/robots/arrow.hpp"
+#include "hil/robots/random.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
@@ -11,7 +12,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <random>
 #include <sstream>
 #include <stdexcept>
 
@@ -21,31 +21,6 @@ namespace {
 
 const Eigen::Vector3d kEx = Eigen::Vector3d::UnitX();
 const Eigen::Vector3d kEz = Eigen::Vector3d::UnitZ();
-
-// Portable standard normal draws (std::normal_distribution differs between standard libraries,
-// mt19937_64 does not), so a seed means the same machine everywhere.
-class GaussianSource {
- public:
-  explicit GaussianSource(unsigned long seed) : engine_(seed) {}
-  double next() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    const double u1 = (static_cast<double>(engine_() >> 11) + 1.0) * 0x1.0p-53;  // (0, 1]
-    const double u2 = static_cast<double>(engine_() >> 11) * 0x1.0p-53;          // [0, 1)
-    const double radius = std::sqrt(-2.0 * std::log(u1));
-    const double angle = 2.0 * 3.14159265358979323846 * u2;
-    spare_ = radius * std::sin(angle);
-    has_spare_ = true;
-    return radius * std::cos(angle);
-  }
-
- private:
-  std::mt19937_64 engine_;
-  double spare_ = 0.0;
-  bool has_spare_ = false;
-};
 
 ArrowParameters apply_mismatch(ArrowParameters p, const ParameterMismatch& mm) {
   if (!(mm.mass_scale > 0.0) || !(mm.inertia_scale > 0.0) || !(mm.geometry_offset_m >= 0.0) ||
@@ -65,13 +40,13 @@ ArrowParameters apply_mismatch(ArrowParameters p, const ParameterMismatch& mm) {
   p.turntable_total_inertia_kgm2 *= mm.inertia_scale;
   for (ArrowChain& c : p.chains) c.arm_mass_kg *= mm.mass_scale;
   if (mm.geometry_offset_m > 0.0) {
-    GaussianSource gauss(mm.seed);
+    RandomSource gauss(mm.seed);
     // Attachment points: the slider joint A_i (its y_i, z_i; x is the measured q_i) and the
     // platform joint PD_i^plat. Arm lengths and link offsets are machined parts and stay nominal.
     for (ArrowChain& c : p.chains) {
-      c.track_y_m += mm.geometry_offset_m * gauss.next();
-      c.track_z_m += mm.geometry_offset_m * gauss.next();
-      for (int k = 0; k < 3; ++k) c.platform_point_m[k] += mm.geometry_offset_m * gauss.next();
+      c.track_y_m += mm.geometry_offset_m * gauss.gaussian();
+      c.track_z_m += mm.geometry_offset_m * gauss.gaussian();
+      for (int k = 0; k < 3; ++k) c.platform_point_m[k] += mm.geometry_offset_m * gauss.gaussian();
     }
   }
   return p;

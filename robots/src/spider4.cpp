@@ -9,12 +9,12 @@
 // the paper's IDM and this operational form are the same model (README: "Dynamics").
 
 #include "hil/robots/spider4.hpp"
+#include "hil/robots/random.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
 #include <cmath>
-#include <random>
 #include <stdexcept>
 
 namespace hil::robots {
@@ -74,12 +74,11 @@ Spider4::Spider4(const Spider4Parameters& nominal, const ParameterMismatch& mism
   p.phi_axis_inertia *= mismatch.inertia_scale;
   p.psi_axis_inertia *= mismatch.inertia_scale;
 
-  std::mt19937_64 rng(mismatch.seed);
-  std::normal_distribution<double> offset(0.0, 1.0);
+  RandomSource rng(mismatch.seed);
   const auto draw = [&]() {
     if (mismatch.geometry_offset_m == 0.0) return Eigen::Vector3d::Zero().eval();
     Eigen::Vector3d v;
-    for (int k = 0; k < 3; ++k) v[k] = mismatch.geometry_offset_m * offset(rng);
+    for (int k = 0; k < 3; ++k) v[k] = mismatch.geometry_offset_m * rng.gaussian();
     return v;
   };
   for (int i = 0; i < kChains; ++i) {

@@ -13,7 +13,7 @@ plant:
   dds: fastdds
   mass_scale: 1.05        # the true machine is 5 % heavier than the controller's model
   inertia_scale: 1.05
-  geometry_offset_m: 0.0002
+  geometry_offset_m: 1.5e-6  # a calibrated machine, as the paper's (README "The papers' machines")
   encoder_noise_counts: 0.5
 disturbances:
   milling:

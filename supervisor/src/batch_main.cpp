@@ -24,14 +24,7 @@ int main(int argc, char** argv) {
   spdlog::set_level(spdlog::level::from_str(log_level));
   try {
     std::vector<hil::supervisor::ScenarioOverride> overrides;
-    for (const auto& s : sets) {
-      const auto eq = s.find('=');
-      if (eq == std::string::npos) {
-        std::fprintf(stderr, "hil-batch: --set '%s': expected KEY=VALUE\n", s.c_str());
-        return 2;
-      }
-      overrides.push_back({s.substr(0, eq), s.substr(eq + 1)});
-    }
+    for (const auto& s : sets) overrides.push_back(hil::supervisor::parse_override(s));
     const auto scenario = hil::supervisor::load_scenario(scenario_path, overrides);
     // Ctrl-C, or `hil batch` stopping: the run ends "interrupted" with what it recorded.
     hil::dds::install_stop_handlers();

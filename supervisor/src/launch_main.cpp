@@ -244,11 +244,14 @@ supervisor::DomainLease lease_domain(const supervisor::Scenario& s, const std::s
                        : supervisor::DomainLease::first_free(info);
 }
 
-int run(const std::string& scenario_path, std::string out, std::optional<int> pinned_domain,
-        const std::string& log_level, const std::vector<std::string>& external, double wait_external_s) {
+int run(const std::string& scenario_path, const std::vector<std::string>& sets, std::string out,
+        std::optional<int> pinned_domain, const std::string& log_level, const std::vector<std::string>& external,
+        double wait_external_s) {
   supervisor::Scenario s;
   try {
-    s = supervisor::load_scenario(scenario_path);
+    std::vector<supervisor::ScenarioOverride> overrides;
+    for (const auto& text : sets) overrides.push_back(supervisor::parse_override(text));
+    s = supervisor::load_scenario(scenario_path, overrides);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil run: %s\n", e.what());
     return 2;
@@ -309,6 +312,7 @@ int run(const std::string& scenario_path, std::string out, std::optional<int> pi
   }
   std::fflush(stdout);
   std::vector<std::string> sup_argv{node_binary("supervisor"), "--scenario", s.file, "--out", out};
+  for (const auto& o : s.overrides) sup_argv.insert(sup_argv.end(), {"--set", o.key + "=" + o.value});
   {
     const std::vector<std::string> c = node_options(s.supervisor_dds, domain, "supervisor", log_level, run_id);
     sup_argv.insert(sup_argv.end(), c.begin(), c.end());
@@ -537,6 +541,7 @@ struct SetRun {
 };
 struct PaperSet {
   std::string title;
+  std::vector<std::string> sets;  // KEY=VALUE edits of every run's scenario (the set's `set:`)
   std::vector<SetRun> runs;
 };
 
@@ -573,12 +578,22 @@ PaperSet read_paper_set(const fs::path& sets_file, const std::string& set_name) 
     std::string names;
     for (const auto& e : sets.entries()) names += (names.empty() ? "" : ", ") + e.key;
     if (!sets.has(set_name)) sets.fail("no set '" + set_name + "' (sets: " + names + ")");
-    yaml::Map set = sets[set_name].map("a mapping with 'title' and 'runs'");
-    set.only({"title", "runs"});
+    yaml::Map set = sets[set_name].map("a mapping with 'title', 'runs' and, if it changes them, 'set'");
+    set.only({"title", "runs", "set"});
     PaperSet out;
     const yaml::Value title = set["title"];
     out.title = title.text();
     title.require(!out.title.empty(), "expected the set's title");
+    // Scenario keys every run of the set changes, as `hil run --set` does (the same scenario
+    // files serve the calibrated and the uncalibrated machine).
+    std::vector<supervisor::ScenarioOverride> overrides;
+    if (const yaml::Value edits = set["set"]) {
+      yaml::Map m = edits.map("a mapping of scenario keys (dotted, e.g. plant.geometry_offset_m) to values");
+      for (auto& [key, value] : m.entries()) {
+        overrides.push_back({key, value.text()});
+        out.sets.push_back(key + "=" + overrides.back().value);
+      }
+    }
     const yaml::Value runs = set["runs"];
     if (!runs || !runs.is_sequence() || runs.size() == 0) {
       runs.fail("expected a list of runs, each {scenario: FILE, paper: {...}}");
@@ -599,7 +614,7 @@ PaperSet read_paper_set(const fs::path& sets_file, const std::string& set_name) 
       }
       supervisor::Scenario s;
       try {
-        s = supervisor::load_scenario(run.scenario);
+        s = supervisor::load_scenario(run.scenario, overrides);
         check_program(s);
       } catch (const std::exception& e) {
         scenario.fail(e.what());
@@ -653,6 +668,7 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
     // The same lockstep numbers without DDS (hil batch), every run side by side.
     supervisor::BatchRequest request;
     for (const auto& r : set.runs) request.scenarios.push_back(r.scenario);
+    request.sets = set.sets;  // one value each: every run once, with the set's edits
     request.out = root;
     request.batch_binary = std::string(HIL_BUILD_DIR) + "/supervisor/hil-batch";
     request.stop_requested = [] { return dds::stop_requested(); };
@@ -681,7 +697,7 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
     // Ctrl-C stops the set, not only the run going: the next run would be stopped as it starts.
     if (dds::stop_requested()) break;
     const std::string out = (fs::path(root) / fs::path(r.scenario).stem()).string();
-    const int status = run(r.scenario, out, pinned_domain, log_level, {}, 0.0);
+    const int status = run(r.scenario, set.sets, out, pinned_domain, log_level, {}, 0.0);
     std::optional<nlohmann::json> ours;
     if (std::ifstream in(fs::path(out) / "summary.json"); in) {
       try {
@@ -752,6 +768,9 @@ int main(int argc, char** argv) {
   auto* run_cmd = app.add_subcommand("run", "run a scenario (default: " + supervisor::default_scenario_path() + ")");
   run_cmd->add_option("scenario", scenario, "scenario YAML");
   run_cmd->add_option("--out", out, "results folder (default: results/<scenario>-<time>)");
+  std::vector<std::string> run_sets;
+  run_cmd->add_option("--set", run_sets,
+                      "KEY=VALUE: a scenario key changed for this run, e.g. plant.geometry_offset_m=0 (repeatable)");
   run_cmd->add_option("--log-level", log_level, "log level of every process")->capture_default_str();
 
   std::vector<std::string> external;
@@ -833,7 +852,7 @@ int main(int argc, char** argv) {
 
   std::string set_name, set_out;
   auto* reproduce_cmd = app.add_subcommand("reproduce", "rerun one of the papers' experiment sets");
-  reproduce_cmd->add_option("set", set_name, "arrow-table3, spider4-case1 or spider4-case2")->required();
+  reproduce_cmd->add_option("set", set_name, "arrow-table3, spider4-case1, spider4-case2 (the calibrated machines), or any of them with -uncalibrated")->required();
   reproduce_cmd->add_option("--out", set_out, "results folder");
   std::string sets_path;
   reproduce_cmd->add_option("--sets", sets_path,
@@ -854,7 +873,7 @@ int main(int argc, char** argv) {
   if (app.get_option("--domain")->count() > 0) explicit_domain = domain;
   try {
     if (*run_cmd) {
-      return run(scenario.empty() ? supervisor::default_scenario_path() : scenario, out, pinned_domain, log_level,
+      return run(scenario.empty() ? supervisor::default_scenario_path() : scenario, run_sets, out, pinned_domain, log_level,
                  external, wait_external_s);
     }
     if (*ps_cmd) return ps();

@@ -300,6 +300,10 @@ int RunRecorder::finish(bool completed, const std::string& failure_, const RunFa
 
   json summary;
   summary["scenario"] = scenario_.file;
+  // The keys changed from the file's (hil run / batch --set, a sets file's `set:`).
+  json edits = json::object();
+  for (const auto& o : scenario_.overrides) edits[o.key] = o.value;
+  summary["scenario_set"] = edits;
   summary["run_id"] = facts.run_id;
   summary["domain"] = facts.domain;
   summary["robot"] = scenario_.robot;

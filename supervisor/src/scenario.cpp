@@ -336,6 +336,14 @@ Scenario read_scenario(const std::string& path, const std::vector<ScenarioOverri
 
 }  // namespace
 
+ScenarioOverride parse_override(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw ScenarioError("--set '" + text + "': expected KEY=VALUE with KEY a dotted path such as plant.geometry_offset_m");
+  }
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
 Scenario load_scenario(const std::string& path) { return load_scenario(path, {}); }
 
 Scenario load_scenario(const std::string& path, const std::vector<ScenarioOverride>& overrides) {

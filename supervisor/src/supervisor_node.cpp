@@ -634,6 +634,7 @@ namespace hil::supervisor {
 void add_supervisor_options(CLI::App& app, SupervisorOptions& options) {
   dds::add_node_options(app, options.node, "supervisor");
   app.add_option("--scenario", options.scenario, "scenario YAML")->required();
+  app.add_option("--set", options.sets, "KEY=VALUE: a scenario key changed for this run (repeatable)");
   app.add_option("--out", options.out, "results folder")->capture_default_str();
   app.add_option("--discovery-timeout", options.discovery_timeout_s, "seconds to wait for every node")
       ->capture_default_str();
@@ -644,7 +645,9 @@ void add_supervisor_options(CLI::App& app, SupervisorOptions& options) {
 
 int run_supervisor(SupervisorOptions options) {
   try {
-    auto scenario = load_scenario(options.scenario);
+    std::vector<ScenarioOverride> overrides;
+    for (const auto& text : options.sets) overrides.push_back(parse_override(text));
+    auto scenario = load_scenario(options.scenario, overrides);
     if (options.expect.empty()) {
       options.expect = {"plant", "planner"};
       for (const auto& c : scenario.controllers) options.expect.push_back(c.name);

@@ -13,6 +13,7 @@ namespace hil::supervisor {
 struct SupervisorOptions {
   dds::NodeOptions node;
   std::string scenario;
+  std::vector<std::string> sets;  // KEY=VALUE edits of the scenario (hil run --set)
   std::string out = "results/run";
   double discovery_timeout_s = 60.0;
   std::vector<std::string> expect;  // nodes that must be READY before the start

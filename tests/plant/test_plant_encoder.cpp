@@ -1,5 +1,5 @@
 // Encoders: readings are exact multiples of the resolution, within half a count of the truth
-// without noise; the noise is seeded, reproducible and has the stated standard deviation.
+// without noise; the noise has the stated standard deviation (its generator: tests/robots/test_random.cpp).
 
 #include "hil/plant/encoder.hpp"
 #include "hil/plant/plant.hpp"
@@ -14,29 +14,8 @@
 namespace hil::plant::test {
 namespace {
 
-TEST(NoiseGenerator, IsStandardNormalAndReproducible) {
-  NoiseGenerator a(42), b(42), c(43);
-  constexpr int kSamples = 200000;
-  double sum = 0.0, sum2 = 0.0, sum4 = 0.0;
-  bool differs = false;
-  for (int i = 0; i < kSamples; ++i) {
-    const double x = a.gaussian();
-    ASSERT_EQ(x, b.gaussian());
-    differs = differs || x != c.gaussian();
-    sum += x;
-    sum2 += x * x;
-    sum4 += x * x * x * x;
-  }
-  EXPECT_TRUE(differs);
-  const double mean = sum / kSamples;
-  const double var = sum2 / kSamples - mean * mean;
-  EXPECT_NEAR(mean, 0.0, 4.0 / std::sqrt(kSamples));
-  EXPECT_NEAR(var, 1.0, 0.015);
-  EXPECT_NEAR(sum4 / kSamples, 3.0, 0.1);  // the kurtosis of a normal law
-}
-
 TEST(EncoderCount, RoundsToTheNearestCount) {
-  NoiseGenerator g;
+  robots::RandomSource g;
   EXPECT_EQ(encoder_count(0.0, 1e-7, 0.0, g), 0);
   EXPECT_EQ(encoder_count(3.4e-7, 1e-7, 0.0, g), 3);
   EXPECT_EQ(encoder_count(3.6e-7, 1e-7, 0.0, g), 4);

@@ -929,6 +929,36 @@ void late_joiner_takes_over(const std::string& vendor, const std::string& tag) {
 TEST(HilRun, ALateCycloneControllerJoinsTakesOverAndTheOldOneRetires) { late_joiner_takes_over("cyclonedds", "join-cyclone"); }
 TEST(HilRun, ALateFastDdsControllerJoinsTakesOverAndTheOldOneRetires) { late_joiner_takes_over("fastdds", "join-fast"); }
 
+// `hil run --set KEY=VALUE` changes the scenario for every process of the run: the supervisor
+// (which ends the run at the duration) as the launcher (which configures the plant), and
+// summary.json keeps the edits. A key the scenario does not have is refused before anything runs.
+TEST(HilRun, SetChangesTheScenarioForEveryProcessAndABadKeyIsRefused) {
+  const fs::path out = fs::temp_directory_path() / ("hil-e2e-set-" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  supervisor::Subprocess bad({"/bin/sh", "-c", std::string(HIL_LAUNCH) + " run " + (kScenarios / "spider4-short.yaml").string() +
+                                                   " --set plant.stiffness=3 --out " + out.string() + " 2>&1"});
+  EXPECT_EQ(bad.wait(60s).value_or(-1), 2) << bad.transcript();
+  EXPECT_NE(bad.transcript().find("stiffness"), std::string::npos) << bad.transcript();
+  EXPECT_FALSE(fs::exists(out)) << "a refused run left a results folder";
+
+  supervisor::Subprocess run({HIL_LAUNCH, "run", (kScenarios / "spider4-short.yaml").string(), "--set", "duration_s=0.4",
+                              "--set", "plant.geometry_offset_m=0.0001", "--out", out.string(), "--log-level", "info"});
+  ASSERT_EQ(run.wait(300s).value_or(-1), 0) << run.transcript();
+  json summary;
+  std::ifstream(out / "summary.json") >> summary;
+  ASSERT_FALSE(summary.is_null()) << run.transcript();
+  EXPECT_TRUE(summary["ok"].get<bool>()) << summary["verdict"].dump(1);
+  EXPECT_EQ(summary["samples"], 1000);  // 0.4 s at 0.4 ms: the supervisor read the edit
+  EXPECT_EQ(summary["expected_samples"], 1000);
+  EXPECT_EQ(summary["scenario_set"], json({{"duration_s", "0.4"}, {"plant.geometry_offset_m", "0.0001"}}));
+  // The plant was started with the edited machine (its log states it).
+  std::ifstream plant_log(out / "logs" / "plant.log");
+  std::stringstream text;
+  text << plant_log.rdbuf();
+  EXPECT_NE(text.str().find("geometry σ 0.0001 m"), std::string::npos) << text.str();
+  fs::remove_all(out);
+}
+
 TEST(HilRun, ScenarioErrorNamesTheKey) {
   const fs::path bad = fs::temp_directory_path() / "hil-bad-scenario.yaml";
   std::ofstream(bad) << "robot: spider4\nprogram: " << (kScenarios.parent_path() / "programs/spider4-short.gcode").string()

@@ -85,8 +85,9 @@ std::vector<Row> read_record(const fs::path& out) {
   const std::size_t owner_col = col("owner");
   std::size_t des[3], act[3];
   for (int i = 0; i < 3; ++i) {
-    des[i] = col("x" + std::to_string(i) + "_des");
-    act[i] = col("x" + std::to_string(i) + "_act");
+    const std::string axis = std::string("x").append(std::to_string(i));
+    des[i] = col(axis + "_des");
+    act[i] = col(axis + "_act");
   }
   std::vector<Row> rows;
   while (std::getline(in, line)) {
@@ -141,7 +142,7 @@ Stretches stretches_of(const std::vector<Row>& rows, const std::string& owner) {
 // The README's run, shortened, with PID FF owning (on Fast DDS): SPIDER4 milling the case-study-2
 // part at 2400 mm/min with milling forces, the true machine 5 % heavier, with 0.2 mm geometry
 // offsets and encoder noise; 16 s simulated, most of it cutting. (RISE FF AG's command swings by
-// thousands of N·m from step to step here, README "Where the simulated machine differs"; a
+// thousands of N·m from step to step here, README "The papers' machines, and where the simulated one differs"; a
 // hand-over from it is measured in the example's README, not held to a bound.)
 void write_scenario(const fs::path& file) {
   std::ofstream(file) << "name: own-controller\n"

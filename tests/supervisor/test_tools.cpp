@@ -166,6 +166,28 @@ TEST(Reproduce, ASetsFileRunsEachRunAndPrintsItsFiguresBesideThePapers) {
   fs::remove_all(tmp);
 }
 
+// A set's `set:` changes those keys of every run, in one process (--batch) as over DDS, and
+// summary.json says so.
+TEST(Reproduce, ASetsSetChangesEveryRunsScenario) {
+  const fs::path tmp = scratch("reproduce-set");
+  const fs::path out = tmp / "results";
+  const Launched r = launch({HIL_LAUNCH, "reproduce", "tools-pair-edited", "--sets", (kScenarios / "tools-sets.yaml").string(),
+                             "--out", out.string(), "--batch"},
+                            tmp / "stderr.txt");
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  std::size_t runs = 0;
+  for (const auto& e : fs::directory_iterator(out)) {
+    if (!fs::exists(e.path() / "summary.json")) continue;
+    ++runs;
+    SCOPED_TRACE(e.path().string());
+    const json summary = json::parse(slurp(e.path() / "summary.json"));
+    EXPECT_EQ(summary.at("samples"), 1000);  // 0.4 s at SPIDER4's 0.4 ms, not the plan's length
+    EXPECT_EQ(summary.at("scenario_set"), json({{"duration_s", "0.4"}, {"plant.geometry_offset_m", "0.0001"}}));
+  }
+  EXPECT_EQ(runs, 2U) << r.out;
+  fs::remove_all(tmp);
+}
+
 // A sets file the test writes; @SCEN@ stands for the test scenarios' folder (absolute, so the
 // file may live anywhere: scenario paths are relative to the sets file).
 struct BadSets {
@@ -192,6 +214,14 @@ TEST(Reproduce, RefusesABadSetsFileBeforeAnyRunNamingFileSetRunAndKey) {
       {"no runs", "s: {title: t}\n", "s", {"field 's.runs'", "a list of runs"}},
       {"runs empty", "s: {title: t, runs: []}\n", "s", {"field 's.runs'", "a list of runs"}},
       {"unknown set key", "s: {title: t, run: []}\n", "s", {"field 's.run'", "unknown key"}},
+      {"set not a mapping",
+       "s:\n  title: t\n  set: 3\n  runs:\n    - {scenario: @SCEN@/tools-spider4-pid-ff.yaml, paper: {rmse_joint_deg: 0.1}}\n",
+       "s",
+       {"field 's.set'", "a mapping of scenario keys"}},
+      {"set names no scenario key",
+       "s:\n  title: t\n  set: {plant.stiffness: 3}\n  runs:\n    - {scenario: @SCEN@/tools-spider4-pid-ff.yaml, paper: {rmse_joint_deg: 0.1}}\n",
+       "s",
+       {"field 's.runs[0].scenario'", "stiffness"}},
       {"no scenario",
        "s:\n  title: t\n  runs:\n    - {paper: {rmse_joint_deg: 0.1}}\n",
        "s",

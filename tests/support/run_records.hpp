@@ -66,14 +66,14 @@ inline std::string record_difference(const std::vector<std::string>& a, const st
 // pinned: the same on every vendor pairing and in one process.
 inline void expect_readme_figures(const nlohmann::json& summary) {
   EXPECT_EQ(summary["samples"], 88895);
-  EXPECT_NEAR(summary["rmse_cartesian_m"].get<double>(), 217.643e-6, 0.0005e-6);
-  EXPECT_NEAR(summary["rmse_joint"].get<double>(), 7.12243e-4, 0.000005e-4);
-  EXPECT_NEAR(summary["max_cartesian_error_m"].get<double>(), 3191.268e-6, 0.0005e-6);
+  EXPECT_NEAR(summary["rmse_cartesian_m"].get<double>(), 14.7146e-6, 0.00005e-6);
+  EXPECT_NEAR(summary["rmse_joint"].get<double>(), 2.17536e-5, 0.000005e-5);
+  EXPECT_NEAR(summary["max_cartesian_error_m"].get<double>(), 37.7792e-6, 0.00005e-6);
   // Measured the papers' way (from the encoders through the nominal kinematics).
   const nlohmann::json& enc = summary["measured_from_encoders"];
-  EXPECT_NEAR(enc["rmse_cartesian_m"].get<double>(), 214.385e-6, 0.0005e-6);
-  EXPECT_NEAR(enc["rmse_joint"].get<double>(), 7.12241e-4, 0.000005e-4);
-  EXPECT_NEAR(enc["max_cartesian_error_m"].get<double>(), 3188.422e-6, 0.0005e-6);
+  EXPECT_NEAR(enc["rmse_cartesian_m"].get<double>(), 14.1462e-6, 0.00005e-6);
+  EXPECT_NEAR(enc["rmse_joint"].get<double>(), 2.17913e-5, 0.000005e-5);
+  EXPECT_NEAR(enc["max_cartesian_error_m"].get<double>(), 38.4261e-6, 0.00005e-6);
   EXPECT_EQ(enc["kinematics_failures"], 0);
   EXPECT_EQ(summary["safe_stops"], 0);
   EXPECT_EQ(summary["late_commands"], 0);

@@ -1,19 +1,23 @@
 # Scenario sets that rerun the structure of the papers' experiments, with the papers' figures.
 # Units: ARROW Table 3 in m and deg; SPIDER4 Tables III-V: joint in deg, Cartesian in cm.
+# The scenarios model the papers' calibrated machines (residual attachment offsets of 3 µm on
+# ARROW, 1.5 µm on SPIDER4, σ per coordinate; README "The papers' machines" says how the papers
+# bound them). The *-uncalibrated sets rerun the same runs with 0.2 mm offsets (`set:` changes a
+# scenario key of every run, as `hil run --set` does).
 arrow-table3:
   title: "ARROW, PIDFF on the pyramid (Saied et al., Table 3)"
-  runs:
+  runs: &arrow-table3
     - scenario: arrow-pyramid-pidff.yaml
       paper: {rmse_cartesian_m: 7.0574e-06, rmse_rotational_deg: 0.0170, rmse_joint_m: 6.8796e-06}
 spider4-case1:
   title: "SPIDER4 case study 1, free motion (Escorcia-Hernandez et al., Table III, joint space)"
-  runs:
+  runs: &spider4-case1
     - {scenario: spider4-cs1-pid.yaml, paper: {rmse_joint_deg: 0.0579, mse_joint_deg: 0.0848}}
     - {scenario: spider4-cs1-pid_ff.yaml, paper: {rmse_joint_deg: 0.0570, mse_joint_deg: 0.0792}}
     - {scenario: spider4-cs1-rise_ff_ag.yaml, paper: {rmse_joint_deg: 0.04721, mse_joint_deg: 0.0739}}
 spider4-case2:
   title: "SPIDER4 case study 2, milling (Escorcia-Hernandez et al., Tables IV-V)"
-  runs:
+  runs: &spider4-case2
     - {scenario: spider4-cs2-rise-1200.yaml, paper: {rmse_joint_deg: 0.0592, mse_joint_deg: 0.0826, rmse_cartesian_cm: 0.0383, mse_cartesian_cm: 0.0534}}
     - {scenario: spider4-cs2-rise_ff-1200.yaml, paper: {rmse_joint_deg: 0.0546, mse_joint_deg: 0.0773, rmse_cartesian_cm: 0.0367, mse_cartesian_cm: 0.0519}}
     - {scenario: spider4-cs2-rise_ff_ag-1200.yaml, paper: {rmse_joint_deg: 0.0449, mse_joint_deg: 0.0606, rmse_cartesian_cm: 0.0309, mse_cartesian_cm: 0.0417}}
@@ -23,3 +27,15 @@ spider4-case2:
     - {scenario: spider4-cs2-rise-24000.yaml, paper: {rmse_joint_deg: 0.1796, mse_joint_deg: 0.2598, rmse_cartesian_cm: 0.1425, mse_cartesian_cm: 0.2061}}
     - {scenario: spider4-cs2-rise_ff-24000.yaml, paper: {rmse_joint_deg: 0.1051, mse_joint_deg: 0.1714, rmse_cartesian_cm: 0.0794, mse_cartesian_cm: 0.1294}}
     - {scenario: spider4-cs2-rise_ff_ag-24000.yaml, paper: {rmse_joint_deg: 0.1007, mse_joint_deg: 0.1612, rmse_cartesian_cm: 0.0782, mse_cartesian_cm: 0.1242}}
+arrow-table3-uncalibrated:
+  title: "ARROW, PIDFF on the pyramid, uncalibrated machine: 0.2 mm attachment offsets (Table 3's figures)"
+  set: {plant.geometry_offset_m: 0.0002}
+  runs: *arrow-table3
+spider4-case1-uncalibrated:
+  title: "SPIDER4 case study 1, uncalibrated machine: 0.2 mm attachment offsets (Table III's figures)"
+  set: {plant.geometry_offset_m: 0.0002}
+  runs: *spider4-case1
+spider4-case2-uncalibrated:
+  title: "SPIDER4 case study 2, uncalibrated machine: 0.2 mm attachment offsets (Tables IV-V's figures)"
+  set: {plant.geometry_offset_m: 0.0002}
+  runs: *spider4-case2

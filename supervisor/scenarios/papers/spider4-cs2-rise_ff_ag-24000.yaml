@@ -11,7 +11,7 @@ plant:
   dds: fastdds
   mass_scale: 1.05
   inertia_scale: 1.05
-  geometry_offset_m: 0.0002
+  geometry_offset_m: 1.5e-6     # calibrated: the residual the paper's K_s and Λ2 traces allow (README)
   encoder_noise_counts: 0.5
 disturbances:
   milling:

@@ -5,3 +5,10 @@ tools-pair:
   runs:
     - {scenario: tools-spider4-pid-ff.yaml, paper: {rmse_joint_deg: 0.0123, mse_joint_deg: 0.0456, rmse_cartesian_cm: 0.0789, mse_cartesian_cm: 0.1011}}
     - {scenario: tools-spider4-rise.yaml, paper: {rmse_joint_deg: 0.0579, mse_joint_deg: 0.0848}}
+# The same runs with a scenario key changed for every run (as the shipped *-uncalibrated sets do).
+tools-pair-edited:
+  title: "Two short SPIDER4 runs, 0.4 s each (test of a set's `set:`)"
+  set: {duration_s: 0.4, plant.geometry_offset_m: 0.0001}
+  runs:
+    - {scenario: tools-spider4-pid-ff.yaml, paper: {rmse_joint_deg: 0.0123}}
+    - {scenario: tools-spider4-rise.yaml, paper: {rmse_joint_deg: 0.0579}}

@@ -108,7 +108,7 @@ struct PlantState {
   bool at_rest = true;
   bool command_this_period = false;
   PlantCounters counters;
-  NoiseGenerator noise;
+  robots::RandomSource noise;
 
   [[nodiscard]] bool safe_stop() const noexcept { return mode == PlantMode::SafeStop; }
 };

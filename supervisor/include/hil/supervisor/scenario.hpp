@@ -89,6 +89,8 @@ struct ScenarioOverride {
   std::string key;
   std::string value;
 };
+// "KEY=VALUE" as a --set option says it; throws ScenarioError naming the text.
+ScenarioOverride parse_override(const std::string& text);
 
 struct Scenario {
   std::string file;              // where it was read from (for messages)
