@@ -59,6 +59,12 @@ ScheduledSwap parse_scheduled_swap(const std::string& text) {
 SwapSchedule::SwapSchedule(std::vector<ScheduledSwap> swaps, std::string name, double period_s)
     : swaps_(std::move(swaps)), name_(std::move(name)), half_step_(0.5 * period_s) {}
 
+void SwapSchedule::add(const ScheduledSwap& swap) {
+  const auto later = std::upper_bound(swaps_.begin() + static_cast<std::ptrdiff_t>(next_), swaps_.end(), swap.at_s,
+                                      [](double at, const ScheduledSwap& s) { return at < s.at_s; });
+  swaps_.insert(later, swap);
+}
+
 bool SwapSchedule::before_answer(double sim_time, ControlLoop& loop) noexcept {
   bool withhold = false;
   // Hand-overs due at this step: only their controller answers it.

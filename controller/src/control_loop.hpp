@@ -34,6 +34,9 @@ class ControlLoop;
 class SwapSchedule {
  public:
   SwapSchedule(std::vector<ScheduledSwap> swaps, std::string name, double period_s);
+  // A swap learnt during the run (a timed hil swap), in time order among those still to come.
+  // Allocates: not on the stepping path.
+  void add(const ScheduledSwap& swap);
   // Real-time safe. Before answering the joint state at `sim_time`: raises the loop's strength
   // when this controller takes over now; true when this answer is to be withheld.
   bool before_answer(double sim_time, ControlLoop& loop) noexcept;

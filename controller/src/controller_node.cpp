@@ -280,12 +280,6 @@ bool ControllerNode::take_and_answer() noexcept {
 
 void ControllerNode::apply_swap_schedule(double sim_time) noexcept {
   withhold_answer_ = swap_schedule_.before_answer(sim_time, *loop_);
-  auto& timed = timed_strength_;
-  if (timed && timed->applied_at_s < 0.0 && sim_time + 0.5 * nominal_->info().period_s >= timed->at_s) {
-    timed->previous = loop_->command().strength;
-    timed->applied_at_s = sim_time;
-    loop_->set_strength(timed->strength);
-  }
 }
 
 void ControllerNode::publish_answer() noexcept {
@@ -370,22 +364,26 @@ void ControllerNode::update_status() {
   }
 }
 
-void ControllerNode::set_strength(std::uint32_t strength, bool swap, double at_s) {
-  const char* const why = swap ? "RUN_SWAP" : "RUN_SET_STRENGTH";
-  // A later step's: the stepping path applies it at that step (the same step on every lockstep
-  // run). One is kept: a newer request replaces one not yet due.
-  if (at_s > 0.0 && at_s > last_sim_time_ + 0.5 * nominal_->info().period_s) {
-    timed_strength_ = TimedStrength{at_s, strength, swap};
-    spdlog::info("ownership strength {} -> {} ({}) from the step at t = {} s", loop_->command().strength, strength, why,
-                 at_s);
-    return;
-  }
+void ControllerNode::set_strength(std::uint32_t strength, bool swap) {
   // The strength travels in every command; the plant applies the strongest live one.
   const auto previous = loop_->command().strength;
   if (previous == strength) return;
   loop_->set_strength(strength);
-  spdlog::info("ownership strength {} -> {} ({}{})", previous, strength, why,
-               at_s > 0.0 ? fmt::format(", due at t = {} s, arrived at t = {} s", at_s, last_sim_time_) : "");
+  spdlog::info("ownership strength {} -> {} ({})", previous, strength, swap ? "RUN_SWAP" : "RUN_SET_STRENGTH");
+}
+
+void ControllerNode::timed_swap(const std::string& to, std::uint32_t strength, double at_s) {
+  if (at_s <= last_sim_time_ + 0.5 * nominal_->info().period_s) {
+    // Came after its step: the controller it names takes over now, on no particular step.
+    spdlog::warn("timed swap to {} at t = {} s came at t = {} s, after its step{}", to, at_s, last_sim_time_,
+                 to == node_.name() ? ": taking over now" : "");
+    if (to == node_.name()) set_strength(strength, true);
+    return;
+  }
+  swap_schedule_.add({at_s, to, static_cast<int>(strength)});
+  spdlog::info("timed swap: at the step at t = {} s {}", at_s,
+               to == node_.name() ? fmt::format("this controller takes over (strength {})", strength)
+                                  : fmt::format("{} takes over; this controller withholds that answer", to));
 }
 
 void ControllerNode::shutdown() { spdlog::info("shutdown requested"); }
@@ -394,12 +392,6 @@ bool ControllerNode::housekeeping() {
   const Clock::time_point now = Clock::now();
   if (now - last_housekeeping_ < kHousekeepingInterval) return true;
   last_housekeeping_ = now;
-  if (timed_strength_ && timed_strength_->applied_at_s >= 0.0) {
-    spdlog::info("ownership strength {} -> {} ({}) at the step at t = {} s", timed_strength_->previous,
-                 timed_strength_->strength, timed_strength_->swap ? "RUN_SWAP" : "RUN_SET_STRENGTH",
-                 timed_strength_->applied_at_s);
-    timed_strength_.reset();
-  }
 
   // A stop signal ends the serving loop itself; a shutdown ends it here, saying DONE.
   (void)protocol_.poll();

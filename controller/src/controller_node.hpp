@@ -131,12 +131,12 @@ class ControllerNode final : public dds::RunComponent {
 
  private:
   // The run protocol's verbs a controller answers.
-  void set_strength(std::uint32_t strength, bool swap, double at_s) override;
+  void set_strength(std::uint32_t strength, bool swap) override;
+  void timed_swap(const std::string& to, std::uint32_t strength, double at_s) override;
   void shutdown() override;
 
   const Reference* reference_for(std::uint64_t k) noexcept;
-  // Before answering a joint state at `sim_time`: applies the scheduled swaps, and a timed
-  // strength change (RUN_SWAP with at_time_s), due by then.
+  // Before answering a joint state at `sim_time`: applies the scheduled and timed swaps due by then.
   void apply_swap_schedule(double sim_time) noexcept;
   // While idle: a command answering nothing (wire::kAnswersNothing), so ownership is settled on
   // the strongest controller before a run's first step, and liveliness is asserted.
@@ -169,16 +169,7 @@ class ControllerNode final : public dds::RunComponent {
   double last_sim_time_ = 0.0;
   bool seen_joint_state_ = false;
   bool last_standby_ = false;
-  SwapSchedule swap_schedule_;
-  // A RUN_SWAP / RUN_SET_STRENGTH for a later step; once applied, housekeeping logs it.
-  struct TimedStrength {
-    double at_s = 0.0;
-    std::uint32_t strength = 0;
-    bool swap = false;
-    std::uint32_t previous = 0;
-    double applied_at_s = -1.0;  // the step's simulated time, once applied
-  };
-  std::optional<TimedStrength> timed_strength_;
+  SwapSchedule swap_schedule_;  // the scenario's --swap-at, and timed swaps (hil swap --at)
   bool withhold_answer_ = false;    // this answer is the loser's at a scheduled swap
   std::uint64_t withheld_ = 0;
   std::size_t next_delay_ = 0;      // index into options_.answer_delays

@@ -32,13 +32,10 @@ void RunProtocol::dispatch(const wire::RunControl& c) {
       return;
     case wire::RunCommandKind::swap:
     case wire::RunCommandKind::set_strength: {
-      if (!by_name) return;  // a swap names the node it concerns
+      const bool timed = c.command == wire::RunCommandKind::swap && c.target.empty() && c.at_time_s != 0.0;
+      if (!by_name && !timed) return;  // a swap names the node it concerns, or is a timed one for all
       if (node_.status().role == wire::NodeRole::supervisor) {
-        if (c.command == wire::RunCommandKind::swap) component_.swap_request(c);
-        return;
-      }
-      if (!std::isfinite(c.at_time_s) || c.at_time_s < 0.0) {
-        spdlog::error("run control {}: at_time_s {} is not a simulated time (s, >= 0); ignored", c.id, c.at_time_s);
+        if (by_name && c.command == wire::RunCommandKind::swap) component_.swap_request(c);
         return;
       }
       const double v = std::round(c.value);
@@ -48,7 +45,17 @@ void RunProtocol::dispatch(const wire::RunControl& c) {
                       std::numeric_limits<std::int32_t>::max());
         return;
       }
-      component_.set_strength(static_cast<std::uint32_t>(v), c.command == wire::RunCommandKind::swap, c.at_time_s);
+      if (timed) {
+        if (!std::isfinite(c.at_time_s) || c.at_time_s < 0.0 || c.argument.empty()) {
+          spdlog::error("run control {}: a timed swap needs a controller (argument '{}') and a simulated time "
+                        "(at_time_s {} s, > 0); ignored",
+                        c.id, c.argument, c.at_time_s);
+          return;
+        }
+        component_.timed_swap(c.argument, static_cast<std::uint32_t>(v), c.at_time_s);
+        return;
+      }
+      component_.set_strength(static_cast<std::uint32_t>(v), c.command == wire::RunCommandKind::swap);
       return;
     }
     case wire::RunCommandKind::retire:

@@ -239,13 +239,22 @@ class Supervisor final : public dds::RunComponent {
   // A scheduled swap is carried out by the controllers themselves (each has the schedule on its
   // command line: the hand-over step is then the same on every run); the recorder notes it at
   // its step. A requested one is sent, with a strength above the whole schedule's.
-  // `at_s` > 0: the controller raises its strength at the first step at or after that time.
+  // `at_s` > 0: a timed swap, said to every controller (run_protocol.hpp): at the first step at
+  // or after that time `name` raises its strength and the others withhold their answer.
+  void send_swap(const std::string& name, int strength, double at_s, std::uint64_t id = 0) {
+    if (at_s > 0.0) {
+      send(wire::RunCommandKind::swap, "", strength, name, id, at_s);
+    } else {
+      send(wire::RunCommandKind::swap, name, strength, {}, id);
+    }
+  }
+
   void request_swap_to(const std::string& name, double at_s = 0.0) {
     int top = 0;
     for (const auto& [n, s] : recorder_.strengths()) top = std::max(top, s);
     for (const auto& sw : scenario_.swaps) top = std::max(top, sw.strength);
     recorder_.swap_to(name, true, top + 10, at_s);
-    send(wire::RunCommandKind::swap, name, top + 10, {}, 0, at_s);
+    send_swap(name, top + 10, at_s);
     // Run control is volatile: a controller that joined late may not have matched our writer
     // yet. Said again until the plant applies the new owner (the controller acts on it once).
     pending_swap_ = PendingSwap{name, command_id_, at_s, Clock::now(), Clock::now()};
@@ -271,8 +280,7 @@ class Supervisor final : public dds::RunComponent {
       recorder_.observe("swap to " + pending_swap_->to + " did not take effect within 10 s");
       swap_over();
     } else if (now - pending_swap_->last_sent > 200ms) {
-      send(wire::RunCommandKind::swap, pending_swap_->to, recorder_.strengths().at(pending_swap_->to), {},
-           pending_swap_->id, pending_swap_->at_s);
+      send_swap(pending_swap_->to, recorder_.strengths().at(pending_swap_->to), pending_swap_->at_s, pending_swap_->id);
       pending_swap_->last_sent = now;
     }
   }

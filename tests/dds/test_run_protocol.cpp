@@ -23,10 +23,10 @@ struct Recorder final : dds::RunComponent {
   void start(double duration_s) override { calls.push_back("start " + std::to_string(duration_s)); }
   void stop() override { calls.emplace_back("stop"); }
   void rearm() override { calls.emplace_back("rearm"); }
-  void set_strength(std::uint32_t s, bool swap, double at_s) override {
-    std::string call = (swap ? "swap " : "strength ") + std::to_string(s);
-    if (at_s > 0) call.append(" at ").append(std::to_string(at_s));
-    calls.push_back(call);
+  void set_strength(std::uint32_t s, bool swap) override { calls.push_back((swap ? "swap " : "strength ") + std::to_string(s)); }
+  void timed_swap(const std::string& to, std::uint32_t s, double at_s) override {
+    calls.push_back(std::string("timed swap to ").append(to).append(" ").append(std::to_string(s)).append(" at ").append(
+        std::to_string(at_s)));
   }
   void swap_request(const wire::RunControl& c) override { calls.push_back("swap request " + c.argument); }
   void retire_request(const wire::RunControl& c) override { calls.push_back("retire request " + c.argument); }
@@ -83,9 +83,11 @@ TEST_P(RunProtocolOver, AControllerGetsEachCommandOnceCheckedAndLeavesOnShutdown
       command(2, K::swap, "proto", 30),           // said again until acted on: acted on once
       command(3, K::set_strength, "proto", -5),   // not a strength
       command(4, K::set_strength, "", 40),        // a strength names its node
-      command(14, K::swap, "proto", 60, "", 4.5),  // from the step at 4.5 s on
-      command(15, K::swap, "proto", 70, "", -1),   // not a simulated time
-      command(16, K::swap, "proto", 70, "", std::nan("")),
+      command(14, K::swap, "", 60, "ctl-x", 4.5),  // timed, to everyone: ctl-x takes the step at 4.5 s
+      command(15, K::swap, "", 70, "ctl-x", -1),   // not a simulated time
+      command(16, K::swap, "", 70, "ctl-x", std::nan("")),
+      command(17, K::swap, "", 70, "", 3.0),       // names no controller
+      command(18, K::swap, "", 70, "ctl-x", 0.0),  // not timed, and addressed to nobody
       command(5, K::start, "", std::nan("")),     // not a duration
       command(6, K::start, "", 2.5),
       command(7, K::rearm, "", 0),
@@ -96,7 +98,7 @@ TEST_P(RunProtocolOver, AControllerGetsEachCommandOnceCheckedAndLeavesOnShutdown
   bool left = false;
   const auto calls = serve(GetParam(), 16 + static_cast<int>(GetParam()), wire::NodeRole::controller, sent, left);
   EXPECT_TRUE(left);
-  EXPECT_EQ(calls, (std::vector<std::string>{"swap 30", "swap 60 at " + std::to_string(4.5),
+  EXPECT_EQ(calls, (std::vector<std::string>{"swap 30", "timed swap to ctl-x 60 at " + std::to_string(4.5),
                                              "start " + std::to_string(2.5), "rearm", "retire request x", "shutdown"}));
 }
 

@@ -140,8 +140,10 @@ Stretches stretches_of(const std::vector<Row>& rows, const std::string& owner) {
 }
 
 // The README's run, shortened, with PID FF owning (on Fast DDS): SPIDER4 milling the case-study-2
-// part at 2400 mm/min with milling forces, the true machine 5 % heavier, with 0.2 mm geometry
-// offsets and encoder noise; 16 s simulated, most of it cutting. (RISE FF AG's command swings by
+// part at 2400 mm/min with milling forces, the true machine 5 % heavier, calibrated (1.5 µm
+// geometry offsets), with encoder noise; 16 s simulated, most of it cutting. (On the uncalibrated
+// machine, 0.2 mm, which of the example and PID FF tracks better depends on the offsets drawn:
+// the example README's "Measured".) (RISE FF AG's command swings by
 // thousands of N·m from step to step here, README "The papers' machines, and where the simulated one differs"; a
 // hand-over from it is measured in the example's README, not held to a bound.)
 void write_scenario(const fs::path& file) {
@@ -154,7 +156,7 @@ void write_scenario(const fs::path& file) {
                       << "duration_s: 16\n"
                       << "controllers:\n"
                       << "  - {name: ctl-pid-ff, law: pid_ff, strength: 20, dds: fastdds}\n"
-                      << "plant: {dds: fastdds, mass_scale: 1.05, inertia_scale: 1.05, geometry_offset_m: 0.0002, "
+                      << "plant: {dds: fastdds, mass_scale: 1.05, inertia_scale: 1.05, geometry_offset_m: 1.5e-6, "
                          "encoder_noise_counts: 0.5}\n"
                       << "disturbances:\n"
                       << "  milling: {enabled: true, material: styrofoam, teeth: 2, tool_diameter_mm: 6, "
@@ -309,10 +311,10 @@ TEST(OwnController, BuiltOutOfTreeAgainstTheInstallJoinsARunTakesOverAndHandsBac
   // Bumpless both ways: the commands do not jump, and the 0.5 s after each hand-over stay close to
   // what PID FF alone has there: within 50 µm after the hand-over in; within 150 µm after the
   // hand-back, where PID FF's slow integral (K_I/K_P = 0.5/s) takes seconds to move from where the
-  // example left the plant to where it would have been (measured at 6 and 10 s: 0 µm over PID FF
-  // alone, and 302 µm under it; a bump of 100 N·m would be about 600 µm, and the standby wind-up
-  // of README.md was millimetres). A hand-back elsewhere in the part can cost more (the example's
-  // README: 630 µm over PID FF alone at 6.45 s, with no jump), which is why the steps are fixed.
+  // example left the plant to where it would have been (measured at 6 and 10 s: 0.2 µm over PID
+  // FF alone, and 260 µm under it; a bump of 100 N·m would be about 600 µm, and the standby
+  // wind-up of README.md was millimetres). A hand-back elsewhere in the part can cost more (the
+  // example's README: 630 µm over PID FF alone at 6.45 s, with no jump), hence the fixed steps.
   EXPECT_LT(in_after.max, in_alone.max + 50e-6);
   EXPECT_LT(out_after.max, out_alone.max + 150e-6);
   EXPECT_LT(sw_in["peak_command_jump"].get<double>(), 200.0) << sw_in.dump();

@@ -73,7 +73,7 @@ inline void expect_readme_figures(const nlohmann::json& summary) {
   const nlohmann::json& enc = summary["measured_from_encoders"];
   EXPECT_NEAR(enc["rmse_cartesian_m"].get<double>(), 14.1462e-6, 0.00005e-6);
   EXPECT_NEAR(enc["rmse_joint"].get<double>(), 2.17913e-5, 0.000005e-5);
-  EXPECT_NEAR(enc["max_cartesian_error_m"].get<double>(), 38.4261e-6, 0.00005e-6);
+  EXPECT_NEAR(enc["max_cartesian_error_m"].get<double>(), 38.4262e-6, 0.00005e-6);
   EXPECT_EQ(enc["kinematics_failures"], 0);
   EXPECT_EQ(summary["safe_stops"], 0);
   EXPECT_EQ(summary["late_commands"], 0);

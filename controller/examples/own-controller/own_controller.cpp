@@ -332,6 +332,7 @@ class OwnController {
         continue;
       }
       compute(*ref);
+      if (withhold_) continue;  // computed all the same: the filters and the bias advance
       if (!commands_->write(command_)) ++refused_;
       ++served;
     }
@@ -390,9 +391,14 @@ class OwnController {
     }
     if (clipped) ++saturated_;
 
-    if (timed_strength_ && js_.sim_time + 0.5 * kPeriod >= timed_strength_->first) {
-      command_.strength = timed_strength_->second;
-      timed_strength_.reset();
+    withhold_ = false;
+    if (timed_swap_ && js_.sim_time + 0.5 * kPeriod >= timed_swap_->at_s) {
+      if (timed_swap_->mine) {
+        command_.strength = timed_swap_->strength;
+      } else {
+        withhold_ = true;
+      }
+      timed_swap_.reset();
     }
     command_.answers_sequence = k;
     command_.forces = u;
@@ -416,20 +422,26 @@ class OwnController {
     while (node_.next_command(rc)) {
       switch (rc.command) {
         case wire::RunCommandKind::swap:
+          // `hil swap --at T`, said to every controller: at the first step at or after T the one
+          // it names (argument) raises its strength and every other one withholds its answer to
+          // that step, so the plant has one answer there (the same step on every lockstep run).
+          if (rc.target.empty() && rc.at_time_s > 0.0) {
+            if (rc.at_time_s <= last_sim_time_ + 0.5 * kPeriod) break;  // its step has passed
+            const bool mine = rc.argument == node_.name();
+            if (!timed_swap_ || timed_swap_->at_s != rc.at_time_s) {
+              spdlog::info("timed swap at t = {} s: {}", rc.at_time_s,
+                           mine ? "this controller takes over" : rc.argument + " takes over; this one withholds that answer");
+            }
+            timed_swap_ = TimedSwap{rc.at_time_s, mine, static_cast<std::uint32_t>(std::max(0.0, std::round(rc.value)))};
+            break;
+          }
+          [[fallthrough]];
         case wire::RunCommandKind::set_strength: {
           if (rc.target != node_.name()) break;  // a swap names the controller it raises
           const double v = std::round(rc.value);
           if (!(v >= 0.0 && v <= static_cast<double>(std::numeric_limits<std::int32_t>::max()))) {
             spdlog::error("run control {}: strength {} is not in 0..{}; kept {}", rc.id, rc.value,
                           std::numeric_limits<std::int32_t>::max(), command_.strength);
-            break;
-          }
-          // `hil swap --at T`: from the first step at or after T (the same step on every lockstep run).
-          if (rc.at_time_s > last_sim_time_ + 0.5 * kPeriod) {
-            if (!timed_strength_ || timed_strength_->first != rc.at_time_s) {
-              spdlog::info("ownership strength {} -> {} from the step at t = {} s", command_.strength, v, rc.at_time_s);
-            }
-            timed_strength_ = {rc.at_time_s, static_cast<std::uint32_t>(v)};
             break;
           }
           // The supervisor repeats a swap until the plant applies it: act once.
@@ -534,7 +546,13 @@ class OwnController {
   std::uint64_t last_k_ = 0;
   bool seen_ = false, standby_ = false;
   double last_sim_time_ = 0.0;
-  std::optional<std::pair<double, std::uint32_t>> timed_strength_;  // (from t, strength)
+  struct TimedSwap {
+    double at_s;
+    bool mine;               // this controller takes over; else it withholds that answer
+    std::uint32_t strength;  // its strength from then on, if mine
+  };
+  std::optional<TimedSwap> timed_swap_;
+  bool withhold_ = false;  // the answer just computed is not to be written (a timed swap's step)
 
   std::uint64_t answered_ = 0, owned_ = 0, tracked_ = 0, gaps_ = 0, unanswered_ = 0, refused_ = 0;
   std::uint64_t late_ = 0, saturated_ = 0, bad_chunks_ = 0, bad_states_ = 0;

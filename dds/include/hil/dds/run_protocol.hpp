@@ -7,9 +7,11 @@
 //      matched_writers the number of controllers, then sends RUN_START with value = run
 //      duration in simulated seconds. The plant steps until then and reports DONE.
 //   3. RUN_SWAP (target = controller, value = strength) makes that controller raise its
-//      ownership strength; RUN_SET_STRENGTH does the same for any value. With at_time_s > 0
-//      the controller changes it at the first step at or after that simulated time (in
-//      lockstep the hand-over step is then the same on every run). RUN_SWAP and RUN_RETIRE
+//      ownership strength; RUN_SET_STRENGTH does the same for any value. A timed swap (hil
+//      swap --at) is RUN_SWAP with an empty target, argument = the controller, at_time_s > 0:
+//      at the first step at or after that simulated time the named controller raises its
+//      strength and every other one withholds that one answer, so the plant has exactly one
+//      answer to that step and the hand-over step is the same on every lockstep run. RUN_SWAP and RUN_RETIRE
 //      addressed to the supervisor are a tool's requests (hil swap, hil retire; argument = the
 //      controller). RUN_REARM clears a latched safe stop in the plant. RUN_STOP ends stepping
 //      early. RUN_SHUTDOWN: every node exits cleanly, whether addressed by name or with an
@@ -44,15 +46,20 @@ class RunComponent {
   virtual void start(double duration_s) { (void)duration_s; }
   virtual void stop() {}
   virtual void rearm() {}
-  // RUN_SWAP (swap = true) or RUN_SET_STRENGTH addressed to this node: its new ownership
-  // strength, from the step at or after simulated time `at_s` on (0: at once; finite, >= 0).
-  virtual void set_strength(std::uint32_t strength, bool swap, double at_s) {
+  // RUN_SWAP (swap = true) or RUN_SET_STRENGTH addressed to this node: its new ownership strength.
+  virtual void set_strength(std::uint32_t strength, bool swap) {
     (void)strength;
     (void)swap;
+  }
+  // A timed swap, to every node: at the step at or after `at_s` (> 0, finite), controller `to`
+  // raises its strength to `strength` and the others withhold their answer to that step.
+  virtual void timed_swap(const std::string& to, std::uint32_t strength, double at_s) {
+    (void)to;
+    (void)strength;
     (void)at_s;
   }
   // A tool's request to the supervisor: the whole command (argument = the controller; a swap's
-  // at_time_s as above).
+  // at_time_s: 0, or the simulated time of a timed swap).
   virtual void swap_request(const wire::RunControl& command) { (void)command; }
   virtual void retire_request(const wire::RunControl& command) { (void)command; }
   // RUN_SHUTDOWN: after it, poll() is false and no verb is called again.
