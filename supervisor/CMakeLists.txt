@@ -21,7 +21,7 @@ target_compile_definitions(hil_supervisor_core PRIVATE HIL_PROJECT_ROOT="${CMAKE
 add_library(hil_run_core src/run_recorder.cpp src/disturbance_feed.cpp src/run_plan.cpp)
 target_include_directories(hil_run_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hil_run_core PUBLIC hil_supervisor_core hil_milling hil_wire hil_robots hil_planner hil_plant_loop
-                      nlohmann_json::nlohmann_json PRIVATE spdlog::spdlog)
+                      nlohmann_json::nlohmann_json PRIVATE hil_control_laws spdlog::spdlog)
 target_compile_options(hil_run_core PRIVATE ${HIL_WARNINGS})
 
 if(HIL_WITH_DDS)

@@ -1,6 +1,7 @@
 #include "hil/supervisor/run_recorder.hpp"
 
 #include "hil/supervisor/record.hpp"
+#include "hil/controller/law.hpp"
 #include "hil/robots/forward_kinematics.hpp"
 
 #include <spdlog/spdlog.h>
@@ -60,7 +61,17 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out)
       metrics_(error_definition_for(scenario.robot)),
       encoder_metrics_(error_definition_for(scenario.robot)),
       nominal_(robots::make_robot(scenario.robot)) {
-  for (const auto& c : scenario_.controllers) strengths_[c.name] = c.strength;
+  for (const auto& c : scenario_.controllers) {
+    strengths_[c.name] = c.strength;
+    // The names of its law's internals, from the law itself (its gains decide which there are).
+    try {
+      const auto law = controller::make_law(scenario_.robot, c.law, c.gains, *nominal_);
+      diagnostics_[c.name] = {c.law, law->diagnostic_names(), {}, {}, 0};
+    } catch (const std::exception& e) {
+      spdlog::warn("controller {}: the names of law {}'s diagnostics are unknown ({}); recorded as diag<i>", c.name,
+                   c.law, e.what());
+    }
+  }
   fs::create_directories(out_);
   csv_.open(fs::path(out_) / "signals.csv");
   if (!csv_) throw std::runtime_error("cannot write " + (fs::path(out_) / "signals.csv").string());
@@ -89,6 +100,23 @@ void RunRecorder::swap_to(const std::string& name, bool requested, int strength,
   if (at_s > 0.0) what.append(" from the step at t = ").append(fmt::format("{}", at_s)).append(" s");
   (requested ? observed_events_ : events_).push_back({sim_time_, what});
   spdlog::info("t={:.3f} s: swap {} -> {}", sim_time_, owner_, name);
+}
+
+void RunRecorder::add_diagnostics(const wire::PlantTruth& t) {
+  const auto n = static_cast<std::size_t>(t.applied_diagnostics.size());
+  if (n == 0 || t.applied_owner.empty()) return;
+  DiagnosticRange& d = diagnostics_[t.applied_owner];
+  for (std::size_t i = d.names.size(); i < n; ++i) d.names.push_back("diag" + std::to_string(i));
+  if (d.min.size() < n) {
+    d.min.resize(n, std::numeric_limits<double>::infinity());
+    d.max.resize(n, -std::numeric_limits<double>::infinity());
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = t.applied_diagnostics[static_cast<Eigen::Index>(i)];
+    d.min[i] = std::min(d.min[i], v);
+    d.max[i] = std::max(d.max[i], v);
+  }
+  ++d.steps;
 }
 
 void RunRecorder::record(const wire::PlantTruth& t) {
@@ -123,6 +151,7 @@ void RunRecorder::record(const wire::PlantTruth& t) {
     ++truths_without_desired_;
   }
   track_failover(t, cart);
+  add_diagnostics(t);
   // Only a fresh command applied as the owner's can show a new owner: a held step holds
   // whoever's command came last (a standby's, after a failover step).
   if (t.applied_owner != owner_ && !(t.flags & (wire::kFlagFailover | wire::kFlagCommandHeld))) {
@@ -355,6 +384,14 @@ int RunRecorder::finish(bool completed, const std::string& failure_, const RunFa
                      {"peak_command_jump", s.peak_command_jump}});
   }
   summary["swaps"] = swaps;
+  json diagnostics = json::object();
+  for (const auto& [name, d] : diagnostics_) {
+    if (d.steps == 0) continue;
+    json ranges = json::object();
+    for (std::size_t i = 0; i < d.min.size(); ++i) ranges[d.names[i]] = {{"min", d.min[i]}, {"max", d.max[i]}};
+    diagnostics[name] = {{"law", d.law}, {"steps_applied", d.steps}, {"range", ranges}};
+  }
+  summary["diagnostics"] = diagnostics;
   const auto lat = percentiles(latency_us_);
   summary["latency_us"] = {{"p50", lat.p50}, {"p99", lat.p99}, {"p999", lat.p999}, {"max", lat.max},
                            {"samples", lat.count}};

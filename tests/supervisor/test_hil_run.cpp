@@ -17,6 +17,7 @@
 #include <cmath>
 #include <filesystem>
 #include <algorithm>
+#include <limits>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -212,6 +213,43 @@ Criteria criteria_from_record(const fs::path& out, const std::string& robot) {
   return c;
 }
 
+// summary.json's `diagnostics` against the full-rate record's diag columns (one controller owns
+// the whole run): the same range of every internal the law names, and RISE FF AG's adaptive
+// gains never below their floors, K_s >= K_2 = 16455 and Λ2 >= K_3 = 1 (eq. 17-18, gains file).
+void expect_diagnostics_match_record(const RunResult& r, const std::string& owner) {
+  const auto rec = record_columns(r.out);
+  ASSERT_TRUE(r.summary["diagnostics"].contains(owner)) << r.summary["diagnostics"].dump(1);
+  const json& d = r.summary["diagnostics"][owner];
+  EXPECT_EQ(d["law"], "rise_ff_ag");
+  // Every step but the first, which no command was applied at yet.
+  EXPECT_EQ(d["steps_applied"].get<std::uint64_t>() + 1, r.summary["samples"].get<std::uint64_t>());
+  const std::vector<std::string> names{"Ks1",  "Ks2",  "Ks3",  "Ks4",  "Lambda2_1", "Lambda2_2", "Lambda2_3", "Lambda2_4",
+                                       "eta1", "eta2", "eta3", "eta4", "nu1",       "nu2",       "nu3",       "nu4"};
+  ASSERT_EQ(d["range"].size(), names.size()) << d.dump(1);
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    SCOPED_TRACE(names[i]);
+    // The rows with a law's diagnostics (an empty cell reads as 0; K_s is never 0).
+    const auto& ks = rec.at("diag0");
+    const auto& column = rec.at(std::string("diag").append(std::to_string(i)));
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t k = 0; k < column.size(); ++k) {
+      if (ks[k] == 0.0) continue;
+      lo = std::min(lo, column[k]);
+      hi = std::max(hi, column[k]);
+    }
+    EXPECT_NEAR(d["range"][names[i]]["min"].get<double>(), lo, 1e-9 * std::max(1.0, std::abs(lo)));
+    EXPECT_NEAR(d["range"][names[i]]["max"].get<double>(), hi, 1e-9 * std::max(1.0, std::abs(hi)));
+    if (i < 4) {
+      EXPECT_GE(lo, 16455.0 - 1e-6);
+    } else if (i < 8) {
+      EXPECT_GE(lo, 1.0 - 1e-9);
+    }
+  }
+  // The gains adapted: above their floors at some step.
+  EXPECT_GT(d["range"]["Ks1"]["max"].get<double>(), 16455.0 * 1.01);
+  EXPECT_GT(d["range"]["Lambda2_1"]["max"].get<double>(), 1.5);
+}
+
 void expect_summary_matches_record(const RunResult& r) {
   const std::string robot = r.summary["robot"].get<std::string>();
   const Criteria c = criteria_from_record(r.out, robot);
@@ -332,6 +370,7 @@ TEST(HilRun, Spider4ShortLockstepRun) {
   expect_summary_matches_record(r);
   expect_desired_is_the_plans_sample_of_each_step(r, kScenarios.parent_path() / "programs" / "spider4-short.gcode");
   expect_encoder_criteria_match_record(r);
+  expect_diagnostics_match_record(r, "ctl-main");
 }
 
 TEST(HilRun, ArrowShortLockstepRun) {

@@ -142,6 +142,16 @@ class RunRecorder {
   std::uint64_t encoder_kinematics_failures_ = 0;
   int encoder_kinematics_iterations_ = 0;  // the most any step needed
   std::vector<SwapRecord> swaps_;
+  // The applied law's internals (ControlLaw::diagnostic_names: RISE FF AG's K_s and Λ2, PID's
+  // integral, ...), their range over the steps each controller's command was applied.
+  struct DiagnosticRange {
+    std::string law;                 // empty: a controller the scenario does not name
+    std::vector<std::string> names;  // the law's; diag<i> where unknown
+    std::vector<double> min, max;
+    std::uint64_t steps = 0;
+  };
+  std::map<std::string, DiagnosticRange> diagnostics_;  // by controller name
+  void add_diagnostics(const wire::PlantTruth& t);
   std::size_t next_scheduled_swap_ = 0;
   std::uint64_t truths_without_desired_ = 0;  // not in the metrics: reported
   std::uint64_t last_truth_sequence_ = 0;
