@@ -15,6 +15,8 @@
 #include "hil/planner/plan.hpp"
 #include "hil/planner/trajectory_stream.hpp"
 #include "hil/robots/robot.hpp"
+#include "hil/robots/spider4.hpp"
+#include "hil/supervisor/paper_comparison.hpp"
 #include "hil/supervisor/batch_sweep.hpp"
 #include "hil/supervisor/run_plan.hpp"
 #include "hil/supervisor/run_registry.hpp"
@@ -533,11 +535,12 @@ int compare(const std::vector<std::string>& dirs) {
   return 0;
 }
 
-// One run of a paper's experiment set: its scenario (absolute), robot and the paper's figures.
+// One run of a paper's experiment set: its scenario (absolute), robot and the paper's figures
+// (one value, or a range [low, high]).
 struct SetRun {
   std::string scenario;
   std::string robot;
-  std::map<std::string, double> paper;
+  std::map<std::string, std::vector<double>> paper;
 };
 struct PaperSet {
   std::string title;
@@ -548,24 +551,6 @@ struct PaperSet {
 struct SetsError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-
-// The paper's figures a row prints, per robot (units as in sets.yaml), and those a row may carry
-// besides. SPIDER4's Table III gives joint figures only, so its Cartesian RMSE is optional.
-struct PaperKey {
-  const char* key;
-  const char* what;
-  bool required;
-};
-const std::vector<PaperKey>& paper_keys(const std::string& robot) {
-  static const std::vector<PaperKey> arrow{{"rmse_cartesian_m", "Cartesian RMSE (m)", true},
-                                           {"rmse_rotational_deg", "rotational RMSE (deg)", true},
-                                           {"rmse_joint_m", "joint RMSE (m)", true}};
-  static const std::vector<PaperKey> spider4{{"rmse_joint_deg", "joint RMSE (deg)", true},
-                                             {"rmse_cartesian_cm", "Cartesian RMSE (cm)", false},
-                                             {"mse_joint_deg", "joint MSE (deg)", false},
-                                             {"mse_cartesian_cm", "Cartesian MSE (cm)", false}};
-  return robot == "arrow" ? arrow : spider4;
-}
 
 // Reads and checks one set of a sets file before any run starts: every key the rows need is
 // there, every scenario loads and its program plans. Scenario paths are relative to the file.
@@ -621,7 +606,7 @@ PaperSet read_paper_set(const fs::path& sets_file, const std::string& set_name) 
       }
       run.robot = s.robot;
       const std::string for_run = " for this run (" + stem + ", " + s.robot + ")";
-      const auto& keys = paper_keys(s.robot);
+      const auto& keys = supervisor::paper_criteria(s.robot);
       std::vector<std::string> known;
       std::string required;
       for (const auto& pk : keys) {
@@ -630,7 +615,16 @@ PaperSet read_paper_set(const fs::path& sets_file, const std::string& set_name) 
       }
       yaml::Map paper = r["paper"].map("the paper's figures" + for_run + ", a mapping with " + required);
       paper.only(known);
-      for (auto& [key, value] : paper.entries()) run.paper[key] = value.number();
+      for (auto& [key, value] : paper.entries()) {
+        const auto pk = std::find_if(keys.begin(), keys.end(), [&](const auto& k) { return key == k.key; });
+        if (pk->range) {
+          const std::vector<double> range = value.numbers(2, "[low, high]");
+          value.require(range[0] <= range[1], "expected [low, high] with low <= high");
+          run.paper[key] = range;
+        } else {
+          run.paper[key] = {value.number()};
+        }
+      }
       for (const auto& pk : keys) {
         if (pk.required && !run.paper.count(pk.key)) {
           paper[pk.key].fail("missing (expected the paper's " + std::string(pk.what) + for_run + ")");
@@ -708,6 +702,39 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
     }
     rows.push_back({&r, std::move(ours), status});
   }
+  // Every figure the paper gives for a run (its tables' rows and what its figures show), ours
+  // beside it with the ratio: printed, and kept in the set's folder (beside_paper.json), from
+  // which supervisor/paper_figures.py draws ours in the papers' layout (beside_paper.md).
+  const auto print_beside_paper = [&](const std::vector<Row>& printed) {
+    // SPIDER4's K_s back in Table II's motor-side scale: the gearhead of the shipped parameters.
+    const double gear_ratio =
+        robots::load_spider4_parameters(robots::default_parameter_dir() + "/spider4/spider4.yaml").gear_ratio;
+    std::printf("\nBeside the paper, criterion by criterion (errors from the encoders, as the paper; ratio = ours / paper)\n");
+    std::printf("%-30s | %-30s | %-20s | %-20s | %s\n", "run", "criterion", "simulated", "paper", "ratio");
+    nlohmann::json record = {{"title", set.title}, {"gear_ratio", gear_ratio}, {"runs", nlohmann::json::array()}};
+    for (const auto& r : printed) {
+      const std::string stem = fs::path(r.run->scenario).stem().string();
+      const auto lines =
+          supervisor::compare_with_paper(r.run->robot, r.run->paper, r.ours ? *r.ours : nlohmann::json::object(), gear_ratio);
+      nlohmann::json criteria = nlohmann::json::array();
+      for (const auto& l : lines) {
+        std::printf("%-30s | %-30s | %-20s | %-20s | %s\n", stem.c_str(), l.criterion.c_str(), l.ours.c_str(),
+                    l.paper.c_str(), l.ratio.c_str());
+        criteria.push_back({{"key", l.key}, {"criterion", l.criterion}, {"ours", l.ours_values},
+                            {"paper", l.paper_values}, {"ratio", l.ratio}});
+      }
+      record["runs"].push_back({{"run", stem}, {"robot", r.run->robot}, {"ok", r.status == 0}, {"criteria", criteria}});
+    }
+    std::printf("\n");
+    const fs::path file = fs::path(root) / "beside_paper.json";
+    fs::create_directories(root);
+    std::ofstream(file) << record.dump(2) << "\n";
+    const std::string cmd = "/usr/bin/python3 '" + supervisor::project_root() + "/supervisor/paper_figures.py' '" + root + "'";
+    std::fflush(stdout);  // the table before what the script prints
+    if (std::system(cmd.c_str()) != 0) {
+      std::fprintf(stderr, "hil reproduce: supervisor/paper_figures.py failed on %s (beside_paper.json is kept)\n", root.c_str());
+    }
+  };
   const double rad2deg = 180.0 / 3.14159265358979323846;
   std::printf("\n%s\n", set.title.c_str());
   // The papers measured from the encoders through the nominal kinematics: that column first,
@@ -715,7 +742,7 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
   std::printf("%-30s | %-42s | %-42s | %-34s\n", "run", "simulated, from the encoders", "simulated, true pose",
               "paper (measured on the machine)");
   for (const auto& r : rows) {
-    const auto p = [&](const char* k) { return r.run->paper.at(k); };
+    const auto p = [&](const char* k) { return r.run->paper.at(k).at(0); };
     const auto format_ours = [&](const nlohmann::json* s, char* text, std::size_t size) {
       if (s == nullptr || !s->is_object()) return;
       const auto v = [&](const char* k) { return s->value(k, 0.0); };
@@ -743,6 +770,7 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
     std::printf("%-30s | %-42s | %-42s | %-34s%s\n", fs::path(r.run->scenario).stem().c_str(), encoders, ours, paper,
                 r.status == 0 ? "" : "  (run FAILED)");
   }
+  print_beside_paper(rows);
   std::printf("results in %s\n", root.c_str());
   if (rows.size() < set.runs.size()) {
     std::fprintf(stderr, "hil reproduce: interrupted after %zu of %zu runs; the others were not started\n",

@@ -66,7 +66,7 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out)
     // The names of its law's internals, from the law itself (its gains decide which there are).
     try {
       const auto law = controller::make_law(scenario_.robot, c.law, c.gains, *nominal_);
-      diagnostics_[c.name] = {c.law, law->diagnostic_names(), {}, {}, 0};
+      diagnostics_[c.name] = {c.law, law->diagnostic_names(), {}, {}, 0, {}, {}};
     } catch (const std::exception& e) {
       spdlog::warn("controller {}: the names of law {}'s diagnostics are unknown ({}); recorded as diag<i>", c.name,
                    c.law, e.what());
@@ -103,19 +103,24 @@ void RunRecorder::swap_to(const std::string& name, bool requested, int strength,
 }
 
 void RunRecorder::add_diagnostics(const wire::PlantTruth& t) {
-  const auto n = static_cast<std::size_t>(t.applied_diagnostics.size());
-  if (n == 0 || t.applied_owner.empty()) return;
+  if (t.applied_owner.empty()) return;
   DiagnosticRange& d = diagnostics_[t.applied_owner];
+  const auto widen = [](std::vector<double>& lo, std::vector<double>& hi, const auto& values) {
+    const auto n = static_cast<std::size_t>(values.size());
+    if (lo.size() < n) {
+      lo.resize(n, std::numeric_limits<double>::infinity());
+      hi.resize(n, -std::numeric_limits<double>::infinity());
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const double v = values[static_cast<Eigen::Index>(i)];
+      lo[i] = std::min(lo[i], v);
+      hi[i] = std::max(hi[i], v);
+    }
+  };
+  const auto n = static_cast<std::size_t>(t.applied_diagnostics.size());
   for (std::size_t i = d.names.size(); i < n; ++i) d.names.push_back("diag" + std::to_string(i));
-  if (d.min.size() < n) {
-    d.min.resize(n, std::numeric_limits<double>::infinity());
-    d.max.resize(n, -std::numeric_limits<double>::infinity());
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    const double v = t.applied_diagnostics[static_cast<Eigen::Index>(i)];
-    d.min[i] = std::min(d.min[i], v);
-    d.max[i] = std::max(d.max[i], v);
-  }
+  widen(d.min, d.max, t.applied_diagnostics);
+  widen(d.command_min, d.command_max, t.applied_command);
   ++d.steps;
 }
 
@@ -389,7 +394,11 @@ int RunRecorder::finish(bool completed, const std::string& failure_, const RunFa
     if (d.steps == 0) continue;
     json ranges = json::object();
     for (std::size_t i = 0; i < d.min.size(); ++i) ranges[d.names[i]] = {{"min", d.min[i]}, {"max", d.max[i]}};
-    diagnostics[name] = {{"law", d.law}, {"steps_applied", d.steps}, {"range", ranges}};
+    json commands = json::array();  // by actuator, in the plant's order
+    for (std::size_t i = 0; i < d.command_min.size(); ++i) {
+      commands.push_back({{"min", d.command_min[i]}, {"max", d.command_max[i]}});
+    }
+    diagnostics[name] = {{"law", d.law}, {"steps_applied", d.steps}, {"range", ranges}, {"command_range", commands}};
   }
   summary["diagnostics"] = diagnostics;
   const auto lat = percentiles(latency_us_);

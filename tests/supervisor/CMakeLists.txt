@@ -13,6 +13,7 @@ hil_add_gtest(test_milling_no_alloc SOURCES test_milling_no_alloc.cpp LIBS hil_m
 hil_add_gtest(test_scenario SOURCES test_scenario.cpp LIBS hil_supervisor_core LABELS unit)
 hil_add_gtest(test_metrics SOURCES test_metrics.cpp LIBS hil_supervisor_core LABELS unit)
 hil_add_gtest(test_run_registry SOURCES test_run_registry.cpp LIBS hil_supervisor_core LABELS unit)
+hil_add_gtest(test_paper_comparison SOURCES test_paper_comparison.cpp LIBS hil_run_core nlohmann_json::nlohmann_json LABELS unit)
 
 if(HIL_WITH_DDS)
   # End to end through the launcher: real processes, real DDS on loopback.

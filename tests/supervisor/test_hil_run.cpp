@@ -245,6 +245,23 @@ void expect_diagnostics_match_record(const RunResult& r, const std::string& owne
       EXPECT_GE(lo, 1.0 - 1e-9);
     }
   }
+  // The commands' range per actuator (the papers' Figs. 14, 19, 24), over the same rows.
+  ASSERT_EQ(d["command_range"].size(), 6U) << d.dump(1);
+  for (std::size_t a = 0; a < 6; ++a) {
+    const std::string column = std::string("u").append(std::to_string(a));
+    SCOPED_TRACE(column);
+    const auto& ks = rec.at("diag0");
+    const auto& u = rec.at(column);
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t k = 0; k < u.size(); ++k) {
+      if (ks[k] == 0.0) continue;
+      lo = std::min(lo, u[k]);
+      hi = std::max(hi, u[k]);
+    }
+    EXPECT_LT(lo, hi);
+    EXPECT_NEAR(d["command_range"][a]["min"].get<double>(), lo, 1e-9 * std::max(1.0, std::abs(lo)));
+    EXPECT_NEAR(d["command_range"][a]["max"].get<double>(), hi, 1e-9 * std::max(1.0, std::abs(hi)));
+  }
   // The gains adapted: above their floors at some step.
   EXPECT_GT(d["range"]["Ks1"]["max"].get<double>(), 16455.0 * 1.01);
   EXPECT_GT(d["range"]["Lambda2_1"]["max"].get<double>(), 1.5);

@@ -111,8 +111,8 @@ struct TableRow {
   std::string run, from_encoders, true_pose, paper;
 };
 
-// The rows of the table `hil reproduce` prints after its runs: between the header line and
-// "results in".
+// The rows of the table `hil reproduce` prints after its runs: from the header line to the
+// first empty line.
 std::vector<TableRow> reproduce_table(const std::string& out) {
   std::vector<TableRow> rows;
   std::istringstream in(out);
@@ -124,7 +124,7 @@ std::vector<TableRow> reproduce_table(const std::string& out) {
       continue;
     }
     if (!in_table) continue;
-    if (line.rfind("results in ", 0) == 0) break;
+    if (line.empty()) break;
     const auto f = split(line, " | ");
     if (f.size() != 4) {
       ADD_FAILURE() << "not a row of 4 columns: '" << line << "'";
@@ -134,6 +134,33 @@ std::vector<TableRow> reproduce_table(const std::string& out) {
   }
   EXPECT_TRUE(in_table) << "no table header in:\n" << out;
   return rows;
+}
+
+// The rows of the criterion-by-criterion table that follows: run, criterion, ours, paper, ratio.
+std::vector<std::vector<std::string>> beside_paper_table(const std::string& out) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(out);
+  bool in_table = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("run ", 0) == 0 && line.find("| criterion ") != std::string::npos) {
+      in_table = true;
+      continue;
+    }
+    if (!in_table) continue;
+    if (line.empty()) break;
+    auto f = split(line, " | ");
+    for (auto& x : f) x = trim(x);
+    EXPECT_EQ(f.size(), 5U) << line;
+    rows.push_back(std::move(f));
+  }
+  EXPECT_TRUE(in_table) << "no criterion table in:\n" << out;
+  return rows;
+}
+
+std::string four_digits(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
 }
 
 TEST(Reproduce, ASetsFileRunsEachRunAndPrintsItsFiguresBesideThePapers) {
@@ -163,6 +190,42 @@ TEST(Reproduce, ASetsFileRunsEachRunAndPrintsItsFiguresBesideThePapers) {
     EXPECT_EQ(rows[i].true_pose, spider4_ours(summary));
     EXPECT_EQ(rows[i].paper, spider4_paper(runs[i]["paper"]));  // also: no "(run FAILED)"
   }
+
+  // Criterion by criterion: one row per figure the sets file gives, ours from summary.json
+  // (errors from the encoders; RISE's fixed K_s = K_2 = 16455 is Table II's 33; the torques of
+  // motors 3-4 are actuators 2 and 3), the paper's as written, the ratio.
+  const auto table = beside_paper_table(r.out);
+  std::size_t expected_rows = 0;
+  for (const auto& run : runs) expected_rows += run["paper"].size();
+  ASSERT_EQ(table.size(), expected_rows) << r.out;
+  const json rise = json::parse(slurp(out / "tools-spider4-rise" / "summary.json"));
+  std::map<std::string, std::vector<std::string>> by_criterion;
+  for (const auto& row : table) {
+    if (row[0] == "tools-spider4-rise") by_criterion[row[1]] = row;
+  }
+  ASSERT_EQ(by_criterion.size(), 6U) << r.out;
+  const auto& rise_enc = rise.at("measured_from_encoders");
+  EXPECT_EQ(by_criterion.at("joint RMSE, eq. 58 (deg)")[2], four_digits(rise_enc.at("rmse_joint").get<double>() * 180.0 / kPi));
+  EXPECT_EQ(by_criterion.at("joint MSE, eq. 60 (deg)")[2], four_digits(rise_enc.at("mse_joint").get<double>() * 180.0 / kPi));
+  EXPECT_EQ(by_criterion.at("task time (s)")[2], four_digits(rise.at("duration_s").get<double>()));
+  EXPECT_EQ(by_criterion.at("task time (s)")[3], "3.5");
+  EXPECT_EQ(by_criterion.at("K_s floor, Table II scale")[2], "33");
+  EXPECT_EQ(by_criterion.at("K_s floor, Table II scale")[4], "1.00");
+  const json& u = rise.at("diagnostics").at("ctl-main").at("command_range");
+  const double lo = std::min(u[2]["min"].get<double>(), u[3]["min"].get<double>());
+  const double hi = std::max(u[2]["max"].get<double>(), u[3]["max"].get<double>());
+  EXPECT_EQ(by_criterion.at("torque, motors 3-4 (N.m)")[2], four_digits(lo) + ".." + four_digits(hi));
+  EXPECT_EQ(by_criterion.at("torque, motors 3-4 (N.m)")[3], "-350..-100");
+  char ratio[64];
+  std::snprintf(ratio, sizeof ratio, "%.2f..%.2f", lo / -350.0, hi / -100.0);
+  EXPECT_EQ(by_criterion.at("torque, motors 3-4 (N.m)")[4], ratio);
+  // Kept in the set's folder, and drawn in the paper's layout.
+  const json kept = json::parse(slurp(out / "beside_paper.json"));
+  EXPECT_EQ(kept.at("runs").size(), runs.size());
+  EXPECT_EQ(kept.at("gear_ratio"), 22.0);
+  const std::string md = slurp(out / "beside_paper.md");
+  EXPECT_NE(md.find("| tools-spider4-rise | task time (s) | "), std::string::npos) << md;
+  EXPECT_TRUE(fs::exists(out / "paper-joint-errors-free-motion.png")) << md;
   fs::remove_all(tmp);
 }
 
@@ -299,9 +362,13 @@ TEST(Reproduce, TheShippedSetsPassTheChecksAndCtrlCStopsTheWholeSet) {
                 std::string::npos)
           << err;
     }
-    // Only the first run's folder: the others never started.
+    // Only the first run's folder: the others never started (beside it, the set's comparison of
+    // what did run).
     std::set<std::string> folders;
-    for (const auto& e : fs::directory_iterator(out)) folders.insert(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(out)) {
+      if (e.is_directory()) folders.insert(e.path().filename().string());
+    }
+    EXPECT_TRUE(fs::exists(out / "beside_paper.json"));
     EXPECT_EQ(folders, std::set<std::string>{first});
   }
   fs::remove_all(tmp);

@@ -16,17 +16,30 @@ spider4-case1:
     - {scenario: spider4-cs1-pid_ff.yaml, paper: {rmse_joint_deg: 0.0570, mse_joint_deg: 0.0792}}
     - {scenario: spider4-cs1-rise_ff_ag.yaml, paper: {rmse_joint_deg: 0.04721, mse_joint_deg: 0.0739}}
 spider4-case2:
-  title: "SPIDER4 case study 2, milling (Escorcia-Hernandez et al., Tables IV-V)"
+  title: "SPIDER4 case study 2, milling (Escorcia-Hernandez et al., Tables IV-V, Figs. 10-24)"
+  # Besides the tables, what the text reads off the figures: the task time (154 s, 69 s; Figs.
+  # 10, 15), RISE FF AG's K_s and Λ2 floors and peaks in Table II's scale (Figs. 12-13, 17-18,
+  # 22-23) and its torques per motor pair (Figs. 14, 19, 24). At 24000 mm/min the text gives
+  # no task time, and Λ2 only "exceeds 10" (Fig. 23): a bound, not compared.
   runs: &spider4-case2
-    - {scenario: spider4-cs2-rise-1200.yaml, paper: {rmse_joint_deg: 0.0592, mse_joint_deg: 0.0826, rmse_cartesian_cm: 0.0383, mse_cartesian_cm: 0.0534}}
-    - {scenario: spider4-cs2-rise_ff-1200.yaml, paper: {rmse_joint_deg: 0.0546, mse_joint_deg: 0.0773, rmse_cartesian_cm: 0.0367, mse_cartesian_cm: 0.0519}}
-    - {scenario: spider4-cs2-rise_ff_ag-1200.yaml, paper: {rmse_joint_deg: 0.0449, mse_joint_deg: 0.0606, rmse_cartesian_cm: 0.0309, mse_cartesian_cm: 0.0417}}
-    - {scenario: spider4-cs2-rise-2400.yaml, paper: {rmse_joint_deg: 0.0618, mse_joint_deg: 0.0889, rmse_cartesian_cm: 0.0405, mse_cartesian_cm: 0.0582}}
-    - {scenario: spider4-cs2-rise_ff-2400.yaml, paper: {rmse_joint_deg: 0.0566, mse_joint_deg: 0.0827, rmse_cartesian_cm: 0.0380, mse_cartesian_cm: 0.0555}}
-    - {scenario: spider4-cs2-rise_ff_ag-2400.yaml, paper: {rmse_joint_deg: 0.0461, mse_joint_deg: 0.0645, rmse_cartesian_cm: 0.0319, mse_cartesian_cm: 0.0446}}
+    - {scenario: spider4-cs2-rise-1200.yaml, paper: {rmse_joint_deg: 0.0592, mse_joint_deg: 0.0826, rmse_cartesian_cm: 0.0383, mse_cartesian_cm: 0.0534, task_time_s: 154}}
+    - {scenario: spider4-cs2-rise_ff-1200.yaml, paper: {rmse_joint_deg: 0.0546, mse_joint_deg: 0.0773, rmse_cartesian_cm: 0.0367, mse_cartesian_cm: 0.0519, task_time_s: 154}}
+    - scenario: spider4-cs2-rise_ff_ag-1200.yaml
+      paper: {rmse_joint_deg: 0.0449, mse_joint_deg: 0.0606, rmse_cartesian_cm: 0.0309, mse_cartesian_cm: 0.0417, task_time_s: 154,
+              ks_floor: 33, ks_peak: 36, lambda2_floor: 1, lambda2_peak: 4,
+              torque_motors_1_2_nm: [100, 270], torque_motors_3_4_nm: [-350, -100]}
+    - {scenario: spider4-cs2-rise-2400.yaml, paper: {rmse_joint_deg: 0.0618, mse_joint_deg: 0.0889, rmse_cartesian_cm: 0.0405, mse_cartesian_cm: 0.0582, task_time_s: 69}}
+    - {scenario: spider4-cs2-rise_ff-2400.yaml, paper: {rmse_joint_deg: 0.0566, mse_joint_deg: 0.0827, rmse_cartesian_cm: 0.0380, mse_cartesian_cm: 0.0555, task_time_s: 69}}
+    - scenario: spider4-cs2-rise_ff_ag-2400.yaml
+      paper: {rmse_joint_deg: 0.0461, mse_joint_deg: 0.0645, rmse_cartesian_cm: 0.0319, mse_cartesian_cm: 0.0446, task_time_s: 69,
+              ks_floor: 33, ks_peak: 37, lambda2_floor: 1, lambda2_peak: 5,
+              torque_motors_1_2_nm: [100, 400], torque_motors_3_4_nm: [-400, -100]}
     - {scenario: spider4-cs2-rise-24000.yaml, paper: {rmse_joint_deg: 0.1796, mse_joint_deg: 0.2598, rmse_cartesian_cm: 0.1425, mse_cartesian_cm: 0.2061}}
     - {scenario: spider4-cs2-rise_ff-24000.yaml, paper: {rmse_joint_deg: 0.1051, mse_joint_deg: 0.1714, rmse_cartesian_cm: 0.0794, mse_cartesian_cm: 0.1294}}
-    - {scenario: spider4-cs2-rise_ff_ag-24000.yaml, paper: {rmse_joint_deg: 0.1007, mse_joint_deg: 0.1612, rmse_cartesian_cm: 0.0782, mse_cartesian_cm: 0.1242}}
+    - scenario: spider4-cs2-rise_ff_ag-24000.yaml
+      paper: {rmse_joint_deg: 0.1007, mse_joint_deg: 0.1612, rmse_cartesian_cm: 0.0782, mse_cartesian_cm: 0.1242,
+              ks_floor: 33, ks_peak: 44, lambda2_floor: 1,
+              torque_motors_1_2_nm: [-200, 600], torque_motors_3_4_nm: [-600, 20]}
 arrow-table3-uncalibrated:
   title: "ARROW, PIDFF on the pyramid, uncalibrated machine: 0.2 mm attachment offsets (Table 3's figures)"
   set: {plant.geometry_offset_m: 0.0002}

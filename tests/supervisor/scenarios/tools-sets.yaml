@@ -4,7 +4,9 @@ tools-pair:
   title: "Two short SPIDER4 runs (test of hil reproduce)"
   runs:
     - {scenario: tools-spider4-pid-ff.yaml, paper: {rmse_joint_deg: 0.0123, mse_joint_deg: 0.0456, rmse_cartesian_cm: 0.0789, mse_cartesian_cm: 0.1011}}
-    - {scenario: tools-spider4-rise.yaml, paper: {rmse_joint_deg: 0.0579, mse_joint_deg: 0.0848}}
+    - scenario: tools-spider4-rise.yaml
+      paper: {rmse_joint_deg: 0.0579, mse_joint_deg: 0.0848, task_time_s: 3.5, ks_floor: 33,
+              torque_motors_1_2_nm: [100, 270], torque_motors_3_4_nm: [-350, -100]}
 # The same runs with a scenario key changed for every run (as the shipped *-uncalibrated sets do).
 tools-pair-edited:
   title: "Two short SPIDER4 runs, 0.4 s each (test of a set's `set:`)"

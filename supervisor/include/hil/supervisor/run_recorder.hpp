@@ -143,12 +143,14 @@ class RunRecorder {
   int encoder_kinematics_iterations_ = 0;  // the most any step needed
   std::vector<SwapRecord> swaps_;
   // The applied law's internals (ControlLaw::diagnostic_names: RISE FF AG's K_s and Λ2, PID's
-  // integral, ...), their range over the steps each controller's command was applied.
+  // integral, ...) and its commands per actuator (the papers' Figs. 14, 19, 24), their range over
+  // the steps each controller's command was applied.
   struct DiagnosticRange {
     std::string law;                 // empty: a controller the scenario does not name
     std::vector<std::string> names;  // the law's; diag<i> where unknown
     std::vector<double> min, max;
     std::uint64_t steps = 0;
+    std::vector<double> command_min, command_max;
   };
   std::map<std::string, DiagnosticRange> diagnostics_;  // by controller name
   void add_diagnostics(const wire::PlantTruth& t);
