@@ -7,8 +7,10 @@ run, ours beside it) and each run's signals.csv. For SPIDER4 (Escorcia-Hernandez
 per forward speed, the figures the paper draws, one panel per motor as the paper does: the joint
 tracking errors of every law (Figs. 9, 10, 15, 20), and for RISE FF AG its K_s in Table II's
 scale (Figs. 12, 17, 22), its Λ2 (Figs. 13, 18, 23) and its torques (Figs. 14, 19, 24), with the
-extents the paper's text reads off its figures dashed. Uses Debian's python3-matplotlib and
-python3-numpy only.
+extents the paper's text reads off its figures dashed. For a study (a set with `sweep:`) it
+draws instead every scenario's figures against the swept value (calibration.png: RMSE from the
+encoders, K_s and Λ2 peaks) and says, per forward speed, from which value on RISE FF AG tracks
+worse than RISE FF. Uses Debian's python3-matplotlib and python3-numpy only.
 """
 import json
 import math
@@ -30,6 +32,7 @@ PAPER_FIGURES = {
     2400: {"errors": "Fig. 15", "ks": "Fig. 17", "lambda2": "Fig. 18", "torques": "Fig. 19"},
     24000: {"errors": "Fig. 20", "ks": "Fig. 22", "lambda2": "Fig. 23", "torques": "Fig. 24"},
 }
+LAW_COLOURS = {"pid": "C3", "pid_ff": "C4", "rise": "C0", "rise_ff": "C1", "rise_ff_ag": "C2"}
 LAW_NAMES = {"pid": "PID", "pid_ff": "PID FF", "rise": "RISE", "rise_ff": "RISE FF", "rise_ff_ag": "RISE FF AG"}
 
 
@@ -103,6 +106,94 @@ def draw_speed(folder, feed, runs, gear_ratio):
     return out
 
 
+def gains_peaks(s, gear_ratio):
+    """The highest K_s (Table II scale) and Λ2 of a run's law over its motors, or None."""
+    d = max((s.get("diagnostics") or {}).values(), key=lambda x: x.get("steps_applied", 0), default=None)
+    if not d:
+        return None, None
+    ranges = d.get("range", {})
+    ks = [r["max"] for n, r in ranges.items() if n.startswith("Ks")]
+    l2 = [r["max"] for n, r in ranges.items() if n.startswith("Lambda2_")]
+    return ((max(ks) + 1) / gear_ratio ** 2 - 1 if ks else None), (max(l2) if l2 else None)
+
+
+def draw_sweep(folder, record):
+    """Every scenario's figures against the first swept key; returns (captions and pngs, findings)."""
+    key = record["sweep"][0]
+    series = {}  # scenario -> [(value, rmse, ks, l2, law, feed)]
+    for run in record["runs"]:
+        path = os.path.join(folder, run["folder"], "summary.json")
+        if not os.path.exists(path):
+            continue
+        with open(path) as f:
+            s = json.load(f)
+        value = float((s.get("scenario_set") or {}).get(key, "nan"))
+        rmse = (s.get("measured_from_encoders") or {}).get("rmse_cartesian_m", float("nan"))
+        ks, l2 = gains_peaks(s, record["gear_ratio"])
+        series.setdefault(run["scenario"], []).append(
+            (value, rmse, ks, l2, s["controllers"][0]["law"], s.get("feed_mm_min"), s.get("rmse_cartesian_m", float("nan"))))
+    if not series:
+        return [], []
+    micro = key.endswith("_m")  # lengths in µm
+    scale = 1e6 if micro else 1.0
+    fig, axes = plt.subplots(2, 2, figsize=(13, 9))
+    axes = [axes[0][0], axes[0][1], axes[1][0], axes[1][1]]
+    feeds = sorted({p[5] or 0 for points in series.values() for p in points})
+    for name, points in sorted(series.items()):
+        points.sort()
+        x = [p[0] * scale for p in points]
+        law, feed = points[0][4], points[0][5]
+        style = {"marker": "o", "ms": 3, "lw": 1.0, "color": LAW_COLOURS.get(law),
+                 "ls": ["-", "--", ":", "-."][feeds.index(feed or 0) % 4],
+                 "label": f"{LAW_NAMES.get(law, law)}, {int(feed) if feed else '-'} mm/min"}
+        axes[0].plot(x, [p[1] * 1e6 for p in points], **style)
+        axes[1].plot(x, [p[6] * 1e6 for p in points], **style)
+        if law == "rise_ff_ag":
+            axes[2].plot(x, [p[2] for p in points], **style)
+            axes[3].plot(x, [p[3] for p in points], **style)
+    titles = ["Cartesian RMSE from the encoders, as the paper (µm)", "Cartesian RMSE, true pose (µm)",
+              "RISE FF AG: K_s peak, Table II scale", "RISE FF AG: Λ2 peak"]
+    for ax, title in zip(axes, titles):
+        ax.set_xscale("symlog", linthresh=1.0 if micro else 1e-6)
+        ax.set_yscale("log")
+        ax.set_xlabel(key + (" (µm)" if micro else ""))
+        ax.set_title(title)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize="small")
+    fig.suptitle(record["title"])
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "calibration.png"), dpi=100)
+    plt.close(fig)
+    # Per forward speed: from which value on the adaptive law's RMSE exceeds RISE FF's and RISE's.
+    findings = []
+    unit = " µm" if micro else ""
+    for measured, column in (("from the encoders", 1), ("true pose", 6)):
+        by_feed = {}
+        for points in series.values():
+            for p in points:
+                by_feed.setdefault(p[5], {}).setdefault(p[0], {})[p[4]] = p[column]
+        findings += where_adaptive_loses(by_feed, scale, unit, measured)
+    return [("Against " + key, "calibration.png")], findings
+
+
+def where_adaptive_loses(by_feed, scale, unit, measured):
+    """Per forward speed, from which swept value on RISE FF AG's RMSE exceeds RISE FF's, RISE's."""
+    findings = []
+    for feed, values in sorted(by_feed.items(), key=lambda kv: kv[0] or 0):
+        for other in ("rise_ff", "rise"):
+            swept = sorted(v for v, laws in values.items() if "rise_ff_ag" in laws and other in laws)
+            worse = [v for v in swept if values[v]["rise_ff_ag"] > values[v][other]]
+            if not worse:
+                where = "at no value swept"
+            elif worse == [v for v in swept if v >= worse[0]]:
+                where = f"from {worse[0] * scale:g}{unit} on"
+            else:
+                where = "at " + ", ".join(f"{v * scale:g}{unit}" for v in worse)
+            findings.append(f"{int(feed) if feed else '-'} mm/min: RISE FF AG tracks worse than "
+                            f"{LAW_NAMES[other]} {where} (Cartesian RMSE, {measured})")
+    return findings
+
+
 def table(record):
     lines = ["| run | criterion | simulated | paper | ratio |", "|---|---|---|---|---|"]
     for run in record["runs"]:
@@ -116,9 +207,15 @@ def table(record):
 def main(folder):
     with open(os.path.join(folder, "beside_paper.json")) as f:
         record = json.load(f)
+    if record.get("sweep"):
+        figures, findings = draw_sweep(folder, record)
+        for line in findings:
+            print(line)
+        write_md(folder, record, figures, findings)
+        return
     by_feed = {}
     for run in record["runs"]:
-        run_dir = os.path.join(folder, run["run"])
+        run_dir = os.path.join(folder, run["folder"])
         if run["robot"] != "spider4" or not os.path.exists(os.path.join(run_dir, "signals.csv")):
             continue
         with open(os.path.join(run_dir, "summary.json")) as f:
@@ -131,10 +228,16 @@ def main(folder):
     figures = []
     for feed in sorted(by_feed, key=lambda f: f or 0):
         figures += draw_speed(folder, feed, by_feed[feed], record["gear_ratio"])
+    write_md(folder, record, figures, [])
+
+
+def write_md(folder, record, figures, findings):
     lines = [f"# {record['title']}", "",
              "Ours beside the paper, criterion by criterion: errors from the encoders through the nominal",
              "kinematics, as the paper measured; K_s in Table II's motor-side scale; ratio = ours / paper.", ""]
-    lines += table(record) + [""]
+    lines += [f"- {f}" for f in findings] + ([""] if findings else [])
+    if any(run["criteria"] for run in record["runs"]):
+        lines += table(record) + [""]
     for caption, png in figures:
         lines += [f"## {caption}", "", f"![{caption}]({png})", ""]
     with open(os.path.join(folder, "beside_paper.md"), "w") as f:

@@ -6,6 +6,7 @@ spider4-free-motion.gcode SPIDER4 case study 1 (Fig. 5): free motion at F2400, s
 spider4-milling.gcode     SPIDER4 case study 2 (Fig. 6-7): a 1 in styrofoam plate, 5 mm cutting depth,
                           S7000, cutting (G1/G2/G3 at Z-5) and non-cutting (G0 at Z5) moves, F1200
                           (run at 2400 / 24000 mm/min with the planner's feed override x2 / x20).
+spider4-milling-paper.gcode the same part with two pockets more: the paper's task length.
 Program frame: X, Y in the workpiece plane, Z up, origin at the top of the stock, mm.
 """
 import math
@@ -65,12 +66,68 @@ def free_motion():
     return out
 
 
+DEPTH = -5.0  # SPIDER4 case study 2: 5 mm cutting depth
+SAFE = 5.0
+
+
+def milling_header(title):
+    return ["%", title, "(cutting moves: G1/G2/G3 at Z-5; non-cutting moves: G0 at Z5)",
+            "G17 G21 G90 G94", "M3 S7000", "G0 Z5"]
+
+
+def milling_footer():
+    return ["G0 X0 Y0", "M5", "M30", "%"]
+
+
 def milling():
-    depth = -5.0
-    safe = 5.0
-    out = ["%", "(SPIDER4 case study 2: milling a 1 in styrofoam plate, cutting depth 5 mm, S7000)",
-           "(cutting moves: G1/G2/G3 at Z-5; non-cutting moves: G0 at Z5)",
-           "G17 G21 G90 G94", "M3 S7000", "G0 Z5"]
+    return (milling_header("(SPIDER4 case study 2: milling a 1 in styrofoam plate, cutting depth 5 mm, S7000)")
+            + milling_features() + milling_footer())
+
+
+def rectangular_pocket(cx, cy, width, height, step, corner=4.0):
+    """Cleared contour-parallel from the inside out (tool-centre path): rounded-rectangle rings
+    `step` apart, each tangent-continuous (G1 sides, G3 corners of radius `corner`) so the feed
+    holds around it; the outermost ring is the pocket's wall."""
+    rings = []
+    hw, hh = width / 2, height / 2
+    while hh >= corner and hw >= corner:
+        rings.append((hw, hh))
+        hw, hh = hw - step, hh - step
+    rings.reverse()
+    out = [f"G0 X{fmt(cx)} Y{fmt(cy - rings[0][1])}", f"G1 Z{fmt(DEPTH)}"]
+    for k, (hw, hh) in enumerate(rings):
+        r = corner
+        if k > 0:
+            out.append(f"G1 X{fmt(cx)} Y{fmt(cy - hh)}")
+        out += [f"G1 X{fmt(cx + hw - r)} Y{fmt(cy - hh)}", f"G3 X{fmt(cx + hw)} Y{fmt(cy - hh + r)} I0 J{fmt(r)}",
+                f"G1 X{fmt(cx + hw)} Y{fmt(cy + hh - r)}", f"G3 X{fmt(cx + hw - r)} Y{fmt(cy + hh)} I{fmt(-r)} J0",
+                f"G1 X{fmt(cx - hw + r)} Y{fmt(cy + hh)}", f"G3 X{fmt(cx - hw)} Y{fmt(cy + hh - r)} I0 J{fmt(-r)}",
+                f"G1 X{fmt(cx - hw)} Y{fmt(cy - hh + r)}", f"G3 X{fmt(cx - hw + r)} Y{fmt(cy - hh)} I{fmt(r)} J0",
+                f"G1 X{fmt(cx)} Y{fmt(cy - hh)}"]
+    out.append(f"G0 Z{fmt(SAFE)}")
+    return out
+
+
+def milling_paper():
+    """Case study 2's part at the paper's task length (about 154 s at F1200 and 69 s at F2400,
+    sec. V-F): the features of spider4-milling.gcode and three pockets in the free parts of the
+    plate. The paper's two times are not one path at two feeds (154 s x 1200 / 2400 = 77 s, more
+    than 69 s, before any time that does not scale with the feed), so the cutting length is
+    chosen to miss both by about the same share (8 %)."""
+    return (milling_header("(SPIDER4 case study 2 at the paper's task length: a 1 in styrofoam plate, 5 mm deep, S7000)")
+            + milling_features()
+            + ["(pocket below the circular one)"] + rectangular_pocket(-59, -38, 62, 26, POCKET_STEP)
+            + ["(pocket above the circular one)"] + rectangular_pocket(-54, 39, 72, 26, POCKET_STEP)
+            + ["(pocket right of the slot)"] + rectangular_pocket(65, -24, 20, 36, POCKET_STEP)
+            + milling_footer())
+
+
+POCKET_STEP = 3.0  # ring spacing of the pockets (mm): a 6 mm end mill, half its width
+
+
+def milling_features():
+    depth, safe = DEPTH, SAFE
+    out = []
     # Outer contour: 200 x 120 plate, R15 corners on the left, a 30 degree chamfer on the right.
     out += [f"G0 X-85 Y-60", f"G1 Z{fmt(depth)} F1200",
             "G1 X70 Y-60",
@@ -92,11 +149,11 @@ def milling():
         x += 10.0
         out.append(f"G1 X{fmt(x)} Y{fmt(20 + (17.3205 if k % 2 == 0 else 0))}")
     out += [f"G0 Z{fmt(safe)}", "G0 X70 Y10", f"G1 Z{fmt(depth)}", "G2 X70 Y30 I0 J10", "G3 X70 Y50 I0 J10",
-            f"G0 Z{fmt(safe)}", "G0 X0 Y0", "M5", "M30", "%"]
+            f"G0 Z{fmt(safe)}"]
     return out
 
 
 for name, lines in (("arrow-pyramid.gcode", pyramid()), ("spider4-free-motion.gcode", free_motion()),
-                    ("spider4-milling.gcode", milling())):
+                    ("spider4-milling.gcode", milling()), ("spider4-milling-paper.gcode", milling_paper())):
     with open(name, "w") as f:
         f.write("\n".join(lines) + "\n")

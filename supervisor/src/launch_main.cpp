@@ -544,7 +544,9 @@ struct SetRun {
 };
 struct PaperSet {
   std::string title;
-  std::vector<std::string> sets;  // KEY=VALUE edits of every run's scenario (the set's `set:`)
+  std::vector<std::string> sets;    // KEY=VALUE edits of every run's scenario (the set's `set:`)
+  std::vector<std::string> sweeps;  // KEY=V1,V2,...: every run once per value (a study's `sweep:`)
+  std::size_t combinations = 1;     // runs per scenario: the product of the sweeps' lengths
   std::vector<SetRun> runs;
 };
 
@@ -564,7 +566,7 @@ PaperSet read_paper_set(const fs::path& sets_file, const std::string& set_name) 
     for (const auto& e : sets.entries()) names += (names.empty() ? "" : ", ") + e.key;
     if (!sets.has(set_name)) sets.fail("no set '" + set_name + "' (sets: " + names + ")");
     yaml::Map set = sets[set_name].map("a mapping with 'title', 'runs' and, if it changes them, 'set'");
-    set.only({"title", "runs", "set"});
+    set.only({"title", "runs", "set", "sweep"});
     PaperSet out;
     const yaml::Value title = set["title"];
     out.title = title.text();
@@ -579,6 +581,19 @@ PaperSet read_paper_set(const fs::path& sets_file, const std::string& set_name) 
         out.sets.push_back(key + "=" + overrides.back().value);
       }
     }
+    // A study beyond the papers: every run once per value of each swept key, in one process.
+    if (const yaml::Value sweep = set["sweep"]) {
+      yaml::Map m = sweep.map("a mapping of scenario keys to lists of values, e.g. {plant.geometry_offset_m: [0, 1e-6]}");
+      for (auto& [key, values] : m.entries()) {
+        values.require(values.is_sequence() && values.size() > 0, "expected a list of values");
+        std::string list;
+        for (std::size_t i = 0; i < values.size(); ++i) list.append(i == 0 ? "" : ",").append(values.item(i).text());
+        out.sweeps.push_back(key + "=" + list);
+        overrides.push_back({key, values.item(0).text()});  // the runs' checks below, with the first value
+        out.combinations *= values.size();
+      }
+    }
+    const bool study = !out.sweeps.empty();
     const yaml::Value runs = set["runs"];
     if (!runs || !runs.is_sequence() || runs.size() == 0) {
       runs.fail("expected a list of runs, each {scenario: FILE, paper: {...}}");
@@ -612,6 +627,10 @@ PaperSet read_paper_set(const fs::path& sets_file, const std::string& set_name) 
       for (const auto& pk : keys) {
         known.emplace_back(pk.key);
         if (pk.required) required += (required.empty() ? "" : ", ") + std::string(pk.key);
+      }
+      if (study && !r["paper"]) {  // a study's run may have no figure of the papers to stand beside
+        out.runs.push_back(std::move(run));
+        continue;
       }
       yaml::Map paper = r["paper"].map("the paper's figures" + for_run + ", a mapping with " + required);
       paper.only(known);
@@ -652,10 +671,28 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
   const std::string root = out_root.empty()
                                ? (fs::path(supervisor::project_root()) / "results" / (set_name + "-" + timestamp())).string()
                                : out_root;
+  if (!set.sweeps.empty() && !in_process) {
+    // Same numbers in one process as over DDS (lockstep), in a fraction of the time.
+    std::printf("hil reproduce: %s sweeps %zu runs: in one process (as with --batch)\n", set_name.c_str(),
+                set.runs.size() * set.combinations);
+    in_process = true;
+  }
   struct Row {
     const SetRun* run;
     std::optional<nlohmann::json> ours;
     int status;
+    std::string out;  // its results folder
+  };
+  // A row's name: its scenario's, and in a study the swept values it ran with.
+  const auto label = [&](const Row& r) {
+    std::string name = fs::path(r.run->scenario).stem().string();
+    for (const auto& sweep : set.sweeps) {
+      const std::string key = sweep.substr(0, sweep.find('='));
+      if (!r.ours || !r.ours->contains("scenario_set") || !r.ours->at("scenario_set").contains(key)) continue;
+      name.append(" ").append(key.substr(key.rfind('.') + 1)).append("=");
+      name.append(r.ours->at("scenario_set").at(key).get<std::string>());
+    }
+    return name;
   };
   std::vector<Row> rows;
   if (in_process) {
@@ -663,6 +700,7 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
     supervisor::BatchRequest request;
     for (const auto& r : set.runs) request.scenarios.push_back(r.scenario);
     request.sets = set.sets;  // one value each: every run once, with the set's edits
+    request.sets.insert(request.sets.end(), set.sweeps.begin(), set.sweeps.end());
     request.out = root;
     request.batch_binary = std::string(HIL_BUILD_DIR) + "/supervisor/hil-batch";
     request.stop_requested = [] { return dds::stop_requested(); };
@@ -674,7 +712,8 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
       std::fprintf(stderr, "hil reproduce: %s\n", e.what());
       return 2;
     }
-    for (std::size_t i = 0; i < set.runs.size() && i < outcomes.size(); ++i) {
+    // In run_batch's order: scenario by scenario, every combination of the sweeps for each.
+    for (std::size_t i = 0; i < set.runs.size() * set.combinations && i < outcomes.size(); ++i) {
       std::optional<nlohmann::json> ours;
       if (std::ifstream in(fs::path(outcomes[i].out) / "summary.json"); in) {
         try {
@@ -683,7 +722,9 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
           std::fprintf(stderr, "hil reproduce: %s/summary.json: %s\n", outcomes[i].out.c_str(), e.what());
         }
       }
-      if (outcomes[i].status >= 0) rows.push_back({&set.runs[i], std::move(ours), outcomes[i].status});
+      if (outcomes[i].status >= 0) {
+        rows.push_back({&set.runs[i / set.combinations], std::move(ours), outcomes[i].status, outcomes[i].out});
+      }
     }
   }
   for (const auto& r : set.runs) {
@@ -700,30 +741,42 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
         std::fprintf(stderr, "hil reproduce: %s/summary.json: %s\n", out.c_str(), e.what());
       }
     }
-    rows.push_back({&r, std::move(ours), status});
+    rows.push_back({&r, std::move(ours), status, out});
   }
   // Every figure the paper gives for a run (its tables' rows and what its figures show), ours
   // beside it with the ratio: printed, and kept in the set's folder (beside_paper.json), from
   // which supervisor/paper_figures.py draws ours in the papers' layout (beside_paper.md).
+  int width = 30;  // of the run column: the longest name printed
+  for (const auto& r : rows) width = std::max(width, static_cast<int>(label(r).size()));
   const auto print_beside_paper = [&](const std::vector<Row>& printed) {
     // SPIDER4's K_s back in Table II's motor-side scale: the gearhead of the shipped parameters.
     const double gear_ratio =
         robots::load_spider4_parameters(robots::default_parameter_dir() + "/spider4/spider4.yaml").gear_ratio;
-    std::printf("\nBeside the paper, criterion by criterion (errors from the encoders, as the paper; ratio = ours / paper)\n");
-    std::printf("%-30s | %-30s | %-20s | %-20s | %s\n", "run", "criterion", "simulated", "paper", "ratio");
+    const bool any = std::any_of(set.runs.begin(), set.runs.end(), [](const SetRun& r) { return !r.paper.empty(); });
+    if (any) {
+      std::printf("\nBeside the paper, criterion by criterion (errors from the encoders, as the paper; ratio = ours / paper)\n");
+      std::printf("%-*s | %-30s | %-20s | %-20s | %s\n", width, "run", "criterion", "simulated", "paper", "ratio");
+    }
     nlohmann::json record = {{"title", set.title}, {"gear_ratio", gear_ratio}, {"runs", nlohmann::json::array()}};
+    record["sweep"] = nlohmann::json::array();
+    for (const auto& sweep : set.sweeps) record["sweep"].push_back(sweep.substr(0, sweep.find('=')));
     for (const auto& r : printed) {
-      const std::string stem = fs::path(r.run->scenario).stem().string();
+      const std::string stem = label(r);
       const auto lines =
           supervisor::compare_with_paper(r.run->robot, r.run->paper, r.ours ? *r.ours : nlohmann::json::object(), gear_ratio);
       nlohmann::json criteria = nlohmann::json::array();
       for (const auto& l : lines) {
-        std::printf("%-30s | %-30s | %-20s | %-20s | %s\n", stem.c_str(), l.criterion.c_str(), l.ours.c_str(),
+        std::printf("%-*s | %-30s | %-20s | %-20s | %s\n", width, stem.c_str(), l.criterion.c_str(), l.ours.c_str(),
                     l.paper.c_str(), l.ratio.c_str());
         criteria.push_back({{"key", l.key}, {"criterion", l.criterion}, {"ours", l.ours_values},
                             {"paper", l.paper_values}, {"ratio", l.ratio}});
       }
-      record["runs"].push_back({{"run", stem}, {"robot", r.run->robot}, {"ok", r.status == 0}, {"criteria", criteria}});
+      record["runs"].push_back({{"run", stem},
+                                {"scenario", fs::path(r.run->scenario).stem().string()},
+                                {"folder", fs::path(r.out).filename().string()},
+                                {"robot", r.run->robot},
+                                {"ok", r.status == 0},
+                                {"criteria", criteria}});
     }
     std::printf("\n");
     const fs::path file = fs::path(root) / "beside_paper.json";
@@ -739,10 +792,10 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
   std::printf("\n%s\n", set.title.c_str());
   // The papers measured from the encoders through the nominal kinematics: that column first,
   // the true pose (which only a simulation knows) beside it.
-  std::printf("%-30s | %-42s | %-42s | %-34s\n", "run", "simulated, from the encoders", "simulated, true pose",
+  std::printf("%-*s | %-42s | %-42s | %-34s\n", width, "run", "simulated, from the encoders", "simulated, true pose",
               "paper (measured on the machine)");
   for (const auto& r : rows) {
-    const auto p = [&](const char* k) { return r.run->paper.at(k).at(0); };
+    const auto p = [&](const char* k) { return r.run->paper.count(k) ? r.run->paper.at(k).at(0) : 0.0; };
     const auto format_ours = [&](const nlohmann::json* s, char* text, std::size_t size) {
       if (s == nullptr || !s->is_object()) return;
       const auto v = [&](const char* k) { return s->value(k, 0.0); };
@@ -757,7 +810,9 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
     format_ours(r.ours ? &*r.ours : nullptr, ours, sizeof ours);
     format_ours(r.ours && r.ours->contains("measured_from_encoders") ? &r.ours->at("measured_from_encoders") : nullptr,
                 encoders, sizeof encoders);
-    if (r.run->robot == "arrow") {
+    if (r.run->paper.empty()) {
+      std::snprintf(paper, sizeof paper, "(a study: no figure of theirs)");
+    } else if (r.run->robot == "arrow") {
       std::snprintf(paper, sizeof paper, "C %.3g m, R %.3g deg, J %.3g m", p("rmse_cartesian_m"),
                     p("rmse_rotational_deg"), p("rmse_joint_m"));
     } else {
@@ -767,14 +822,14 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
         std::snprintf(paper, sizeof paper, "J %.4f deg", p("rmse_joint_deg"));
       }
     }
-    std::printf("%-30s | %-42s | %-42s | %-34s%s\n", fs::path(r.run->scenario).stem().c_str(), encoders, ours, paper,
+    std::printf("%-*s | %-42s | %-42s | %-34s%s\n", width, label(r).c_str(), encoders, ours, paper,
                 r.status == 0 ? "" : "  (run FAILED)");
   }
   print_beside_paper(rows);
   std::printf("results in %s\n", root.c_str());
-  if (rows.size() < set.runs.size()) {
+  if (rows.size() < set.runs.size() * set.combinations) {
     std::fprintf(stderr, "hil reproduce: interrupted after %zu of %zu runs; the others were not started\n",
-                 rows.size(), set.runs.size());
+                 rows.size(), set.runs.size() * set.combinations);
     return 1;
   }
   return std::all_of(rows.begin(), rows.end(), [](const Row& r) { return r.status == 0; }) ? 0 : 1;

@@ -50,7 +50,24 @@ INSTANTIATE_TEST_SUITE_P(Planner, ShippedPrograms,
                                            Shipped{"spider4", "spider4-free-motion.gcode", 1.0},
                                            Shipped{"spider4", "spider4-milling.gcode", 1.0},
                                            Shipped{"spider4", "spider4-milling.gcode", 2.0},
-                                           Shipped{"spider4", "spider4-milling.gcode", 20.0}));
+                                           Shipped{"spider4", "spider4-milling.gcode", 20.0},
+                                           Shipped{"spider4", "spider4-milling-paper.gcode", 1.0},
+                                           Shipped{"spider4", "spider4-milling-paper.gcode", 2.0},
+                                           Shipped{"spider4", "spider4-milling-paper.gcode", 20.0}));
+
+// Case study 2's part at the paper's task length: "the execution takes approximately 154 s when
+// F = 1200 mm/min" and "SPIDER4 completes the task in approximately 69 s" at 2400 (sec. V-F);
+// within 10 % of both (the program is written at F1200; 2400 is the feed override x2).
+TEST(Planner, ThePapersPartTakesThePapersTaskTimes) {
+  std::shared_ptr<const hil::robots::Robot> robot = hil::robots::make_robot("spider4");
+  const auto program = read_gcode_file(program_path("spider4-milling-paper.gcode"));
+  for (const auto& [feed_override, paper_s] : {std::pair{1.0, 154.0}, std::pair{2.0, 69.0}}) {
+    const TrajectoryStream stream(plan_program(program, parameters_for(*robot, feed_override)), robot,
+                                  default_placement(*robot));
+    EXPECT_NEAR(stream.duration(), paper_s, 0.1 * paper_s) << "at " << 1200 * feed_override << " mm/min";
+    RecordProperty("duration_s_at_" + std::to_string(static_cast<int>(1200 * feed_override)), std::to_string(stream.duration()));
+  }
+}
 
 // q̇ and q̈ from the Jacobians must match central differences of the IKM positions.
 void expect_consistent_joint_motion(const char* robot_name, const std::string& text) {

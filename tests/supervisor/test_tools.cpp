@@ -20,6 +20,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -337,7 +338,7 @@ TEST(Reproduce, RefusesABadSetsFileBeforeAnyRunNamingFileSetRunAndKey) {
 }
 
 // The shipped sets pass those checks: each starts its first run (which Ctrl-C then stops, and
-// with it the set).
+// with it the set). A study (`sweep:`) runs in one process, its first runs side by side.
 TEST(Reproduce, TheShippedSetsPassTheChecksAndCtrlCStopsTheWholeSet) {
   const fs::path tmp = scratch("shipped");
   const YAML::Node sets = YAML::LoadFile((kSource / "supervisor" / "scenarios" / "papers" / "sets.yaml").string());
@@ -345,31 +346,43 @@ TEST(Reproduce, TheShippedSetsPassTheChecksAndCtrlCStopsTheWholeSet) {
     const std::string name = kv.first.as<std::string>();
     SCOPED_TRACE(name);
     const fs::path out = tmp / name;
+    const bool study = static_cast<bool>(kv.second["sweep"]);
+    std::size_t runs = kv.second["runs"].size();
+    if (study) {
+      for (const auto& sweep : kv.second["sweep"]) runs *= sweep.second.size();
+    }
     supervisor::Subprocess::Options o;
     o.stderr_file = (tmp / (name + ".err")).string();
     supervisor::Subprocess p({HIL_LAUNCH, "reproduce", name, "--out", out.string(), "--log-level", "warn"}, o);
     const auto first = fs::path(kv.second["runs"][0]["scenario"].as<std::string>()).stem().string();
-    const auto started = p.wait_for_line("hil run: " + first, 120s);
+    const auto started =
+        p.wait_for_line(study ? "hil batch: " + std::to_string(runs) + " run(s)" : "hil run: " + first, 120s);
     EXPECT_TRUE(started) << p.transcript() << slurp(o.stderr_file);
+    if (study) std::this_thread::sleep_for(1s);  // its first runs under way
     p.signal(SIGINT);
     const int status = p.wait(120s).value_or(-1);
     const std::string err = slurp(o.stderr_file);
     EXPECT_NE(status, -1) << "still running after Ctrl-C";
     EXPECT_NE(status, 2) << p.transcript() << err;
-    if (kv.second["runs"].size() > 1) {
+    if (runs > 1) {
       EXPECT_EQ(status, 1) << p.transcript() << err;
-      EXPECT_NE(err.find("hil reproduce: interrupted after 1 of " + std::to_string(kv.second["runs"].size())),
-                std::string::npos)
-          << err;
+      EXPECT_NE(err.find("hil reproduce: interrupted after "), std::string::npos) << err;
+      EXPECT_NE(err.find(" of " + std::to_string(runs) + " runs"), std::string::npos) << err;
     }
-    // Only the first run's folder: the others never started (beside it, the set's comparison of
-    // what did run).
+    // Only the first runs' folders: the others never started (beside them, the set's comparison
+    // of what did run).
     std::set<std::string> folders;
     for (const auto& e : fs::directory_iterator(out)) {
       if (e.is_directory()) folders.insert(e.path().filename().string());
     }
     EXPECT_TRUE(fs::exists(out / "beside_paper.json"));
-    EXPECT_EQ(folders, std::set<std::string>{first});
+    if (study) {
+      EXPECT_GE(folders.size(), 1U);
+      EXPECT_LE(folders.size(), std::max(1U, std::thread::hardware_concurrency()));  // hil batch's jobs
+      for (const auto& f : folders) EXPECT_EQ(f.rfind(first, 0), 0U) << f;
+    } else {
+      EXPECT_EQ(folders, std::set<std::string>{first});
+    }
   }
   fs::remove_all(tmp);
 }

@@ -52,3 +52,17 @@ spider4-case2-uncalibrated:
   title: "SPIDER4 case study 2, uncalibrated machine: 0.2 mm attachment offsets (Tables IV-V's figures)"
   set: {plant.geometry_offset_m: 0.0002}
   runs: *spider4-case2
+# A study beyond the papers: case study 2's three laws at 1200 and 2400 mm/min against the
+# calibration error (σ of the attachment offsets, from the calibrated 1.5 µm to the 0.2 mm of the
+# uncalibrated machine). A `sweep:` runs every scenario once per value, in one process; the set's
+# folder gets calibration.png (RMSE and the adaptive gains' peaks against the offset).
+spider4-calibration:
+  title: "SPIDER4 case study 2 against the calibration error: at what offset does the adaptive law stop paying?"
+  sweep: {plant.geometry_offset_m: [0, 1.0e-6, 1.5e-6, 3.0e-6, 1.0e-5, 2.0e-5, 3.0e-5, 5.0e-5, 1.0e-4, 2.0e-4]}
+  runs:
+    - {scenario: spider4-cs2-rise-1200.yaml}
+    - {scenario: spider4-cs2-rise_ff-1200.yaml}
+    - {scenario: spider4-cs2-rise_ff_ag-1200.yaml}
+    - {scenario: spider4-cs2-rise-2400.yaml}
+    - {scenario: spider4-cs2-rise_ff-2400.yaml}
+    - {scenario: spider4-cs2-rise_ff_ag-2400.yaml}

@@ -1,7 +1,7 @@
 # SPIDER4 case study 2 (Tables IV-V): milling styrofoam at 1200 mm/min, rise.
 name: spider4-cs2-rise-1200
 robot: spider4
-program: planner/programs/spider4-milling.gcode
+program: planner/programs/spider4-milling-paper.gcode   # the paper's task length (planner/programs/generate_programs.py)
 feed_mm_min: 1200
 timing: lockstep
 seed: 1

@@ -1,7 +1,7 @@
 # SPIDER4 case study 2 (Tables IV-V): milling styrofoam at 2400 mm/min, rise.
 name: spider4-cs2-rise-2400
 robot: spider4
-program: planner/programs/spider4-milling.gcode
+program: planner/programs/spider4-milling-paper.gcode   # the paper's task length (planner/programs/generate_programs.py)
 feed_mm_min: 2400
 timing: lockstep
 seed: 1

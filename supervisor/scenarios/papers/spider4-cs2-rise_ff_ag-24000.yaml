@@ -1,7 +1,7 @@
 # SPIDER4 case study 2 (Tables IV-V): milling styrofoam at 24000 mm/min, rise_ff_ag.
 name: spider4-cs2-rise_ff_ag-24000
 robot: spider4
-program: planner/programs/spider4-milling.gcode
+program: planner/programs/spider4-milling-paper.gcode   # the paper's task length (planner/programs/generate_programs.py)
 feed_mm_min: 24000
 timing: lockstep
 seed: 1
