@@ -50,13 +50,15 @@ void validate(const ArrowPidGains& g, const robots::RobotInfo& info, const std::
   const double ts = g.sample_period_s > 0.0 ? g.sample_period_s : info.period_s;
   for (int i = 0; i < n; ++i) {
     // The back-calculation of eq. 45 uses the previous sample's excess: under saturation the
-    // integral obeys Γ_I(k) ≈ (1 − K_I T_s K_AWP) Γ_I(k−1) + const, which diverges past 2.
-    const double loop_gain = g.ki[i] * ts * g.k_awp[i];
+    // integral obeys Γ_I(k) ≈ (1 − g) Γ_I(k−1) + const, which diverges past g = 2, where g is
+    // K_I T_s K_AWP as eq. 45 is printed, K_AWP read per sample.
+    const bool per_sample = g.k_awp_reading == ArrowPidGains::AntiWindupReading::per_sample;
+    const double loop_gain = per_sample ? g.k_awp[i] : g.ki[i] * ts * g.k_awp[i];
     if (loop_gain >= 2.0) {
       std::ostringstream os;
       os << origin << ": fields 'ki' and 'k_awp' for actuator " << info.actuator_names[static_cast<size_t>(i)]
-         << " give a back-calculation gain K_I T_s K_AWP = " << loop_gain
-         << ", expected < 2 (the anti-windup loop diverges otherwise; < 1 avoids sign flips)";
+         << " give a back-calculation gain " << (per_sample ? "K_AWP (read per sample)" : "K_I T_s K_AWP") << " = "
+         << loop_gain << ", expected < 2 (the anti-windup loop diverges otherwise; < 1 avoids sign flips)";
       throw GainsError(os.str());
     }
   }
@@ -107,7 +109,9 @@ void ArrowPidLaw::compute(State& s, const Measurement& m, const Reference& r) co
 
   // eq. 43-45: integrate the regularised error, back-calculate the previous excess, regularise.
   const ActuatorVector increment =
-      period_ * gains_.ki.cwiseProduct(s.error + gains_.k_awp.cwiseProduct(s.saturation_excess));
+      gains_.k_awp_reading == ArrowPidGains::AntiWindupReading::per_sample
+          ? ActuatorVector(period_ * gains_.ki.cwiseProduct(s.error) + gains_.k_awp.cwiseProduct(s.saturation_excess))
+          : ActuatorVector(period_ * gains_.ki.cwiseProduct(s.error + gains_.k_awp.cwiseProduct(s.saturation_excess)));
   const ActuatorVector integral = s.integral + increment;
   s.integral.noalias() = R * integral;
 

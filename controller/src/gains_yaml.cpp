@@ -68,9 +68,17 @@ void require_all_assigned(yaml::Map& root, const std::vector<bool>& taken, const
 ArrowPidGains read_arrow_pid_gains(const std::string& file, std::string_view law_name, const robots::RobotInfo& info) {
   const yaml::Document doc = yaml::Document::load_file(file, "gains file");
   yaml::Map root = doc.root().map("a mapping of fields at the top level");
-  root.only({"robot", "law", "sample_period_s", "velocity_filter_cutoff_hz", "groups"});
+  root.only({"robot", "law", "sample_period_s", "velocity_filter_cutoff_hz", "k_awp_reading", "groups"});
   header(root, info, law_name);
   ArrowPidGains g;
+  if (const yaml::Value reading = root["k_awp_reading"]) {
+    const std::string text = reading.text();
+    if (text == "per_sample") {
+      g.k_awp_reading = ArrowPidGains::AntiWindupReading::per_sample;
+    } else if (text != "through_integral_gain") {
+      reading.fail("expected 'per_sample' or 'through_integral_gain' (eq. 45 as printed), got '" + text + "'");
+    }
+  }
   g.feedforward = law_name == "pidff";
   g.sample_period_s = optional_number(root, "sample_period_s", 0.0);
   g.velocity_filter_cutoff_hz = optional_number(root, "velocity_filter_cutoff_hz", 0.0);

@@ -154,6 +154,41 @@ TEST(ArrowPid, AntiWindupStopsTheIntegralUnderSaturation) {
   EXPECT_NEAR(static_cast<const ArrowPidLaw::State&>(*sg).integral[0], before, 1e-9);
 }
 
+// K_AWP read per sample (Γ_I += K_I T_s q̃ + K_AWP ΔΓ): Table 2's 0.00166 takes back that share
+// of the excess each sample, a tracking time of T_s / K_AWP = 0.12 s at 5 kHz.
+TEST(ArrowPid, AntiWindupReadPerSampleHoldsTheIntegralWhereTheExcessBalancesTheError) {
+  const Eigen::MatrixXd J = Eigen::MatrixXd::Identity(2, 2);
+  const double limit = 100.0;
+  const auto robot = make_robot(J, limit);
+  const double kp = 20000.0, ki = 50000.0, k_awp = 0.00166;
+  ArrowPidGains g = uniform_gains(2, kp, ki, 0.0, k_awp, false);
+  g.k_awp_reading = ArrowPidGains::AntiWindupReading::per_sample;
+  const ArrowPidLaw law(robot, g);
+  const ActuatorVector error = ActuatorVector::Constant(2, 0.01);
+  auto s = law.make_state();
+  const auto integral = [&] { return static_cast<const ArrowPidLaw::State&>(*s).integral[0]; };
+  (void)law.step(*s, at(ActuatorVector::Zero(2), 0.0), hold(error, 2));
+  // First sample: no excess yet, the plain K_I T_s q̃.
+  EXPECT_NEAR(integral(), ki * kTs * 0.01, 1e-12);
+  // The fixed point: K_I T_s q̃ + K_AWP (L − K_P q̃ − Γ_I) = 0, approached as (1 − K_AWP)^k.
+  const double fixed_point = limit - kp * 0.01 + ki * kTs * 0.01 / k_awp;
+  for (int k = 1; k < 20000; ++k) (void)law.step(*s, at(ActuatorVector::Zero(2), k * kTs), hold(error, 2));
+  EXPECT_NEAR(integral(), fixed_point, 1e-6 * std::abs(fixed_point));
+  // Read through K_I T_s as printed, the same K_AWP is 6.78 per sample on Table 2's K_I: refused.
+  g.k_awp_reading = ArrowPidGains::AntiWindupReading::through_integral_gain;
+  g.ki = ActuatorVector::Constant(2, 20425584.8);
+  EXPECT_THROW(ArrowPidLaw(robot, g), GainsError);
+  g.k_awp_reading = ArrowPidGains::AntiWindupReading::per_sample;
+  EXPECT_NO_THROW(ArrowPidLaw(robot, g));
+  g.k_awp = ActuatorVector::Constant(2, 2.5);  // per sample past 2: diverges
+  try {
+    const ArrowPidLaw refused(robot, g, "per-sample.yaml");
+    FAIL() << "accepted a diverging anti-windup loop";
+  } catch (const GainsError& e) {
+    EXPECT_NE(std::string(e.what()).find("K_AWP (read per sample) = 2.5"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ArrowPid, UnstableBackCalculationGainIsRejected) {
   const auto robot = make_robot(Eigen::MatrixXd::Identity(2, 2));
   // Table 2's parallel-module K_I and K_AWP: K_I T_s K_AWP = 20425584.8 · 2e-4 · 0.00166 = 6.78.

@@ -10,6 +10,13 @@
 #   Tuned with Åström & Hägglund's rule for the tracking time constant, T_t = √(T_i T_d):
 #   T_i = K_P/K_I = 0.287 s, T_d = K_D/K_P = 1.38 ms → T_t = 19.9 ms, i.e. a per-sample
 #   correction T_s/T_t = 0.01 → k_awp = 0.01 / (K_I T_s) = 2.45e-6 m/N.
+#   Table 2's value also reads as a per-sample gain on ΔΓ outside K_I T_s (k_awp_reading:
+#   per_sample; Γ_I += K_I T_s q̃ + K_AWP ΔΓ), stable, with a tracking time T_s / K_AWP = 0.12 s.
+#   Measured (test_closed_loop_arrow, ArrowLoop.WhereTheCommandsSaturate...): on the pyramid no
+#   command saturates, so Table 3 is the same to every digit under either; on a motion beyond the
+#   2500 N motors PIDFF's joint RMSE is 8.66 cm with Table 2's value read per sample and 4.18 mm
+#   with the tuned one (without anti-windup the integral winds up into a safe stop). The tuned
+#   value stays.
 #   The turntable's Table 2 value (K_I T_s K_AWP = 5.5e-8) is stable and kept as published.
 robot: arrow
 law: pid

@@ -17,6 +17,11 @@ struct ArrowPidGains {
   bool feedforward = false;           // false: "pid", true: "pidff"
   ActuatorVector kp, ki, kd;          // K_P, K_I, K_D (eq. 35)
   ActuatorVector k_awp;               // K_AWP (eq. 45)
+  // How K_AWP enters eq. 45. As printed, inside K_I T_s: Γ_I += K_I T_s (q̃ + K_AWP ΔΓ), a
+  // back-calculation gain K_I T_s K_AWP per sample. Per sample: Γ_I += K_I T_s q̃ + K_AWP ΔΓ,
+  // K_AWP itself the share of the excess taken back each sample (tracking time T_s / K_AWP).
+  enum class AntiWindupReading { through_integral_gain, per_sample };
+  AntiWindupReading k_awp_reading = AntiWindupReading::through_integral_gain;
   double sample_period_s = 0.0;       // T_s; 0 means the robot's control period
   double velocity_filter_cutoff_hz = 0.0;  // of the VelocityEstimator; <= 0: plain backward difference
 };
