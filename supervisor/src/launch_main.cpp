@@ -935,7 +935,7 @@ int main(int argc, char** argv) {
 
   std::string set_name, set_out;
   auto* reproduce_cmd = app.add_subcommand("reproduce", "rerun one of the papers' experiment sets");
-  reproduce_cmd->add_option("set", set_name, "arrow-table3, spider4-case1, spider4-case2 (the calibrated machines), or any of them with -uncalibrated")->required();
+  reproduce_cmd->add_option("set", set_name, "arrow-table3, spider4-case1, spider4-case2 (the calibrated machines), any of them with -uncalibrated, or spider4-calibration (a study)")->required();
   reproduce_cmd->add_option("--out", set_out, "results folder");
   std::string sets_path;
   reproduce_cmd->add_option("--sets", sets_path,

@@ -10,7 +10,12 @@ law: pid_ff
 # T_s = 0.4 ms (2.5 kHz, sec. IV-A).
 sample_period_s: 0.0004
 # Joint velocities by numerical differentiation of the encoder positions at 0.4 ms (sec. IV-A):
-# backward difference through a first-order low-pass at this cutoff (VelocityEstimator).
+# backward difference through a first-order low-pass at this cutoff (VelocityEstimator). The
+# paper differentiates plainly; measured on case study 2 at 1200 mm/min (the paper-length part,
+# calibrated machine), the plain difference (0 here) gives RISE FF AG 11.9 µm Cartesian RMSE from
+# the encoders against 11.7 µm, RISE 18.5 against 17.9, and torques on motors 1-2 of −11..447 N·m
+# against 81..345 (Fig. 14: 100..270): half-count encoder noise differentiated at 0.4 ms. So the
+# filter stays.
 velocity_filter_cutoff_hz: 250.0
 positioning:                 # q1..q4, the delta-like positioning device (N·m, rad)
   actuators: [0, 1, 2, 3]
