@@ -565,7 +565,7 @@ PaperSet read_paper_set(const fs::path& sets_file, const std::string& set_name) 
     std::string names;
     for (const auto& e : sets.entries()) names += (names.empty() ? "" : ", ") + e.key;
     if (!sets.has(set_name)) sets.fail("no set '" + set_name + "' (sets: " + names + ")");
-    yaml::Map set = sets[set_name].map("a mapping with 'title', 'runs' and, if it changes them, 'set'");
+    yaml::Map set = sets[set_name].map("a mapping with 'title', 'runs' and, if it changes them, 'set' or 'sweep'");
     set.only({"title", "runs", "set", "sweep"});
     PaperSet out;
     const yaml::Value title = set["title"];

@@ -317,6 +317,24 @@ TEST(Reproduce, RefusesABadSetsFileBeforeAnyRunNamingFileSetRunAndKey) {
        "rmse_cartesian_mm: 1}}\n",
        "s",
        {":4: field 's.runs[0].paper.rmse_cartesian_mm'", "unknown key"}},
+      {"range figure not two numbers",
+       "s:\n  title: t\n  runs:\n    - {scenario: @SCEN@/tools-spider4-rise.yaml, paper: {rmse_joint_deg: 0.1, "
+       "torque_motors_1_2_nm: 270}}\n",
+       "s",
+       {":4: field 's.runs[0].paper.torque_motors_1_2_nm'", "a list of 2 numbers"}},
+      {"range figure backwards",
+       "s:\n  title: t\n  runs:\n    - {scenario: @SCEN@/tools-spider4-rise.yaml, paper: {rmse_joint_deg: 0.1, "
+       "torque_motors_3_4_nm: [-100, -350]}}\n",
+       "s",
+       {":4: field 's.runs[0].paper.torque_motors_3_4_nm'", "low <= high"}},
+      {"sweep not a list",
+       "s:\n  title: t\n  sweep: {plant.geometry_offset_m: 3}\n  runs:\n    - {scenario: @SCEN@/tools-spider4-rise.yaml}\n",
+       "s",
+       {":3: field 's.sweep.plant.geometry_offset_m'", "a list of values"}},
+      {"sweep names no scenario key",
+       "s:\n  title: t\n  sweep: {plant.stiffness: [1, 2]}\n  runs:\n    - {scenario: @SCEN@/tools-spider4-rise.yaml}\n",
+       "s",
+       {"field 's.runs[0].scenario'", "stiffness"}},
   };
   const fs::path tmp = scratch("refusals");
   int i = 0;
