@@ -12,6 +12,7 @@ draws instead every scenario's figures against the swept value (calibration.png:
 encoders, K_s and Λ2 peaks) and says, per forward speed, from which value on RISE FF AG tracks
 worse than RISE FF. Uses Debian's python3-matplotlib and python3-numpy only.
 """
+import collections
 import json
 import math
 import os
@@ -34,6 +35,11 @@ PAPER_FIGURES = {
 }
 LAW_COLOURS = {"pid": "C3", "pid_ff": "C4", "rise": "C0", "rise_ff": "C1", "rise_ff_ag": "C2"}
 LAW_NAMES = {"pid": "PID", "pid_ff": "PID FF", "rise": "RISE", "rise_ff": "RISE FF", "rise_ff_ag": "RISE FF AG"}
+
+
+def table_ii_ks(k_joint, gear_ratio):
+    """K_s back in Table II's motor-side scale: the inverse of the gains files' (K + 1)·r² − 1."""
+    return (k_joint + 1) / gear_ratio ** 2 - 1
 
 
 def four_panels(title):
@@ -88,7 +94,7 @@ def draw_speed(folder, feed, runs, gear_ratio):
     run, s, d = adaptive[0]
     # The law's diagnostics in the order it names them: K_s 1-4, then Λ2 1-4 (eq. 17-19).
     panels = [
-        ("ks", "K_s, Table II scale", lambda i: (d[f"diag{i}"] + 1) / gear_ratio ** 2 - 1, ["ks_floor", "ks_peak"]),
+        ("ks", "K_s, Table II scale", lambda i: table_ii_ks(d[f"diag{i}"], gear_ratio), ["ks_floor", "ks_peak"]),
         ("lambda2", "Λ2", lambda i: d[f"diag{4 + i}"], ["lambda2_floor", "lambda2_peak"]),
         ("torques", "torque (N·m)", lambda i: d[f"u{i}"], None),
     ]
@@ -114,13 +120,17 @@ def gains_peaks(s, gear_ratio):
     ranges = d.get("range", {})
     ks = [r["max"] for n, r in ranges.items() if n.startswith("Ks")]
     l2 = [r["max"] for n, r in ranges.items() if n.startswith("Lambda2_")]
-    return ((max(ks) + 1) / gear_ratio ** 2 - 1 if ks else None), (max(l2) if l2 else None)
+    return (table_ii_ks(max(ks), gear_ratio) if ks else None), (max(l2) if l2 else None)
+
+
+# One run of a study: the swept value and what is plotted against it.
+SweepPoint = collections.namedtuple("SweepPoint", "value rmse_encoders rmse_true ks l2 law feed")
 
 
 def draw_sweep(folder, record):
     """Every scenario's figures against the first swept key; returns (captions and pngs, findings)."""
     key = record["sweep"][0]
-    series = {}  # scenario -> [(value, rmse, ks, l2, law, feed)]
+    series = {}  # scenario -> [SweepPoint]
     for run in record["runs"]:
         path = os.path.join(folder, run["folder"], "summary.json")
         if not os.path.exists(path):
@@ -130,27 +140,27 @@ def draw_sweep(folder, record):
         value = float((s.get("scenario_set") or {}).get(key, "nan"))
         rmse = (s.get("measured_from_encoders") or {}).get("rmse_cartesian_m", float("nan"))
         ks, l2 = gains_peaks(s, record["gear_ratio"])
-        series.setdefault(run["scenario"], []).append(
-            (value, rmse, ks, l2, s["controllers"][0]["law"], s.get("feed_mm_min"), s.get("rmse_cartesian_m", float("nan"))))
+        series.setdefault(run["scenario"], []).append(SweepPoint(
+            value, rmse, s.get("rmse_cartesian_m", float("nan")), ks, l2, s["controllers"][0]["law"], s.get("feed_mm_min")))
     if not series:
         return [], []
     micro = key.endswith("_m")  # lengths in µm
     scale = 1e6 if micro else 1.0
     fig, axes = plt.subplots(2, 2, figsize=(13, 9))
     axes = [axes[0][0], axes[0][1], axes[1][0], axes[1][1]]
-    feeds = sorted({p[5] or 0 for points in series.values() for p in points})
+    feeds = sorted({p.feed or 0 for points in series.values() for p in points})
     for name, points in sorted(series.items()):
-        points.sort()
-        x = [p[0] * scale for p in points]
-        law, feed = points[0][4], points[0][5]
+        points.sort(key=lambda p: p.value)
+        x = [p.value * scale for p in points]
+        law, feed = points[0].law, points[0].feed
         style = {"marker": "o", "ms": 3, "lw": 1.0, "color": LAW_COLOURS.get(law),
                  "ls": ["-", "--", ":", "-."][feeds.index(feed or 0) % 4],
                  "label": f"{LAW_NAMES.get(law, law)}, {int(feed) if feed else '-'} mm/min"}
-        axes[0].plot(x, [p[1] * 1e6 for p in points], **style)
-        axes[1].plot(x, [p[6] * 1e6 for p in points], **style)
+        axes[0].plot(x, [p.rmse_encoders * 1e6 for p in points], **style)
+        axes[1].plot(x, [p.rmse_true * 1e6 for p in points], **style)
         if law == "rise_ff_ag":
-            axes[2].plot(x, [p[2] for p in points], **style)
-            axes[3].plot(x, [p[3] for p in points], **style)
+            axes[2].plot(x, [p.ks for p in points], **style)
+            axes[3].plot(x, [p.l2 for p in points], **style)
     titles = ["Cartesian RMSE from the encoders, as the paper (µm)", "Cartesian RMSE, true pose (µm)",
               "RISE FF AG: K_s peak, Table II scale", "RISE FF AG: Λ2 peak"]
     for ax, title in zip(axes, titles):
@@ -167,11 +177,11 @@ def draw_sweep(folder, record):
     # Per forward speed: from which value on the adaptive law's RMSE exceeds RISE FF's and RISE's.
     findings = []
     unit = " µm" if micro else ""
-    for measured, column in (("from the encoders", 1), ("true pose", 6)):
+    for measured, field in (("from the encoders", "rmse_encoders"), ("true pose", "rmse_true")):
         by_feed = {}
         for points in series.values():
             for p in points:
-                by_feed.setdefault(p[5], {}).setdefault(p[0], {})[p[4]] = p[column]
+                by_feed.setdefault(p.feed, {}).setdefault(p.value, {})[p.law] = getattr(p, field)
         findings += where_adaptive_loses(by_feed, scale, unit, measured)
     return [("Against " + key, "calibration.png")], findings
 

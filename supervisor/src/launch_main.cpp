@@ -681,20 +681,28 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
     const SetRun* run;
     std::optional<nlohmann::json> ours;
     int status;
-    std::string out;  // its results folder
-  };
-  // A row's name: its scenario's, and in a study the swept values it ran with.
-  const auto label = [&](const Row& r) {
-    std::string name = fs::path(r.run->scenario).stem().string();
-    for (const auto& sweep : set.sweeps) {
-      const std::string key = sweep.substr(0, sweep.find('='));
-      if (!r.ours || !r.ours->contains("scenario_set") || !r.ours->at("scenario_set").contains(key)) continue;
-      name.append(" ").append(key.substr(key.rfind('.') + 1)).append("=");
-      name.append(r.ours->at("scenario_set").at(key).get<std::string>());
-    }
-    return name;
+    std::string out;    // its results folder
+    std::string label;  // its scenario's name, and in a study the swept values it ran with
   };
   std::vector<Row> rows;
+  // A run as it ended: its summary.json, if it wrote one that parses.
+  const auto add_row = [&](const SetRun& run, int status, const std::string& out) {
+    Row row{&run, std::nullopt, status, out, fs::path(run.scenario).stem().string()};
+    if (std::ifstream in(fs::path(out) / "summary.json"); in) {
+      try {
+        row.ours = nlohmann::json::parse(in);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "hil reproduce: %s/summary.json: %s\n", out.c_str(), e.what());
+      }
+    }
+    for (const auto& sweep : set.sweeps) {
+      const std::string key = sweep.substr(0, sweep.find('='));
+      if (!row.ours || !row.ours->contains("scenario_set") || !row.ours->at("scenario_set").contains(key)) continue;
+      row.label.append(" ").append(key.substr(key.rfind('.') + 1)).append("=");
+      row.label.append(row.ours->at("scenario_set").at(key).get<std::string>());
+    }
+    rows.push_back(std::move(row));
+  };
   if (in_process) {
     // The same lockstep numbers without DDS (hil batch), every run side by side.
     supervisor::BatchRequest request;
@@ -714,17 +722,7 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
     }
     // In run_batch's order: scenario by scenario, every combination of the sweeps for each.
     for (std::size_t i = 0; i < set.runs.size() * set.combinations && i < outcomes.size(); ++i) {
-      std::optional<nlohmann::json> ours;
-      if (std::ifstream in(fs::path(outcomes[i].out) / "summary.json"); in) {
-        try {
-          ours = nlohmann::json::parse(in);
-        } catch (const std::exception& e) {
-          std::fprintf(stderr, "hil reproduce: %s/summary.json: %s\n", outcomes[i].out.c_str(), e.what());
-        }
-      }
-      if (outcomes[i].status >= 0) {
-        rows.push_back({&set.runs[i / set.combinations], std::move(ours), outcomes[i].status, outcomes[i].out});
-      }
+      if (outcomes[i].status >= 0) add_row(set.runs[i / set.combinations], outcomes[i].status, outcomes[i].out);
     }
   }
   for (const auto& r : set.runs) {
@@ -732,22 +730,13 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
     // Ctrl-C stops the set, not only the run going: the next run would be stopped as it starts.
     if (dds::stop_requested()) break;
     const std::string out = (fs::path(root) / fs::path(r.scenario).stem()).string();
-    const int status = run(r.scenario, set.sets, out, pinned_domain, log_level, {}, 0.0);
-    std::optional<nlohmann::json> ours;
-    if (std::ifstream in(fs::path(out) / "summary.json"); in) {
-      try {
-        ours = nlohmann::json::parse(in);
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "hil reproduce: %s/summary.json: %s\n", out.c_str(), e.what());
-      }
-    }
-    rows.push_back({&r, std::move(ours), status, out});
+    add_row(r, run(r.scenario, set.sets, out, pinned_domain, log_level, {}, 0.0), out);
   }
   // Every figure the paper gives for a run (its tables' rows and what its figures show), ours
   // beside it with the ratio: printed, and kept in the set's folder (beside_paper.json), from
   // which supervisor/paper_figures.py draws ours in the papers' layout (beside_paper.md).
   int width = 30;  // of the run column: the longest name printed
-  for (const auto& r : rows) width = std::max(width, static_cast<int>(label(r).size()));
+  for (const auto& r : rows) width = std::max(width, static_cast<int>(r.label.size()));
   const auto print_beside_paper = [&](const std::vector<Row>& printed) {
     // SPIDER4's K_s back in Table II's motor-side scale: the gearhead of the shipped parameters.
     const double gear_ratio =
@@ -761,7 +750,7 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
     record["sweep"] = nlohmann::json::array();
     for (const auto& sweep : set.sweeps) record["sweep"].push_back(sweep.substr(0, sweep.find('=')));
     for (const auto& r : printed) {
-      const std::string stem = label(r);
+      const std::string& stem = r.label;
       const auto lines =
           supervisor::compare_with_paper(r.run->robot, r.run->paper, r.ours ? *r.ours : nlohmann::json::object(), gear_ratio);
       nlohmann::json criteria = nlohmann::json::array();
@@ -822,7 +811,7 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
         std::snprintf(paper, sizeof paper, "J %.4f deg", p("rmse_joint_deg"));
       }
     }
-    std::printf("%-*s | %-42s | %-42s | %-34s%s\n", width, label(r).c_str(), encoders, ours, paper,
+    std::printf("%-*s | %-42s | %-42s | %-34s%s\n", width, r.label.c_str(), encoders, ours, paper,
                 r.status == 0 ? "" : "  (run FAILED)");
   }
   print_beside_paper(rows);

@@ -218,6 +218,18 @@ Criteria criteria_from_record(const fs::path& out, const std::string& robot) {
 // gains never below their floors, K_s >= K_2 = 16455 and Λ2 >= K_3 = 1 (eq. 17-18, gains file).
 void expect_diagnostics_match_record(const RunResult& r, const std::string& owner) {
   const auto rec = record_columns(r.out);
+  // A column's range over the rows with a law's diagnostics (an empty cell reads as 0; K_s is never 0).
+  const auto applied_range = [&](const std::string& column) {
+    const auto& ks = rec.at("diag0");
+    const auto& values = rec.at(column);
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      if (ks[k] == 0.0) continue;
+      lo = std::min(lo, values[k]);
+      hi = std::max(hi, values[k]);
+    }
+    return std::pair{lo, hi};
+  };
   ASSERT_TRUE(r.summary["diagnostics"].contains(owner)) << r.summary["diagnostics"].dump(1);
   const json& d = r.summary["diagnostics"][owner];
   EXPECT_EQ(d["law"], "rise_ff_ag");
@@ -228,15 +240,7 @@ void expect_diagnostics_match_record(const RunResult& r, const std::string& owne
   ASSERT_EQ(d["range"].size(), names.size()) << d.dump(1);
   for (std::size_t i = 0; i < names.size(); ++i) {
     SCOPED_TRACE(names[i]);
-    // The rows with a law's diagnostics (an empty cell reads as 0; K_s is never 0).
-    const auto& ks = rec.at("diag0");
-    const auto& column = rec.at(std::string("diag").append(std::to_string(i)));
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (std::size_t k = 0; k < column.size(); ++k) {
-      if (ks[k] == 0.0) continue;
-      lo = std::min(lo, column[k]);
-      hi = std::max(hi, column[k]);
-    }
+    const auto [lo, hi] = applied_range(std::string("diag").append(std::to_string(i)));
     EXPECT_NEAR(d["range"][names[i]]["min"].get<double>(), lo, 1e-9 * std::max(1.0, std::abs(lo)));
     EXPECT_NEAR(d["range"][names[i]]["max"].get<double>(), hi, 1e-9 * std::max(1.0, std::abs(hi)));
     if (i < 4) {
@@ -250,14 +254,7 @@ void expect_diagnostics_match_record(const RunResult& r, const std::string& owne
   for (std::size_t a = 0; a < 6; ++a) {
     const std::string column = std::string("u").append(std::to_string(a));
     SCOPED_TRACE(column);
-    const auto& ks = rec.at("diag0");
-    const auto& u = rec.at(column);
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (std::size_t k = 0; k < u.size(); ++k) {
-      if (ks[k] == 0.0) continue;
-      lo = std::min(lo, u[k]);
-      hi = std::max(hi, u[k]);
-    }
+    const auto [lo, hi] = applied_range(column);
     EXPECT_LT(lo, hi);
     EXPECT_NEAR(d["command_range"][a]["min"].get<double>(), lo, 1e-9 * std::max(1.0, std::abs(lo)));
     EXPECT_NEAR(d["command_range"][a]["max"].get<double>(), hi, 1e-9 * std::max(1.0, std::abs(hi)));
