@@ -8,9 +8,10 @@ per forward speed, the figures the paper draws, one panel per motor as the paper
 tracking errors of every law (Figs. 9, 10, 15, 20), and for RISE FF AG its K_s in Table II's
 scale (Figs. 12, 17, 22), its Λ2 (Figs. 13, 18, 23) and its torques (Figs. 14, 19, 24), with the
 extents the paper's text reads off its figures dashed. For a study (a set with `sweep:`) it
-draws instead every scenario's figures against the swept value (calibration.png: RMSE from the
-encoders, K_s and Λ2 peaks) and says, per forward speed, from which value on RISE FF AG tracks
-worse than RISE FF. Uses Debian's python3-matplotlib and python3-numpy only.
+draws instead every scenario's figures against the swept value (calibration.png for the
+attachment offsets, against-KEY.png for another key: RMSE from the encoders and true, K_s and Λ2
+peaks, the largest torque) and says, per forward speed, from which value on RISE FF AG tracks
+worse than RISE FF, and where the commands reach the motors' peak torque. Uses Debian's python3-matplotlib and python3-numpy only.
 """
 import collections
 import json
@@ -123,8 +124,20 @@ def gains_peaks(s, gear_ratio):
     return (table_ii_ks(max(ks), gear_ratio) if ks else None), (max(l2) if l2 else None)
 
 
+def peak_positioning_torque(s):
+    """The largest |command| of the four positioning motors over the run, or None."""
+    d = max((s.get("diagnostics") or {}).values(), key=lambda x: x.get("steps_applied", 0), default=None)
+    ranges = (d or {}).get("command_range") or []
+    values = [max(abs(r["min"]), abs(r["max"])) for r in ranges[:4]]
+    return max(values) if values else None
+
+
 # One run of a study: the swept value and what is plotted against it.
-SweepPoint = collections.namedtuple("SweepPoint", "value rmse_encoders rmse_true ks l2 law feed")
+SweepPoint = collections.namedtuple("SweepPoint", "value rmse_encoders rmse_true ks l2 torque law feed")
+
+# A study's figure, by the key it sweeps; calibration.png for the attachment offsets.
+def study_png(key):
+    return "calibration.png" if key == "plant.geometry_offset_m" else f"against-{key.split('.')[-1]}.png"
 
 
 def draw_sweep(folder, record):
@@ -141,13 +154,15 @@ def draw_sweep(folder, record):
         rmse = (s.get("measured_from_encoders") or {}).get("rmse_cartesian_m", float("nan"))
         ks, l2 = gains_peaks(s, record["gear_ratio"])
         series.setdefault(run["scenario"], []).append(SweepPoint(
-            value, rmse, s.get("rmse_cartesian_m", float("nan")), ks, l2, s["controllers"][0]["law"], s.get("feed_mm_min")))
+            value, rmse, s.get("rmse_cartesian_m", float("nan")), ks, l2, peak_positioning_torque(s),
+            s["controllers"][0]["law"], s.get("feed_mm_min")))
     if not series:
         return [], []
     micro = key.endswith("_m")  # lengths in µm
     scale = 1e6 if micro else 1.0
-    fig, axes = plt.subplots(2, 2, figsize=(13, 9))
-    axes = [axes[0][0], axes[0][1], axes[1][0], axes[1][1]]
+    fig, axes = plt.subplots(3, 2, figsize=(13, 13))
+    axes = [axes[0][0], axes[0][1], axes[1][0], axes[1][1], axes[2][0]]
+    fig.delaxes(fig.axes[-1])
     feeds = sorted({p.feed or 0 for points in series.values() for p in points})
     for name, points in sorted(series.items()):
         points.sort(key=lambda p: p.value)
@@ -161,10 +176,18 @@ def draw_sweep(folder, record):
         if law == "rise_ff_ag":
             axes[2].plot(x, [p.ks for p in points], **style)
             axes[3].plot(x, [p.l2 for p in points], **style)
+        axes[4].plot(x, [p.torque for p in points], **style)
+    axes[4].axhline(record.get("torque_limit_nm", 3100), color="k", ls="--", lw=0.8, label="motor peak torque")
     titles = ["Cartesian RMSE from the encoders, as the paper (µm)", "Cartesian RMSE, true pose (µm)",
-              "RISE FF AG: K_s peak, Table II scale", "RISE FF AG: Λ2 peak"]
+              "RISE FF AG: K_s peak, Table II scale", "RISE FF AG: Λ2 peak",
+              "largest |torque| of motors 1-4 (N·m)"]
+    values = sorted({p.value * scale for points in series.values() for p in points})
     for ax, title in zip(axes, titles):
-        ax.set_xscale("symlog", linthresh=1.0 if micro else 1e-6)
+        if values[0] > 0:
+            ax.set_xscale("log")
+        else:
+            ax.set_xscale("symlog", linthresh=1.0 if micro else 1e-6)
+        ax.set_xlim(values[0], values[-1])
         ax.set_yscale("log")
         ax.set_xlabel(key + (" (µm)" if micro else ""))
         ax.set_title(title)
@@ -172,7 +195,8 @@ def draw_sweep(folder, record):
         ax.legend(fontsize="small")
     fig.suptitle(record["title"])
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, "calibration.png"), dpi=100)
+    png = study_png(key)
+    fig.savefig(os.path.join(folder, png), dpi=100)
     plt.close(fig)
     # Per forward speed: from which value on the adaptive law's RMSE exceeds RISE FF's and RISE's.
     findings = []
@@ -183,7 +207,20 @@ def draw_sweep(folder, record):
             for p in points:
                 by_feed.setdefault(p.feed, {}).setdefault(p.value, {})[p.law] = getattr(p, field)
         findings += where_adaptive_loses(by_feed, scale, unit, measured)
-    return [("Against " + key, "calibration.png")], findings
+    findings += where_torque_saturates(series, scale, unit, record.get("torque_limit_nm", 3100))
+    return [("Against " + key, png)], findings
+
+
+def where_torque_saturates(series, scale, unit, limit):
+    """Per scenario, at which swept values its commands reach the motors' peak torque."""
+    findings = []
+    for name, points in sorted(series.items()):
+        at_limit = [p.value for p in points if p.torque is not None and p.torque >= limit * (1 - 1e-9)]
+        if at_limit:
+            law, feed = points[0].law, points[0].feed
+            findings.append(f"{LAW_NAMES.get(law, law)} at {int(feed) if feed else '-'} mm/min commands the motors' "
+                            f"peak torque ({limit:g} N·m) at " + ", ".join(f"{v * scale:g}{unit}" for v in at_limit))
+    return findings
 
 
 def where_adaptive_loses(by_feed, scale, unit, measured):

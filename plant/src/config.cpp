@@ -132,6 +132,19 @@ PlantConfig resolve_plant_config(const PlantConfig& config, const hil::robots::R
   check_vector("encoder.resolution", c.encoder.resolution, d.encoder.resolution, n, true);
   check_vector("encoder.noise_counts", c.encoder.noise_counts, d.encoder.noise_counts, n, false);
   check_vector("brake.damping", c.brake.damping, d.brake.damping, n, true);
+  const std::vector<double> rigid(static_cast<std::size_t>(n), 0.0);
+  check_vector("gearhead.stiffness", c.gearhead.stiffness, rigid, n, false);
+  check_vector("gearhead.backlash", c.gearhead.backlash, rigid, n, false);
+  for (int i = 0; i < n; ++i) {
+    if (c.gearhead.backlash[i] > 0.0 && !(c.gearhead.stiffness[i] > 0.0)) {
+      field_error("gearhead.backlash[" + std::to_string(i) + "]",
+                  "is " + number(c.gearhead.backlash[i]) +
+                      " but gearhead.stiffness of that actuator is 0 (rigid): backlash needs a stiffness > 0");
+    }
+  }
+  if (!(std::isfinite(c.gearhead.damping_ratio) && c.gearhead.damping_ratio >= 0.0)) {
+    field_error("gearhead.damping_ratio", "is " + number(c.gearhead.damping_ratio) + ", expected a number >= 0");
+  }
   if (c.substeps < 0 || c.substeps > 10000) {
     field_error("integrator.substeps", "is " + std::to_string(c.substeps) + ", expected 0 (automatic) to 10000");
   }
@@ -172,8 +185,8 @@ PlantConfig read_plant_config(const yaml::Document& doc) {
   const yaml::Value top = doc.root();
   if (top.node().IsNull()) return c;
   yaml::Map root = top.map();
-  root.only({"robot", "parameter_file", "mismatch", "friction", "encoder", "brake", "integrator", "watchdog_periods",
-             "rest_counts_per_period", "start_pose"});
+  root.only({"robot", "parameter_file", "mismatch", "friction", "encoder", "brake", "gearhead", "integrator",
+             "watchdog_periods", "rest_counts_per_period", "start_pose"});
   if (const auto v = root["robot"]) c.robot = v.text();
   if (const auto v = root["parameter_file"]) c.parameter_file = v.text();
   if (const auto node = root["mismatch"]) {
@@ -203,6 +216,13 @@ PlantConfig read_plant_config(const yaml::Document& doc) {
     yaml::Map b = node.map();
     b.only({"damping"});
     if (const auto v = b["damping"]) c.brake.damping = v.number_or_numbers();
+  }
+  if (const auto node = root["gearhead"]) {
+    yaml::Map g = node.map();
+    g.only({"stiffness", "backlash", "damping_ratio"});
+    if (const auto v = g["stiffness"]) c.gearhead.stiffness = v.number_or_numbers();
+    if (const auto v = g["backlash"]) c.gearhead.backlash = v.number_or_numbers();
+    if (const auto v = g["damping_ratio"]) c.gearhead.damping_ratio = v.non_negative("");
   }
   if (const auto node = root["integrator"]) {
     yaml::Map i = node.map();

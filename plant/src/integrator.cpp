@@ -44,8 +44,23 @@ void brake_force(const Robot& robot, const DriveModel& drive, const PoseVector& 
   }
 }
 
-void evaluate_motion(const Robot& robot, const DriveModel& drive, DriveSource source, const ActuatorVector& command,
-                     const Wrench& wrench, const PoseVector& x, const PoseVector& xd, Evaluation& out) noexcept {
+double gear_torque(const DriveModel& drive, int i, double twist, double rate) noexcept {
+  const double b = drive.gear_half_play[i];
+  const double engaged = twist > b ? twist - b : (twist < -b ? twist + b : 0.0);
+  if (engaged == 0.0) return 0.0;
+  return drive.gear_stiffness[i] * engaged + drive.gear_damping[i] * rate;
+}
+
+double gear_spring_energy(const DriveModel& drive, int i, double twist) noexcept {
+  const double b = drive.gear_half_play[i];
+  const double engaged = twist > b ? twist - b : (twist < -b ? twist + b : 0.0);
+  return 0.5 * drive.gear_stiffness[i] * engaged * engaged;
+}
+
+namespace {
+
+void evaluate_rigid(const Robot& robot, const DriveModel& drive, DriveSource source, const ActuatorVector& command,
+                    const Wrench& wrench, const PoseVector& x, const PoseVector& xd, Evaluation& out) noexcept {
   InverseJacobian J;
   OperationalDynamics dyn;
   robot.inverse_jacobian(x, J);
@@ -69,25 +84,101 @@ void evaluate_motion(const Robot& robot, const DriveModel& drive, DriveSource so
   out.wrench_power = out.tau_ext.dot(xd);
 }
 
+void evaluate_compliant(const Robot& robot, const DriveModel& drive, DriveSource source, const ActuatorVector& command,
+                        const Wrench& wrench, const PoseVector& x, const PoseVector& xd, const ActuatorVector& motor,
+                        const ActuatorVector& motor_d, Evaluation& out) noexcept {
+  InverseJacobian J;
+  InverseJacobian Jd;
+  OperationalDynamics dyn;
+  ActuatorVector q;
+  robot.inverse_kinematics(x, q);
+  robot.inverse_jacobian(x, J);
+  robot.inverse_jacobian_derivative(x, xd, Jd);
+  robot.dynamics(x, xd, dyn);
+  robot.wrench_to_operational(x, wrench, out.tau_ext);
+
+  out.qd.noalias() = J * xd;
+  const int n = static_cast<int>(out.qd.size());
+  out.motor_velocity = out.qd;
+  for (int i = 0; i < n; ++i) {
+    if (drive.gear_stiffness[i] > 0.0) out.motor_velocity[i] = motor_d[i];
+  }
+  // Motor bearings and gear meshing: the friction turns with the motor, before the spring.
+  actuator_friction(drive, out.motor_velocity, out.friction_force);
+  if (source == DriveSource::Brake) {
+    brake_force(robot, drive, x, J, out.motor_velocity, out.actuator_force);
+  } else {
+    out.actuator_force = command;
+  }
+
+  out.gear_torque.resize(n);
+  out.motor_dd.resize(n);
+  out.gear_power = 0.0;
+  for (int i = 0; i < n; ++i) {
+    if (drive.gear_stiffness[i] > 0.0) {
+      const double rate = motor_d[i] - out.qd[i];
+      const double tau = gear_torque(drive, i, motor[i] - q[i], rate);
+      if (tau != 0.0) out.gear_power -= drive.gear_damping[i] * rate * rate;
+      out.gear_torque[i] = tau;
+      out.motor_dd[i] = (out.actuator_force[i] + out.friction_force[i] - tau) / drive.rotor_inertia[i];
+    } else {
+      out.gear_torque[i] = out.actuator_force[i] + out.friction_force[i];
+      out.motor_dd[i] = 0.0;
+    }
+  }
+
+  // The links without the rotors, which now sit behind the springs.
+  OperationalMatrix link_mass = dyn.mass;
+  link_mass.noalias() -= J.transpose() * drive.rotor_inertia.asDiagonal() * J;
+  const ActuatorVector rotor_bias = drive.rotor_inertia.cwiseProduct(Jd * xd);
+  const PoseVector rhs = J.transpose() * (out.gear_torque + rotor_bias) + out.tau_ext - dyn.bias;  // −h_l
+  Eigen::LLT<OperationalMatrix> llt(link_mass);
+  out.xdd = llt.solve(rhs);
+
+  out.actuator_power = out.actuator_force.dot(out.motor_velocity);
+  out.friction_power = out.friction_force.dot(out.motor_velocity);
+  out.wrench_power = out.tau_ext.dot(xd);
+}
+
+}  // namespace
+
+void evaluate_motion(const Robot& robot, const DriveModel& drive, DriveSource source, const ActuatorVector& command,
+                     const Wrench& wrench, const PoseVector& x, const PoseVector& xd, const ActuatorVector& motor,
+                     const ActuatorVector& motor_d, Evaluation& out) noexcept {
+  if (drive.compliant) {
+    evaluate_compliant(robot, drive, source, command, wrench, x, xd, motor, motor_d, out);
+  } else {
+    evaluate_rigid(robot, drive, source, command, wrench, x, xd, out);
+  }
+}
+
 namespace {
 
 struct Derivative {
   PoseVector xd;
   PoseVector xdd;
+  ActuatorVector motor_d;
+  ActuatorVector motor_dd;
   double actuator_power = 0.0;
   double friction_power = 0.0;
   double wrench_power = 0.0;
+  double gear_power = 0.0;
 };
 
 void derivative(const Robot& robot, const DriveModel& drive, DriveSource source, const ActuatorVector& command,
-                const Wrench& wrench, const PoseVector& x, const PoseVector& xd, Evaluation& scratch,
-                Derivative& d) noexcept {
-  evaluate_motion(robot, drive, source, command, wrench, x, xd, scratch);
+                const Wrench& wrench, const PoseVector& x, const PoseVector& xd, const ActuatorVector& motor,
+                const ActuatorVector& motor_d, Evaluation& scratch, Derivative& d) noexcept {
+  evaluate_motion(robot, drive, source, command, wrench, x, xd, motor, motor_d, scratch);
   d.xd = xd;
   d.xdd = scratch.xdd;
   d.actuator_power = scratch.actuator_power;
   d.friction_power = scratch.friction_power;
   d.wrench_power = scratch.wrench_power;
+  if (drive.compliant) {
+    d.motor_d = motor_d;
+    d.motor_dd = scratch.motor_dd;
+    d.gear_power = scratch.gear_power;
+  }
 }
 
 }  // namespace
@@ -98,19 +189,30 @@ void advance_rk4(const Robot& robot, const DriveModel& drive, DriveSource source
   Evaluation scratch;
   Derivative k1, k2, k3, k4;
   PoseVector x_stage, xd_stage;
+  ActuatorVector m_stage, md_stage;  // stay empty on a rigid drive
+  const auto stage = [&](double f, const Derivative& k) {
+    x_stage = s.x + f * h * k.xd;
+    xd_stage = s.xd + f * h * k.xdd;
+    if (drive.compliant) {
+      m_stage = s.motor + f * h * k.motor_d;
+      md_stage = s.motor_d + f * h * k.motor_dd;
+    }
+  };
   for (int n = 0; n < substeps; ++n) {
-    derivative(robot, drive, source, command, wrench, s.x, s.xd, scratch, k1);
-    x_stage = s.x + 0.5 * h * k1.xd;
-    xd_stage = s.xd + 0.5 * h * k1.xdd;
-    derivative(robot, drive, source, command, wrench, x_stage, xd_stage, scratch, k2);
-    x_stage = s.x + 0.5 * h * k2.xd;
-    xd_stage = s.xd + 0.5 * h * k2.xdd;
-    derivative(robot, drive, source, command, wrench, x_stage, xd_stage, scratch, k3);
-    x_stage = s.x + h * k3.xd;
-    xd_stage = s.xd + h * k3.xdd;
-    derivative(robot, drive, source, command, wrench, x_stage, xd_stage, scratch, k4);
+    derivative(robot, drive, source, command, wrench, s.x, s.xd, s.motor, s.motor_d, scratch, k1);
+    stage(0.5, k1);
+    derivative(robot, drive, source, command, wrench, x_stage, xd_stage, m_stage, md_stage, scratch, k2);
+    stage(0.5, k2);
+    derivative(robot, drive, source, command, wrench, x_stage, xd_stage, m_stage, md_stage, scratch, k3);
+    stage(1.0, k3);
+    derivative(robot, drive, source, command, wrench, x_stage, xd_stage, m_stage, md_stage, scratch, k4);
 
     const double w = h / 6.0;
+    if (drive.compliant) {
+      s.motor += w * (k1.motor_d + 2.0 * k2.motor_d + 2.0 * k3.motor_d + k4.motor_d);
+      s.motor_d += w * (k1.motor_dd + 2.0 * k2.motor_dd + 2.0 * k3.motor_dd + k4.motor_dd);
+      s.gear_work += w * (k1.gear_power + 2.0 * k2.gear_power + 2.0 * k3.gear_power + k4.gear_power);
+    }
     s.x += w * (k1.xd + 2.0 * k2.xd + 2.0 * k3.xd + k4.xd);
     s.xd += w * (k1.xdd + 2.0 * k2.xdd + 2.0 * k3.xdd + k4.xdd);
     s.actuator_work +=

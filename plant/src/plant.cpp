@@ -102,6 +102,7 @@ PlantSimulator::PlantSimulator(std::shared_ptr<const Robot> true_robot, const Pl
   drive_.velocity_scale = to_actuator_vector(config_.friction.velocity_scale);
   drive_.brake_damping = to_actuator_vector(config_.brake.damping);
   drive_.force_limit = info.force_limit;
+  setup_gearheads();
   encoder_resolution_ = to_actuator_vector(config_.encoder.resolution);
   encoder_noise_ = to_actuator_vector(config_.encoder.noise_counts);
   rest_speed_ = encoder_resolution_ * (config_.rest_counts_per_period / period_s_);
@@ -126,6 +127,7 @@ PlantSimulator::PlantSimulator(std::shared_ptr<const Robot> true_robot, const Pl
     }
     stiffness_rate_ = eig.eigenvalues().maxCoeff();
   }
+  if (drive_.compliant) stiffness_rate_ = compliant_stiffness_rate();
   if (config_.substeps > 0) {
     substeps_ = config_.substeps;
   } else {
@@ -144,6 +146,66 @@ PlantSimulator::PlantSimulator(std::shared_ptr<const Robot> true_robot, const Pl
   }
   spdlog::debug("plant {}: period {} ms, {} RK4 sub-steps (fastest drive mode {:.0f}/s)", info.name,
                 period_s_ * 1e3, substeps_, stiffness_rate_);
+}
+
+void PlantSimulator::setup_gearheads() {
+  const int n = robot_->info().actuators;
+  const GearheadConfig& g = config_.gearhead;
+  drive_.compliant = g.compliant();
+  if (!drive_.compliant) return;
+  ActuatorVector rotor;
+  robot_->rotor_inertia(rotor);
+  drive_.rotor_inertia = ActuatorVector::Zero(n);
+  drive_.gear_stiffness = ActuatorVector::Zero(n);
+  drive_.gear_half_play = ActuatorVector::Zero(n);
+  drive_.gear_damping = ActuatorVector::Zero(n);
+  for (int i = 0; i < n; ++i) {
+    const double k = g.stiffness[static_cast<std::size_t>(i)];
+    if (!(k > 0.0)) continue;
+    if (!(rotor.size() == n && rotor[i] > 0.0)) {
+      throw std::invalid_argument("plant config: field 'gearhead.stiffness[" + std::to_string(i) + "]': actuator " +
+                                  robot_->info().actuator_names[static_cast<std::size_t>(i)] + " of " +
+                                  robot_->info().name +
+                                  " has no rotor inertia behind a gearhead (Robot::rotor_inertia), so it cannot "
+                                  "have a compliant gearhead; give it 0");
+    }
+    drive_.rotor_inertia[i] = rotor[i];
+    drive_.gear_stiffness[i] = k;
+    drive_.gear_half_play[i] = 0.5 * g.backlash[static_cast<std::size_t>(i)];
+    drive_.gear_damping[i] = 2.0 * g.damping_ratio * std::sqrt(k * rotor[i]);
+  }
+}
+
+// The fastest rate the RK4 step must resolve with compliant gearheads: the friction and brake
+// decay of each rotor alone (its linearized damping against I_r), each gearhead's spring
+// frequency (the rotor against the link's inertia seen at that actuator), and the rigid
+// actuators' decay against the links.
+double PlantSimulator::compliant_stiffness_rate() const {
+  const RobotInfo& info = robot_->info();
+  InverseJacobian J;
+  OperationalDynamics dyn;
+  robot_->inverse_jacobian(info.home, J);
+  robot_->dynamics(info.home, PoseVector::Zero(info.dof), dyn);
+  const Eigen::MatrixXd M = Eigen::MatrixXd(dyn.mass) - Eigen::MatrixXd(J.transpose() * drive_.rotor_inertia.asDiagonal() * J);
+  ActuatorVector c = drive_.brake_damping;
+  if (drive_.friction) c += drive_.viscous + drive_.coulomb.cwiseQuotient(drive_.velocity_scale);
+  const Eigen::MatrixXd M_inverse = M.inverse();
+  const Eigen::MatrixXd link_mobility = Eigen::MatrixXd(J) * M_inverse * Eigen::MatrixXd(J.transpose());
+  double rate = 0.0;
+  ActuatorVector rigid_damping = c;
+  for (int i = 0; i < info.actuators; ++i) {
+    if (!(drive_.gear_stiffness[i] > 0.0)) continue;
+    rigid_damping[i] = 0.0;
+    const double I = drive_.rotor_inertia[i];
+    rate = std::max(rate, (c[i] + drive_.gear_damping[i]) / I);
+    rate = std::max(rate, std::sqrt(drive_.gear_stiffness[i] * (1.0 / I + link_mobility(i, i))));
+  }
+  const Eigen::MatrixXd D = Eigen::MatrixXd(J.transpose()) * rigid_damping.asDiagonal() * Eigen::MatrixXd(J);
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(D, M, Eigen::EigenvaluesOnly);
+  if (eig.info() != Eigen::Success) {
+    throw std::runtime_error("plant: " + info.name + ": the links' inertia without the rotors is not positive definite");
+  }
+  return std::max(rate, eig.eigenvalues().maxCoeff());
 }
 
 PlantState PlantSimulator::initial_state() const {
@@ -170,6 +232,21 @@ PlantState PlantSimulator::initial_state(const PoseVector& pose, const PoseVecto
   s.velocity = velocity;
   s.commanded_force = ActuatorVector::Zero(info.actuators);
   s.noise = robots::RandomSource(config_.encoder.seed);
+  if (drive_.compliant) {
+    // At rest under the holding law: each gearhead already twisted by the torque it holds, so the
+    // machine does not sag into its springs when the run starts.
+    ActuatorVector q, hold;
+    InverseJacobian J;
+    robot_->inverse_kinematics(pose, q);
+    robot_->inverse_jacobian(pose, J);
+    gravity_hold(*robot_, pose, J, hold);
+    s.motor_position = q;
+    s.motor_velocity = J * velocity;
+    for (int i = 0; i < info.actuators; ++i) {
+      if (!(drive_.gear_stiffness[i] > 0.0) || hold[i] == 0.0) continue;
+      s.motor_position[i] += hold[i] / drive_.gear_stiffness[i] + std::copysign(drive_.gear_half_play[i], hold[i]);
+    }
+  }
   refresh_outputs(s);
   return s;
 }
@@ -272,13 +349,19 @@ void PlantSimulator::step(PlantState& state) const noexcept {
 
   const bool was_inside = inside_box(info, state.pose);
   MotionState m{state.pose, state.velocity, state.actuator_work, state.friction_work, state.wrench_work};
+  if (drive_.compliant) {
+    m.motor = state.motor_position;
+    m.motor_d = state.motor_velocity;
+    m.gear_work = state.gear_work;
+  }
   const DriveSource source = state.mode == PlantMode::Commanded ? DriveSource::Command : DriveSource::Brake;
   advance_rk4(*robot_, drive_, source, state.commanded_force, state.wrench, period_s_, substeps_, m);
 
   if (!m.x.allFinite() || !m.xd.allFinite() || !std::isfinite(m.actuator_work) || !std::isfinite(m.friction_work) ||
-      !std::isfinite(m.wrench_work)) {
+      !std::isfinite(m.wrench_work) || !m.motor.allFinite() || !m.motor_d.allFinite() || !std::isfinite(m.gear_work)) {
     ++state.counters.numerical_failures;
     state.velocity.setZero();
+    if (drive_.compliant) state.motor_velocity.setZero();
     latch(state, SafeStopReason::NumericalFailure);
   } else {
     state.pose = m.x;
@@ -286,6 +369,11 @@ void PlantSimulator::step(PlantState& state) const noexcept {
     state.actuator_work = m.actuator_work;
     state.friction_work = m.friction_work;
     state.wrench_work = m.wrench_work;
+    if (drive_.compliant) {
+      state.motor_position = m.motor;
+      state.motor_velocity = m.motor_d;
+      state.gear_work = m.gear_work;
+    }
   }
   state.time_s += period_s_;
   ++state.counters.steps;
@@ -303,8 +391,19 @@ void PlantSimulator::refresh_outputs(PlantState& state) const noexcept {
   robot_->inverse_kinematics(state.pose, state.joint_position);
   Evaluation e;
   const DriveSource source = state.mode == PlantMode::Commanded ? DriveSource::Command : DriveSource::Brake;
-  evaluate_motion(*robot_, drive_, source, state.commanded_force, state.wrench, state.pose, state.velocity, e);
+  evaluate_motion(*robot_, drive_, source, state.commanded_force, state.wrench, state.pose, state.velocity,
+                  state.motor_position, state.motor_velocity, e);
   state.joint_velocity = e.qd;
+  if (drive_.compliant) {
+    for (int i = 0; i < n; ++i) {
+      if (drive_.gear_stiffness[i] > 0.0) continue;
+      state.motor_position[i] = state.joint_position[i];
+      state.motor_velocity[i] = e.qd[i];
+    }
+  } else {
+    state.motor_position = state.joint_position;
+    state.motor_velocity = e.qd;
+  }
   state.applied_force = e.actuator_force;
   state.friction_force = e.friction_force;
   state.wrench_operational = e.tau_ext;
@@ -319,13 +418,25 @@ void PlantSimulator::refresh_outputs(PlantState& state) const noexcept {
   state.encoder_position.resize(n);
   for (int i = 0; i < n; ++i) {
     state.encoder_count[i] =
-        encoder_count(state.joint_position[i], encoder_resolution_[i], encoder_noise_[i], state.noise);
+        encoder_count(state.motor_position[i], encoder_resolution_[i], encoder_noise_[i], state.noise);
     state.encoder_position[i] = static_cast<double>(state.encoder_count[i]) * encoder_resolution_[i];
   }
 }
 
 double PlantSimulator::mechanical_energy(const PlantState& state) const {
-  return robot_->kinetic_energy(state.pose, state.velocity) + robot_->potential_energy(state.pose);
+  double e = robot_->kinetic_energy(state.pose, state.velocity) + robot_->potential_energy(state.pose);
+  if (!drive_.compliant) return e;
+  ActuatorVector q;
+  InverseJacobian J;
+  robot_->inverse_kinematics(state.pose, q);
+  robot_->inverse_jacobian(state.pose, J);
+  const ActuatorVector qd = J * state.velocity;
+  for (int i = 0; i < robot_->info().actuators; ++i) {
+    const double I = drive_.rotor_inertia[i];
+    e += 0.5 * I * (state.motor_velocity[i] * state.motor_velocity[i] - qd[i] * qd[i]) +
+         gear_spring_energy(drive_, i, state.motor_position[i] - q[i]);
+  }
+  return e;
 }
 
 }  // namespace hil::plant

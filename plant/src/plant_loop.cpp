@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <cstring>
 #include <ctime>
 #include <limits>
@@ -94,6 +95,28 @@ PlantConfig make_plant_config(const PlantOptions& o) {
   c.friction.enabled = m.friction;
   c.encoder.noise_counts.assign(static_cast<std::size_t>(info.actuators), m.encoder_noise_counts);
   c.encoder.seed = o.seed;
+  if (m.gearhead_backlash_arcmin > 0.0 && !(m.gearhead_stiffness_nm_per_arcmin > 0.0)) {
+    throw std::invalid_argument("plant.gearhead_backlash_arcmin (--gear-backlash) is " +
+                                std::to_string(m.gearhead_backlash_arcmin) +
+                                " but plant.gearhead_stiffness_nm_per_arcmin is 0 (rigid): backlash needs a stiffness");
+  }
+  if (m.gearhead_stiffness_nm_per_arcmin > 0.0) {
+    constexpr double kRadPerArcmin = std::numbers::pi / (180.0 * 60.0);
+    hil::robots::ActuatorVector rotor;
+    nominal->rotor_inertia(rotor);
+    c.gearhead.stiffness.assign(static_cast<std::size_t>(info.actuators), 0.0);
+    c.gearhead.backlash.assign(static_cast<std::size_t>(info.actuators), 0.0);
+    for (int i = 0; i < info.actuators; ++i) {
+      if (!(rotor[i] > 0.0)) continue;
+      c.gearhead.stiffness[static_cast<std::size_t>(i)] = m.gearhead_stiffness_nm_per_arcmin / kRadPerArcmin;
+      c.gearhead.backlash[static_cast<std::size_t>(i)] = m.gearhead_backlash_arcmin * kRadPerArcmin;
+    }
+    if (!c.gearhead.compliant()) {
+      throw std::invalid_argument("plant.gearhead_stiffness_nm_per_arcmin (--gear-stiffness): robot '" + info.name +
+                                  "' has no geared actuator (its model gives no rotor inertia behind a gearhead)");
+    }
+  }
+  c.gearhead.damping_ratio = m.gearhead_damping_ratio;
   c.watchdog_periods =
       m.watchdog_periods > 0 ? m.watchdog_periods : default_watchdog_periods(info.period_s, o.timing == "realtime");
   if (!o.start_pose.empty() && static_cast<int>(o.start_pose.size()) != info.dof) {

@@ -26,6 +26,8 @@ std::string Robot::workspace_violation(const PoseVector& x) const {
   return {};
 }
 
+void Robot::rotor_inertia(ActuatorVector& rotor) const { rotor = ActuatorVector::Zero(info().actuators); }
+
 void forward_dynamics(const Robot& robot, const PoseVector& x, const PoseVector& xd, const ActuatorVector& force,
                       const PoseVector& tau_ext, PoseVector& xdd) {
   OperationalDynamics dyn;

@@ -318,6 +318,11 @@ void Spider4::pose_for_tool(const Eigen::Vector3d& p, const Eigen::Vector2d& ang
   x[4] = angles[1];
 }
 
+void Spider4::rotor_inertia(ActuatorVector& rotor) const {
+  rotor = ActuatorVector::Zero(info_.actuators);
+  rotor.head<4>().setConstant(params_.actuator_inertia * params_.gear_ratio * params_.gear_ratio);
+}
+
 double Spider4::kinetic_energy(const PoseVector& x, const PoseVector& xd) const noexcept {
   Spider4ParallelJacobian Jp;
   parallel_inverse_jacobian(x.head<3>(), Jp);

@@ -284,7 +284,18 @@ int run_batch(const BatchRequest& request, std::vector<BatchOutcome>* outcomes) 
           std::fprintf(stderr, "\nhil batch: %s/summary.json: %s\n", r.out.c_str(), e.what());
         }
       }
-      if (r.status != 0) ++failed;
+      if (r.status != 0) {
+        ++failed;
+        // Its last words, so that a refused scenario says why on the console and not only in its log.
+        std::string last, line;
+        for (std::ifstream log(r.out / "logs" / "batch.log"); std::getline(log, line);) {
+          if (!line.empty()) last = line;
+        }
+        if (!last.empty() && !stopped) {
+          std::fprintf(stderr, "\nhil batch: %s failed (status %d): %s\n", r.out.filename().c_str(), r.status,
+                       last.c_str());
+        }
+      }
       ++done;
       it = going.erase(it);
       progress(done, failed, going.size(), runs.size(), start);

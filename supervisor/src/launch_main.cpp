@@ -739,14 +739,18 @@ int reproduce(const std::string& set_name, const std::string& sets_path, const s
   for (const auto& r : rows) width = std::max(width, static_cast<int>(r.label.size()));
   const auto print_beside_paper = [&](const std::vector<Row>& printed) {
     // SPIDER4's K_s back in Table II's motor-side scale: the gearhead of the shipped parameters.
-    const double gear_ratio =
-        robots::load_spider4_parameters(robots::default_parameter_dir() + "/spider4/spider4.yaml").gear_ratio;
+    const robots::Spider4Parameters spider4 =
+        robots::load_spider4_parameters(robots::default_parameter_dir() + "/spider4/spider4.yaml");
+    const double gear_ratio = spider4.gear_ratio;
     const bool any = std::any_of(set.runs.begin(), set.runs.end(), [](const SetRun& r) { return !r.paper.empty(); });
     if (any) {
       std::printf("\nBeside the paper, criterion by criterion (errors from the encoders, as the paper; ratio = ours / paper)\n");
       std::printf("%-*s | %-30s | %-20s | %-20s | %s\n", width, "run", "criterion", "simulated", "paper", "ratio");
     }
-    nlohmann::json record = {{"title", set.title}, {"gear_ratio", gear_ratio}, {"runs", nlohmann::json::array()}};
+    nlohmann::json record = {{"title", set.title},
+                             {"gear_ratio", gear_ratio},
+                             {"torque_limit_nm", spider4.parallel_torque_limit},
+                             {"runs", nlohmann::json::array()}};
     record["sweep"] = nlohmann::json::array();
     for (const auto& sweep : set.sweeps) record["sweep"].push_back(sweep.substr(0, sweep.find('=')));
     for (const auto& r : printed) {
@@ -924,7 +928,7 @@ int main(int argc, char** argv) {
 
   std::string set_name, set_out;
   auto* reproduce_cmd = app.add_subcommand("reproduce", "rerun one of the papers' experiment sets");
-  reproduce_cmd->add_option("set", set_name, "arrow-table3, spider4-case1, spider4-case2 (the calibrated machines), any of them with -uncalibrated, or spider4-calibration (a study)")->required();
+  reproduce_cmd->add_option("set", set_name, "arrow-table3, spider4-case1, spider4-case2 (the calibrated machines), any of them with -uncalibrated, or a study: spider4-calibration, spider4-gearheads, spider4-gearhead-damping")->required();
   reproduce_cmd->add_option("--out", set_out, "results folder");
   std::string sets_path;
   reproduce_cmd->add_option("--sets", sets_path,

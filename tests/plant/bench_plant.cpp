@@ -17,9 +17,18 @@ using hil::plant::PlantSimulator;
 using hil::plant::PlantState;
 using hil::robots::ActuatorVector;
 
-std::unique_ptr<PlantSimulator> make_plant(const std::string& robot, int substeps, bool friction) {
+// SPIDER4 with the catalogue's gearheads (220 N·m/arcmin, 1 arcmin of backlash) on its chains.
+constexpr double kGearStiffness = 220.0 / 2.908882086657216e-4;
+constexpr double kGearPlay = 2.908882086657216e-4;
+
+std::unique_ptr<PlantSimulator> make_plant(const std::string& robot, int substeps, bool friction,
+                                           bool gearheads = false) {
   PlantConfig c;
   c.robot = robot;
+  if (gearheads) {
+    c.gearhead.stiffness = {kGearStiffness, kGearStiffness, kGearStiffness, kGearStiffness, 0.0, 0.0};
+    c.gearhead.backlash = {kGearPlay, kGearPlay, kGearPlay, kGearPlay, 0.0, 0.0};
+  }
   c.substeps = substeps;
   c.friction.enabled = friction;
   c.mismatch.mass_scale = 1.05;
@@ -30,8 +39,8 @@ std::unique_ptr<PlantSimulator> make_plant(const std::string& robot, int substep
 // The constant command holds the machine against gravity at home (minimum-norm hold of the
 // true model) plus 1 % of each limit: the machine moves slowly, the step does its full work
 // (friction, wrench mapping, IKM, encoders, noise) on every period.
-void run(benchmark::State& bench, const std::string& robot, int substeps, bool brake) {
-  const auto plant = make_plant(robot, substeps, true);
+void run(benchmark::State& bench, const std::string& robot, int substeps, bool brake, bool gearheads = false) {
+  const auto plant = make_plant(robot, substeps, true, gearheads);
   PlantState s = plant->initial_state();
   hil::robots::InverseJacobian J;
   plant->robot().inverse_jacobian(s.pose, J);
@@ -53,7 +62,7 @@ void run(benchmark::State& bench, const std::string& robot, int substeps, bool b
   bench.counters["period_us"] = plant->period_s() * 1e6;
   bench.counters["rtf"] = benchmark::Counter(static_cast<double>(bench.iterations()) * plant->period_s(),
                                              benchmark::Counter::kIsRate);
-  bench.SetLabel(robot + (brake ? " braking" : " commanded"));
+  bench.SetLabel(robot + (brake ? " braking" : " commanded") + (gearheads ? ", compliant gearheads" : ""));
 }
 
 void BM_PlantStep_Arrow(benchmark::State& b) { run(b, "arrow", 0, false); }
@@ -62,6 +71,7 @@ void BM_PlantStep_Arrow_OneSubstep(benchmark::State& b) { run(b, "arrow", 1, fal
 void BM_PlantStep_Spider4_OneSubstep(benchmark::State& b) { run(b, "spider4", 1, false); }
 void BM_PlantStep_Arrow_Braking(benchmark::State& b) { run(b, "arrow", 0, true); }
 void BM_PlantStep_Spider4_Braking(benchmark::State& b) { run(b, "spider4", 0, true); }
+void BM_PlantStep_Spider4_Gearheads(benchmark::State& b) { run(b, "spider4", 0, false, true); }
 
 BENCHMARK(BM_PlantStep_Arrow)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PlantStep_Spider4)->Unit(benchmark::kMicrosecond);
@@ -69,6 +79,7 @@ BENCHMARK(BM_PlantStep_Arrow_OneSubstep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PlantStep_Spider4_OneSubstep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PlantStep_Arrow_Braking)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PlantStep_Spider4_Braking)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PlantStep_Spider4_Gearheads)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

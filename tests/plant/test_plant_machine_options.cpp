@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -27,7 +28,7 @@ std::string parse(const std::vector<std::string>& args, PlantOptions& out) {
 TEST(MachineOptions, TheLaunchersArgumentsParseBackIntoTheSameMachine) {
   PlantOptions given;
   given.robot = "spider4";
-  given.machine = MachineOptions{1.07, 0.93, 1.25e-4, 0.37, false, 17, 0};
+  given.machine = MachineOptions{1.07, 0.93, 1.25e-4, 0.37, false, 17, 0, 220.0, 1.0, 0.07};
   PlantOptions parsed;
   ASSERT_EQ(parse(plant_arguments(given), parsed), "");
   EXPECT_EQ(parsed.robot, "spider4");
@@ -62,6 +63,45 @@ TEST(MachineOptions, AnOptionOutOfItsRangeIsRefusedInTheTablesWords) {
   PlantOptions o;
   EXPECT_NE(parse({"--mass-scale", "heavy"}, o).find("expected a number, got 'heavy'"), std::string::npos);
   EXPECT_EQ(out_of_range(kMachineParameters[0], 1.0), "");
+}
+
+// The scenario's catalogue units (N·m/arcmin, arcmin) reach the plant in radians, on the
+// actuators that have a rotor behind a gearhead, and nowhere else.
+TEST(MachineOptions, GearheadsInCatalogueUnitsReachTheGearedActuatorsInRadians) {
+  PlantOptions o;
+  o.robot = "spider4";
+  o.machine.gearhead_stiffness_nm_per_arcmin = 220.0;
+  o.machine.gearhead_backlash_arcmin = 1.0;
+  const PlantConfig c = make_plant_config(o);
+  const double arcmin = 3.14159265358979323846 / 10800.0;
+  ASSERT_EQ(c.gearhead.stiffness.size(), 6U);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(c.gearhead.stiffness[i], 756'304.3, 0.1);  // 220 N·m per 2.909e-4 rad
+    EXPECT_NEAR(c.gearhead.backlash[i], arcmin, 1e-12);
+  }
+  EXPECT_EQ(c.gearhead.stiffness[4], 0.0);  // the wrist's gears are not modelled
+  EXPECT_EQ(c.gearhead.stiffness[5], 0.0);
+  EXPECT_TRUE(make_plant_config(PlantOptions{}).gearhead.stiffness.empty());  // rigid unless asked
+
+  PlantOptions arrow;
+  arrow.robot = "arrow";
+  arrow.machine.gearhead_stiffness_nm_per_arcmin = 220.0;
+  try {
+    (void)make_plant_config(arrow);
+    FAIL() << "ARROW's direct drives took a gearhead";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("plant.gearhead_stiffness_nm_per_arcmin"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no geared actuator"), std::string::npos) << e.what();
+  }
+  PlantOptions loose;
+  loose.robot = "spider4";
+  loose.machine.gearhead_backlash_arcmin = 1.0;
+  try {
+    (void)make_plant_config(loose);
+    FAIL() << "backlash without a stiffness was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("plant.gearhead_backlash_arcmin"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

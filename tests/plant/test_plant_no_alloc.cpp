@@ -21,7 +21,11 @@ class PlantNoAlloc : public testing::TestWithParam<std::string> {};
 
 TEST_P(PlantNoAlloc, StepAndCommandsDoNotAllocateInAnyMode) {
   PlantConfig c;
-  c.robot = GetParam();
+  c.robot = GetParam() == "spider4-gearheads" ? "spider4" : GetParam();
+  if (GetParam() == "spider4-gearheads") {  // the catalogue's gearheads, 220 N·m/arcmin and 1 arcmin
+    c.gearhead.stiffness = {756304.3, 756304.3, 756304.3, 756304.3, 0.0, 0.0};
+    c.gearhead.backlash = {2.909e-4, 2.909e-4, 2.909e-4, 2.909e-4, 0.0, 0.0};
+  }
   c.encoder.noise_counts = {0.5};
   c.mismatch.geometry_offset_m = 1e-4;
   const PlantSimulator plant(c);
@@ -67,7 +71,12 @@ TEST(PlantNoAllocGuard, CountsAnAllocation) {
   EXPECT_EQ(n, 1);
 }
 
-INSTANTIATE_TEST_SUITE_P(BothRobots, PlantNoAlloc, testing::Values("arrow", "spider4"), param_name);
+INSTANTIATE_TEST_SUITE_P(BothRobots, PlantNoAlloc, testing::Values("arrow", "spider4", "spider4-gearheads"),
+                         [](const testing::TestParamInfo<std::string>& i) {
+                           std::string name = i.param;
+                           for (char& ch : name) ch = ch == '-' ? '_' : ch;
+                           return name;
+                         });
 
 }  // namespace
 }  // namespace hil::plant::test

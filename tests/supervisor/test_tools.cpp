@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
@@ -227,6 +228,40 @@ TEST(Reproduce, ASetsFileRunsEachRunAndPrintsItsFiguresBesideThePapers) {
   const std::string md = slurp(out / "beside_paper.md");
   EXPECT_NE(md.find("| tools-spider4-rise | task time (s) | "), std::string::npos) << md;
   EXPECT_TRUE(fs::exists(out / "paper-joint-errors-free-motion.png")) << md;
+  fs::remove_all(tmp);
+}
+
+// A study sweeps a scenario key in one process and draws its figures against it, saying where
+// the commands reach the motors' peak torque: on the catalogue's gearhead (220 N·m/arcmin, 1 arcmin)
+// the paper's RISE gains drive the motors into their limit; a hundred times stiffer they do not.
+TEST(Reproduce, AStudyOnTheGearheadsDrawsItsFigureAndSaysWhereTheMotorsSaturate) {
+  const fs::path tmp = scratch("reproduce-study");
+  const fs::path out = tmp / "results";
+  const Launched r = launch({HIL_LAUNCH, "reproduce", "tools-gearhead-study", "--sets",
+                             (kScenarios / "tools-sets.yaml").string(), "--out", out.string(), "--log-level", "warn"},
+                            tmp / "stderr.txt");
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  const std::string key = "plant.gearhead_stiffness_nm_per_arcmin";
+  std::map<std::string, double> peak;  // swept value -> largest |torque| of motors 1-4
+  for (const auto& e : fs::directory_iterator(out)) {
+    if (!fs::exists(e.path() / "summary.json")) continue;
+    const json s = json::parse(slurp(e.path() / "summary.json"));
+    EXPECT_EQ(s.at("scenario_set").at("plant.gearhead_backlash_arcmin"), "1");
+    double largest = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      const json& range = s.at("diagnostics").at("ctl-main").at("command_range")[i];
+      largest = std::max({largest, std::abs(range.at("min").get<double>()), range.at("max").get<double>()});
+    }
+    peak[s.at("scenario_set").at(key).get<std::string>()] = largest;
+  }
+  ASSERT_EQ(peak.size(), 2U) << r.out;
+  EXPECT_EQ(peak.at("220"), 3100.0) << "the soft gearhead did not saturate the motors";
+  EXPECT_LT(peak.at("100000"), 1000.0);
+  EXPECT_EQ(json::parse(slurp(out / "beside_paper.json")).at("torque_limit_nm"), 3100.0);
+  EXPECT_TRUE(fs::exists(out / "against-gearhead_stiffness_nm_per_arcmin.png"));
+  const std::string md = slurp(out / "beside_paper.md");
+  EXPECT_NE(md.find("RISE at - mm/min commands the motors' peak torque (3100 N·m) at 220\n"), std::string::npos) << md;
+  EXPECT_NE(r.out.find("commands the motors' peak torque (3100 N·m) at 220\n"), std::string::npos) << r.out;
   fs::remove_all(tmp);
 }
 

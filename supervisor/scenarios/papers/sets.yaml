@@ -66,3 +66,28 @@ spider4-calibration:
     - {scenario: spider4-cs2-rise-2400.yaml}
     - {scenario: spider4-cs2-rise_ff-2400.yaml}
     - {scenario: spider4-cs2-rise_ff_ag-2400.yaml}
+# Two studies beyond the papers (README "The papers' machines"): case study 2 on the calibrated
+# machine with compliant gearheads on the four positioning motors (plant/README.md "Gearheads":
+# the WITTENSTEIN TP+ family at ratio 22 has ≤ 1 arcmin of backlash and a torsional rigidity of
+# 220 N·m/arcmin, TP050 MA, to about 1000, TP300 MA). The first sweeps that rigidity from the
+# catalogue's to a hundred times it; the second, at the catalogue's, the gearheads' damping ratio,
+# which no catalogue gives. Each draws against-KEY.png and says where the commands saturate.
+spider4-gearheads:
+  title: "SPIDER4 case study 2 on compliant gearheads with 1 arcmin of backlash, against their torsional rigidity"
+  set: {plant.gearhead_backlash_arcmin: 1}
+  sweep: {plant.gearhead_stiffness_nm_per_arcmin: [220, 500, 1000, 3000, 10000, 30000, 100000]}
+  runs:
+    - {scenario: spider4-cs2-rise-2400.yaml}
+    - {scenario: spider4-cs2-rise_ff-2400.yaml}
+    - {scenario: spider4-cs2-rise_ff_ag-2400.yaml}
+    - {scenario: spider4-cs2-rise-24000.yaml}
+    - {scenario: spider4-cs2-rise_ff-24000.yaml}
+    - {scenario: spider4-cs2-rise_ff_ag-24000.yaml}
+spider4-gearhead-damping:
+  title: "SPIDER4 case study 2 on the catalogue's gearheads (220 N·m/arcmin, 1 arcmin), against their damping ratio"
+  set: {plant.gearhead_stiffness_nm_per_arcmin: 220, plant.gearhead_backlash_arcmin: 1}
+  sweep: {plant.gearhead_damping_ratio: [0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 4]}
+  runs:
+    - {scenario: spider4-cs2-rise-2400.yaml}
+    - {scenario: spider4-cs2-rise_ff-2400.yaml}
+    - {scenario: spider4-cs2-rise_ff_ag-2400.yaml}

@@ -14,3 +14,11 @@ tools-pair-edited:
   runs:
     - {scenario: tools-spider4-pid-ff.yaml, paper: {rmse_joint_deg: 0.0123}}
     - {scenario: tools-spider4-rise.yaml, paper: {rmse_joint_deg: 0.0579}}
+# A study on the gearheads (test of a study's figure and findings): the catalogue's soft
+# gearhead, where the paper's gains saturate the motors, and a stiff one, where they do not.
+tools-gearhead-study:
+  title: "A short SPIDER4 run against the gearheads' rigidity (test of a study)"
+  set: {duration_s: 0.6, plant.gearhead_backlash_arcmin: 1, plant.geometry_offset_m: 1.5e-6}
+  sweep: {plant.gearhead_stiffness_nm_per_arcmin: [220, 100000]}
+  runs:
+    - {scenario: tools-spider4-rise.yaml}

@@ -45,6 +45,25 @@ struct BrakeConfig {
   std::vector<double> damping;  // N·s/m or N·m·s/rad
 };
 
+// Gearhead compliance and backlash (the papers' model has neither: its joints are rigid). Per
+// actuator, at q. Between a geared actuator's rotor (Robot::rotor_inertia, where the motor's
+// torque, the friction and the encoder act: SPIDER4's encoders are on the motors, sec. IV-A) and
+// its link, the gearhead passes on
+//   τ_g = k·dz(θ − q) + c·(θ̇ − q̇)   while the teeth touch (|θ − q| > b/2), else 0,
+// dz the dead zone of the total play b, c = 2ζ·√(k·I_rotor). Sources of the values:
+// plant/README.md, "Gearheads".
+struct GearheadConfig {
+  std::vector<double> stiffness;  // N·m/rad (N/m); 0 = rigid. Empty: rigid everywhere
+  std::vector<double> backlash;   // rad (m), total play; needs stiffness > 0 on that actuator
+  double damping_ratio = 0.05;
+  [[nodiscard]] bool compliant() const noexcept {
+    for (double k : stiffness) {
+      if (k > 0.0) return true;
+    }
+    return false;
+  }
+};
+
 struct PlantConfig {
   std::string robot = "arrow";            // "arrow" or "spider4"
   std::string parameter_file;             // empty: the shipped robots/<robot>/<robot>.yaml
@@ -52,6 +71,7 @@ struct PlantConfig {
   FrictionConfig friction;
   EncoderConfig encoder;
   BrakeConfig brake;
+  GearheadConfig gearhead;
   // Sub-steps of the RK4 integrator per control period. 0 = automatic: the smallest n with
   // (period/n)·λ_max <= rk4_stiffness_target, λ_max being the fastest friction/brake decay rate
   // of the mechanism at its home pose (largest eigenvalue of M⁻¹ Jᵀ C J, C the linearized

@@ -20,6 +20,11 @@ struct MachineOptions {
   // The standby's answer replaces the owner's missing one from this many consecutive missing
   // answers on (command_arbiter.hpp); 0: never, the owner's last command is held until its lease.
   int failover_after_missing = 2;
+  // Gearheads of the geared actuators (SPIDER4's four chains): 0 stiffness = rigid, the papers'
+  // model. Values of the WITTENSTEIN TP+ family in plant/README.md, "Gearheads".
+  double gearhead_stiffness_nm_per_arcmin = 0.0;
+  double gearhead_backlash_arcmin = 0.0;
+  double gearhead_damping_ratio = 0.05;
 };
 
 enum class MachineRange {
@@ -42,7 +47,7 @@ struct MachineParameter {
   bool MachineOptions::*on = nullptr;
 };
 
-inline constexpr std::array<MachineParameter, 7> kMachineParameters{{
+inline constexpr std::array<MachineParameter, 10> kMachineParameters{{
     {"mass_scale", "--mass-scale", "true masses = nominal × this", "", MachineRange::positive, 0, 0,
      &MachineOptions::mass_scale},
     {"inertia_scale", "--inertia-scale", "true inertias = nominal × this", "", MachineRange::positive, 0, 0,
@@ -60,6 +65,13 @@ inline constexpr std::array<MachineParameter, 7> kMachineParameters{{
      "apply a hot standby's answer once the owner has sent nothing for this many periods (0: never; hold the "
      "owner's last command until its liveliness lease runs out)",
      "", MachineRange::count, 0, 1'000'000, nullptr, &MachineOptions::failover_after_missing},
+    {"gearhead_stiffness_nm_per_arcmin", "--gear-stiffness",
+     "N·m/arcmin, torsional rigidity of the geared actuators' gearheads (0: rigid, the papers' model)", "N·m/arcmin",
+     MachineRange::non_negative, 0, 0, &MachineOptions::gearhead_stiffness_nm_per_arcmin},
+    {"gearhead_backlash_arcmin", "--gear-backlash", "arcmin, total torsional backlash of those gearheads (needs a stiffness)",
+     "arcmin", MachineRange::non_negative, 0, 0, &MachineOptions::gearhead_backlash_arcmin},
+    {"gearhead_damping_ratio", "--gear-damping", "damping ratio of the gearhead spring against the motor's rotor", "",
+     MachineRange::non_negative, 0, 0, &MachineOptions::gearhead_damping_ratio},
 }};
 
 // Why `value` is outside the parameter's range, as a reader says it ("expected a number > 0,

@@ -97,8 +97,13 @@ struct PlantState {
   double actuator_work = 0.0;  // J, integrated since the start
   double friction_work = 0.0;
   double wrench_work = 0.0;
+  // The motor side of each gearhead, where the encoders are: θ and θ̇ at q's scale. Equal to q and
+  // q̇ unless the gearheads are compliant (PlantConfig::gearhead); θ − q is the gearhead's twist.
+  hil::robots::ActuatorVector motor_position;
+  hil::robots::ActuatorVector motor_velocity;
+  double gear_work = 0.0;  // J, dissipated by the gearheads' damping (<= 0)
   // What the controller sees.
-  hil::robots::ActuatorVector encoder_position;  // count × resolution
+  hil::robots::ActuatorVector encoder_position;  // count × resolution of motor_position
   EncoderCounts encoder_count;
   // Flags.
   PlantMode mode = PlantMode::Holding;
@@ -150,10 +155,13 @@ class PlantSimulator {
   // Advances one period: watchdog, integration, workspace check, encoders.
   void step(PlantState& state) const noexcept;
 
-  // Kinetic plus potential energy of the true robot.
+  // Kinetic plus potential energy of the true robot, with the rotors' and the gearhead springs'
+  // when the gearheads are compliant.
   [[nodiscard]] double mechanical_energy(const PlantState& state) const;
 
  private:
+  void setup_gearheads();
+  [[nodiscard]] double compliant_stiffness_rate() const;
   void latch(PlantState& state, SafeStopReason reason) const noexcept;
   void refresh_outputs(PlantState& state) const noexcept;
 

@@ -82,6 +82,12 @@ class Robot {
 
   [[nodiscard]] virtual double kinetic_energy(const PoseVector& x, const PoseVector& xd) const = 0;
   [[nodiscard]] virtual double potential_energy(const PoseVector& x) const = 0;
+
+  // Inertia of each actuator's rotor behind a gearhead, reflected to q (I_rotor·ratio²): the part
+  // of M(x) = … + Jᵀ diag(rotor) J that turns at the motor's speed, not the link's. A plant with
+  // a compliant gearhead (plant/integrator.hpp) puts it on the motor side of the spring. Zero for
+  // a direct drive or where the model has none (the default).
+  virtual void rotor_inertia(ActuatorVector& rotor) const;
 };
 
 // Forward dynamics: ẍ = M⁻¹ (Jᵀ Γ + τ_ext − h).

@@ -115,6 +115,8 @@ class Spider4 final : public Robot {
   void pose_for_tool(const Eigen::Vector3d& p, const Eigen::Vector2d& angles, PoseVector& x) const noexcept override;
   [[nodiscard]] double kinetic_energy(const PoseVector& x, const PoseVector& xd) const noexcept override;
   [[nodiscard]] double potential_energy(const PoseVector& x) const noexcept override;
+  // I_act·ratio² on each of the four chains (eq. 5, 7); the wrist axes have no rotor term.
+  void rotor_inertia(ActuatorVector& rotor) const override;
 
   // --- Positioning device (the 4 parallel motors), from the plate position N ----------------------
   // Eq. 1; NaN where the plate is out of reach (Δ_i < 0).
