@@ -79,7 +79,10 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out)
 
 RunRecorder::~RunRecorder() = default;
 
-void RunRecorder::add_chunk(const wire::TrajectoryChunk& chunk) { desired_.add(chunk); }
+void RunRecorder::add_chunk(const wire::TrajectoryChunk& chunk) {
+  desired_.add(chunk);
+  drain_waiting(false);
+}
 
 void RunRecorder::start(double duration_s) {
   duration_ = duration_s;
@@ -131,6 +134,34 @@ void RunRecorder::record(const wire::PlantTruth& t) {
   last_truth_sequence_ = t.sequence_number;
   ++truth_samples_;
   sim_time_ = t.sim_time;
+  // A truth can come before the chunk that holds its sample (the planner's writer and the plant's
+  // are separate, and a loaded machine delivers them in either order): it waits for it, so that
+  // what is recorded never depends on that order.
+  if (waiting_.empty() && desired_.at(t.sequence_number) != nullptr) {
+    process(t);
+    return;
+  }
+  waiting_.push_back(t);
+  drain_waiting(false);
+}
+
+void RunRecorder::drain_waiting(bool everything) {
+  while (!waiting_.empty()) {
+    const wire::PlantTruth& t = waiting_.front();
+    // So far behind the plant that the plan is lost for that step (a dead planner), not late.
+    const bool given_up = waiting_.back().sim_time - t.sim_time > kDesiredWaitS;
+    if (!everything && !given_up && desired_.at(t.sequence_number) == nullptr) return;
+    if (given_up && !gave_up_waiting_) {
+      gave_up_waiting_ = true;
+      spdlog::warn("t={:.3f} s: no trajectory sample {} after {} s of the plant's records: recorded without it",
+                   t.sim_time, t.sequence_number, kDesiredWaitS);
+    }
+    process(t);
+    waiting_.pop_front();
+  }
+}
+
+void RunRecorder::process(const wire::PlantTruth& t) {
   // At the step the controllers hand over (the first at or after the scheduled time, as they
   // reckon it), before this truth's owner is looked at.
   while (next_scheduled_swap_ < scenario_.swaps.size() &&
@@ -138,8 +169,8 @@ void RunRecorder::record(const wire::PlantTruth& t) {
     const auto& sw = scenario_.swaps[next_scheduled_swap_++];
     swap_to(sw.to, false, sw.strength);
   }
-  // Events and counters from every truth; errors only where the desired sample is known (a
-  // truth can come before the chunk that holds its sample).
+  // Events and counters from every truth; errors where the desired sample is known (all but the
+  // truths still waiting at the end of the run, or given up on).
   const wire::TrajectorySample* d = desired_.at(t.sequence_number);
   double cart = 0.0;
   if (d != nullptr) {
@@ -330,6 +361,7 @@ json RunRecorder::criteria(const TrackingMetrics& m) const {
 
 
 int RunRecorder::finish(bool completed, const std::string& failure_, const RunFacts& facts) {
+  drain_waiting(true);
   csv_.close();
 
   json summary;

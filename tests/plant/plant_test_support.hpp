@@ -11,6 +11,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <vector>
 
 namespace hil::plant::test {
 
@@ -29,8 +30,21 @@ struct ReferenceMotion {
     r.center = info.home;
     r.amplitude.resize(info.dof);
     for (int i = 0; i < info.dof; ++i) r.amplitude[i] = scale * (info.pose_is_angle[i] ? 0.05 : 0.02);
+    r.angle_coordinates = info.pose_is_angle;
     return r;
   }
+
+  // The same with the orientation coordinates held (every angle's amplitude zero).
+  [[nodiscard]] ReferenceMotion translations_only() const {
+    ReferenceMotion r = *this;
+    for (Eigen::Index i = 0; i < r.amplitude.size(); ++i) {
+      if (static_cast<std::size_t>(i) < angle_coordinates.size() && angle_coordinates[static_cast<std::size_t>(i)]) {
+        r.amplitude[i] = 0.0;
+      }
+    }
+    return r;
+  }
+  std::vector<bool> angle_coordinates;  // RobotInfo::pose_is_angle, for translations_only
 
   void at(double t, PoseVector& x, PoseVector& xd, PoseVector& xdd) const {
     const int n = static_cast<int>(center.size());

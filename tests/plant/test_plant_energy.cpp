@@ -65,11 +65,7 @@ void run_closed_loop(const PlantSimulator& plant, double duration_s, bool transl
   EXPECT_TRUE(plant.set_wrench(s, w));
   auto ref = ReferenceMotion::around_home(plant.info());
   ref.frequency_hz = 0.75;  // not a whole number of cycles in one second: the end state differs
-  if (translation_only) {
-    for (int i = 0; i < plant.info().dof; ++i) {
-      if (plant.info().pose_is_angle[i]) ref.amplitude[i] = 0.0;
-    }
-  }
+  if (translation_only) ref = ref.translations_only();
   const double e0 = plant.mechanical_energy(s);
   const Eigen::Vector3d p0 = robot.tool_position(s.pose);
   ActuatorVector force;

@@ -77,11 +77,8 @@ TrackedRun track(const PlantSimulator& plant, double duration_s, Loop loop = Loo
   Wrench w = Wrench::Zero();
   w[0] = 20.0;
   EXPECT_TRUE(plant.set_wrench(s, w));
-  auto ref = ReferenceMotion::around_home(plant.info());
+  auto ref = ReferenceMotion::around_home(plant.info()).translations_only();
   ref.frequency_hz = frequency_hz;
-  for (int i = 0; i < plant.info().dof; ++i) {
-    if (plant.info().pose_is_angle[i]) ref.amplitude[i] = 0.0;
-  }
   const double e0 = plant.mechanical_energy(s);
   const Eigen::Vector3d p0 = robot.tool_position(s.pose);
   ActuatorVector force;

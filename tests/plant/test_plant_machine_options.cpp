@@ -83,25 +83,26 @@ TEST(MachineOptions, GearheadsInCatalogueUnitsReachTheGearedActuatorsInRadians) 
   EXPECT_EQ(c.gearhead.stiffness[5], 0.0);
   EXPECT_TRUE(make_plant_config(PlantOptions{}).gearhead.stiffness.empty());  // rigid unless asked
 
+  // Refused, naming the scenario key and why.
+  const auto refusal = [](const PlantOptions& options) -> std::string {
+    try {
+      (void)make_plant_config(options);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
   PlantOptions arrow;
   arrow.robot = "arrow";
   arrow.machine.gearhead_stiffness_nm_per_arcmin = 220.0;
-  try {
-    (void)make_plant_config(arrow);
-    FAIL() << "ARROW's direct drives took a gearhead";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("plant.gearhead_stiffness_nm_per_arcmin"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("no geared actuator"), std::string::npos) << e.what();
-  }
+  const std::string direct_drive = refusal(arrow);
+  EXPECT_NE(direct_drive.find("plant.gearhead_stiffness_nm_per_arcmin"), std::string::npos) << direct_drive;
+  EXPECT_NE(direct_drive.find("no geared actuator"), std::string::npos) << direct_drive;
   PlantOptions loose;
   loose.robot = "spider4";
   loose.machine.gearhead_backlash_arcmin = 1.0;
-  try {
-    (void)make_plant_config(loose);
-    FAIL() << "backlash without a stiffness was accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("plant.gearhead_backlash_arcmin"), std::string::npos) << e.what();
-  }
+  const std::string no_spring = refusal(loose);
+  EXPECT_NE(no_spring.find("plant.gearhead_backlash_arcmin"), std::string::npos) << no_spring;
 }
 
 }  // namespace

@@ -14,6 +14,8 @@ hil_add_gtest(test_scenario SOURCES test_scenario.cpp LIBS hil_supervisor_core L
 hil_add_gtest(test_metrics SOURCES test_metrics.cpp LIBS hil_supervisor_core LABELS unit)
 hil_add_gtest(test_run_registry SOURCES test_run_registry.cpp LIBS hil_supervisor_core LABELS unit)
 hil_add_gtest(test_paper_comparison SOURCES test_paper_comparison.cpp LIBS hil_run_core nlohmann_json::nlohmann_json LABELS unit)
+hil_add_gtest(test_run_recorder SOURCES test_run_recorder.cpp LIBS hil_run_core nlohmann_json::nlohmann_json LABELS unit)
+target_compile_definitions(test_run_recorder PRIVATE HIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 if(HIL_WITH_DDS)
   # End to end through the launcher: real processes, real DDS on loopback.

@@ -124,6 +124,12 @@ class RunRecorder {
 
   void track_failover(const wire::PlantTruth& t, double cart);
   void add_encoder_errors(const wire::PlantTruth& t, const wire::TrajectorySample& d);
+  // Records one truth whose desired sample has come (or never will): everything but the counts
+  // of what arrived, which record() keeps as it arrives.
+  void process(const wire::PlantTruth& t);
+  // Processes the waiting truths, in order, up to the first whose sample has not come yet
+  // (`everything`: all of them, the run is over).
+  void drain_waiting(bool everything);
   void write_csv(const wire::PlantTruth& t, const wire::TrajectorySample& d);
   [[nodiscard]] nlohmann::json criteria(const TrackingMetrics& m) const;
 
@@ -156,6 +162,11 @@ class RunRecorder {
   void add_diagnostics(const wire::PlantTruth& t);
   std::size_t next_scheduled_swap_ = 0;
   std::uint64_t truths_without_desired_ = 0;  // not in the metrics: reported
+  // Truths that came before their desired sample, in order; given up on after this much
+  // simulated time of later records.
+  static constexpr double kDesiredWaitS = 5.0;
+  std::deque<wire::PlantTruth> waiting_;
+  bool gave_up_waiting_ = false;
   std::uint64_t last_truth_sequence_ = 0;
   std::uint64_t lost_truths_ = 0;             // gaps in the plant's record as it arrived
   std::uint64_t unrequested_owner_changes_ = 0;
