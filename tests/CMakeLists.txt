@@ -34,7 +34,7 @@ function(hil_add_gtest name)
   endif()
 endfunction()
 
-foreach(piece dds yaml robots plant controller planner supervisor deploy fuzz)
+foreach(piece dds yaml robots plant controller planner supervisor deploy fuzz stress)
   if(NOT HIL_WITH_DDS AND piece STREQUAL "dds")
     continue()
   endif()
