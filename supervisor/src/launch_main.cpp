@@ -401,6 +401,17 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
   // Plots and report (python3 with matplotlib, from Debian).
   const std::string report_cmd = "/usr/bin/python3 '" + supervisor::project_root() + "/supervisor/report.py' '" + out + "'";
   // A run without its report is not a finished run: the status says so, the records stay.
+  if (!fs::exists(fs::path(out) / "summary.json")) {
+    // The recorder died with the supervisor (a kill): nothing to plot, and nothing to claim.
+    const fs::path csv = fs::path(out) / "signals.csv";
+    std::string kept = "no signals.csv";
+    if (fs::exists(csv)) {
+      kept = std::string("signals.csv holds the ").append(std::to_string(fs::file_size(csv))).append(" bytes written before then");
+    }
+    std::fprintf(stderr, "hil run: the supervisor exited with status %d before writing summary.json; %s\n",
+                 sup_status.value_or(-1), kept.c_str());
+    return 1;
+  }
   const bool report_made = std::system(report_cmd.c_str()) == 0;
   if (!report_made) {
     std::fprintf(stderr,

@@ -332,9 +332,24 @@ class Supervisor final : public dds::RunComponent {
           recorder_.observe(name + " failed: " + rec.last.message);
           spdlog::warn("{} failed: {}", name, rec.last.message);
         }
+        // A node that stops saying how it is (killed, stopped, cut off) while the run goes on: in
+        // the record when it happened, and named if the run is then stopped.
+        const bool watched = rec.last.role == wire::NodeRole::plant || rec.last.role == wire::NodeRole::planner ||
+                             rec.last.role == wire::NodeRole::controller;
+        const bool silent = watched && rec.last.state != wire::NodeState::done && Clock::now() - rec.seen > 3s;
+        if (silent && !silent_nodes_.count(name)) {
+          silent_nodes_.insert(name);
+          recorder_.observe(name + " fell silent (no status for 3 s)");
+          spdlog::warn("t={:.3f} s: {} fell silent (no status for 3 s)", recorder_.sim_time(), name);
+        } else if (!silent && silent_nodes_.erase(name) > 0) {
+          recorder_.observe(name + " heard again");
+          spdlog::info("t={:.3f} s: {} heard again", recorder_.sim_time(), name);
+        }
       }
       if (dds::stop_requested()) {
         failure_ = "interrupted";
+        for (const auto& name : silent_nodes_) failure_ += (failure_ == "interrupted" ? " after " : ", ") + name;
+        if (!silent_nodes_.empty()) failure_ += " fell silent";
         return false;
       }
       if (Clock::now() - last_progress > 1s) {
@@ -613,6 +628,7 @@ class Supervisor final : public dds::RunComponent {
   std::map<std::string, NodeRecord> nodes_;
   std::map<std::string, std::string> laws_;
   std::set<std::string> reported_failures_;
+  std::set<std::string> silent_nodes_;  // no status for 3 s, until heard again
   std::set<std::string> idle_from_;  // controllers whose idle commands our reader delivered
   std::map<std::string, Sighting> foreign_;
   std::map<std::string, Sighting> joined_;  // controllers that joined the run, by name

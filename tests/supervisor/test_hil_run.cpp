@@ -528,6 +528,42 @@ TEST(HilRun, KilledControllerMakesThePlantBrakeToASafeStop) {
   EXPECT_GE(r.summary["safe_stops"].get<int>(), 1) << r.output;
 }
 
+// A fault-matrix cell (issue 13): the planner SIGKILLed mid-run. The run ends (nothing can plan
+// the rest), the supervisor's record names the planner and when it fell silent, the records up to
+// then are kept, and no process of the run is left behind.
+TEST(HilRun, AKilledPlannerEndsTheRunAndTheRecordNamesIt) {
+  const std::string name = "hil-e2e-planner-kill-" + std::to_string(::getpid());
+  // The paper-length part: its planner is still streaming when it is killed.
+  const fs::path scenario = fs::temp_directory_path() / (name + ".yaml");
+  {
+    std::ofstream f(scenario);
+    f << "name: planner-kill\nrobot: spider4\nprogram: "
+      << (kScenarios.parent_path().parent_path().parent_path() / "planner" / "programs" / "spider4-milling-paper.gcode").string()
+      << "\nfeed_mm_min: 2400\ntiming: lockstep\nseed: 7\nduration_s: 30\ncontrollers:\n"
+      << "  - {name: ctl-main, law: rise_ff_ag, strength: 20, dds: fastdds}\nplant: {dds: fastdds}\n";
+  }
+  const RunResult r = hil_run(scenario.string(), kAnyDomain, "planner-kill", [&](supervisor::Subprocess& launcher) {
+    ASSERT_TRUE(launcher.wait_for_line("progress", 120s)) << launcher.transcript();
+    // "[h]il" keeps the pattern from matching the shell that runs pkill; the run id names this run.
+    const std::string cmd = "pkill -KILL -f '[h]il-planner.*--run-id " + name + "[.]'";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+  });
+  fs::remove(scenario);
+  EXPECT_EQ(r.status, 1) << r.output;
+  ASSERT_FALSE(r.summary.is_null()) << r.output;
+  EXPECT_FALSE(r.summary["ok"].get<bool>());
+  EXPECT_EQ(r.summary["failure"], "interrupted after planner fell silent") << r.summary.dump(1);
+  bool noted = false;
+  for (const auto& e : r.summary["observed_events"]) {
+    if (e["event"] == "planner fell silent (no status for 3 s)") noted = e["time_s"].get<double>() > 0.0;
+  }
+  EXPECT_TRUE(noted) << r.summary["observed_events"].dump(1);
+  EXPECT_GT(r.summary["samples"].get<int>(), 0);
+  EXPECT_GT(record_columns(r.out)["t"].size(), 0U);
+  const std::string left = "pgrep -f '[h]il-.*--run-id " + name + "[.]' > /dev/null";
+  EXPECT_NE(std::system(left.c_str()), 0) << "a process of the run is still there";
+}
+
 // Lockstep failover: the owner is SIGKILLed with a hot standby running. The standby's commands
 // are applied, the plant never brakes, the run completes, and the verdict says that ownership
 // changed without anybody asking.
