@@ -44,16 +44,24 @@ void brake_force(const Robot& robot, const DriveModel& drive, const PoseVector& 
   }
 }
 
-double gear_torque(const DriveModel& drive, int i, double twist, double rate) noexcept {
+namespace {
+
+// dz(twist): the twist beyond the play, 0 while the teeth do not touch.
+double engaged_twist(const DriveModel& drive, int i, double twist) noexcept {
   const double b = drive.gear_half_play[i];
-  const double engaged = twist > b ? twist - b : (twist < -b ? twist + b : 0.0);
+  return twist > b ? twist - b : (twist < -b ? twist + b : 0.0);
+}
+
+}  // namespace
+
+double gear_torque(const DriveModel& drive, int i, double twist, double rate) noexcept {
+  const double engaged = engaged_twist(drive, i, twist);
   if (engaged == 0.0) return 0.0;
   return drive.gear_stiffness[i] * engaged + drive.gear_damping[i] * rate;
 }
 
 double gear_spring_energy(const DriveModel& drive, int i, double twist) noexcept {
-  const double b = drive.gear_half_play[i];
-  const double engaged = twist > b ? twist - b : (twist < -b ? twist + b : 0.0);
+  const double engaged = engaged_twist(drive, i, twist);
   return 0.5 * drive.gear_stiffness[i] * engaged * engaged;
 }
 
