@@ -69,7 +69,7 @@ spider4-calibration:
 # Two studies beyond the papers (README "The papers' machines"): case study 2 on the calibrated
 # machine with compliant gearheads on the four positioning motors (plant/README.md "Gearheads":
 # the WITTENSTEIN TP+ family at ratio 22 has ≤ 1 arcmin of backlash and a torsional rigidity of
-# 220 N·m/arcmin, TP050 MA, to about 1000, TP300 MA). The first sweeps that rigidity from the
+# 220 N·m/arcmin, TP050 MA, to about 1000 for the larger sizes). The first sweeps that rigidity from the
 # catalogue's to a hundred times it; the second, at the catalogue's, the gearheads' damping ratio,
 # which no catalogue gives. Each draws against-KEY.png and says where the commands saturate.
 spider4-gearheads:
