@@ -46,4 +46,47 @@ Percentiles percentiles(std::vector<double> v) {
   return p;
 }
 
+namespace {
+constexpr double kLowestUs = 0.1;
+constexpr double kBinRatio = 1.001;
+const double kLogRatio = std::log(kBinRatio);
+const std::size_t kBins = static_cast<std::size_t>(std::ceil(std::log(100e6 / kLowestUs) / kLogRatio)) + 1;
+}  // namespace
+
+LatencyHistogram::LatencyHistogram() : bins_(kBins, 0) {}
+
+std::size_t LatencyHistogram::bin_of(double us) const {
+  if (!(us > kLowestUs)) return 0;
+  return std::min(kBins - 1, static_cast<std::size_t>(std::log(us / kLowestUs) / kLogRatio));
+}
+
+void LatencyHistogram::add(double us) {
+  if (!std::isfinite(us)) return;
+  ++bins_[bin_of(us)];
+  min_ = count_ == 0 ? us : std::min(min_, us);
+  max_ = count_ == 0 ? us : std::max(max_, us);
+  ++count_;
+}
+
+Percentiles LatencyHistogram::percentiles() const {
+  Percentiles p;
+  p.count = count_;
+  if (count_ == 0) return p;
+  // The value of nearest rank round(q (n − 1)), as percentiles() takes it from the sorted list.
+  const auto at = [&](double q) {
+    const auto rank = std::min(count_ - 1, static_cast<std::size_t>(q * static_cast<double>(count_ - 1) + 0.5));
+    std::size_t seen = 0;
+    for (std::size_t b = 0; b < bins_.size(); ++b) {
+      seen += bins_[b];
+      if (seen > rank) return std::clamp(kLowestUs * std::pow(kBinRatio, static_cast<double>(b) + 0.5), min_, max_);
+    }
+    return max_;
+  };
+  p.p50 = at(0.5);
+  p.p99 = at(0.99);
+  p.p999 = at(0.999);
+  p.max = max_;
+  return p;
+}
+
 }  // namespace hil::supervisor

@@ -223,7 +223,7 @@ void RunRecorder::process(const wire::PlantTruth& t) {
       }
     }
   }
-  if (t.command_latency_us > 0) latency_us_.push_back(t.command_latency_us);
+  if (t.command_latency_us > 0) latency_us_.add(t.command_latency_us);
   if (t.flags & wire::kFlagSaturated) ++saturation_count_;
   if ((t.flags & wire::kFlagSafeStop) && !in_safe_stop_) {
     in_safe_stop_ = true;
@@ -433,7 +433,7 @@ int RunRecorder::finish(bool completed, const std::string& failure_, const RunFa
     diagnostics[name] = {{"law", d.law}, {"steps_applied", d.steps}, {"range", ranges}, {"command_range", commands}};
   }
   summary["diagnostics"] = diagnostics;
-  const auto lat = percentiles(latency_us_);
+  const auto lat = latency_us_.percentiles();
   summary["latency_us"] = {{"p50", lat.p50}, {"p99", lat.p99}, {"p999", lat.p999}, {"max", lat.max},
                            {"samples", lat.count}};
   summary["saturation_count"] = saturation_count_;

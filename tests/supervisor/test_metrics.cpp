@@ -49,5 +49,31 @@ TEST(Metrics, Percentiles) {
   EXPECT_EQ(p.count, 1000U);
 }
 
+// The constant-memory percentiles agree with the exact nearest-rank ones to the bins' 0.05 %, on
+// a spread like a run's round trips (tens of µs to tens of ms); a constant stream is exact.
+TEST(Metrics, LatencyHistogramGivesTheExactPercentilesToTheBinWidth) {
+  std::vector<double> v;
+  LatencyHistogram h;
+  std::uint64_t x = 12345;
+  for (int i = 0; i < 200000; ++i) {
+    x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+    const double u = static_cast<double>(x >> 11) / 9007199254740992.0;  // [0, 1)
+    const double us = 40.0 * std::exp(7.0 * u * u * u);                  // 40 µs .. 44 ms, heavy tail
+    v.push_back(us);
+    h.add(us);
+  }
+  const Percentiles exact = percentiles(v);
+  const Percentiles binned = h.percentiles();
+  EXPECT_EQ(binned.count, exact.count);
+  EXPECT_EQ(binned.max, exact.max);
+  EXPECT_NEAR(binned.p50, exact.p50, 5e-4 * exact.p50);
+  EXPECT_NEAR(binned.p99, exact.p99, 5e-4 * exact.p99);
+  EXPECT_NEAR(binned.p999, exact.p999, 5e-4 * exact.p999);
+  LatencyHistogram constant;
+  for (int i = 0; i < 10; ++i) constant.add(158.9);
+  EXPECT_EQ(constant.percentiles().p50, 158.9);
+  EXPECT_EQ(LatencyHistogram().percentiles().count, 0U);
+}
+
 }  // namespace
 }  // namespace hil::supervisor

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -48,5 +49,22 @@ struct Percentiles {
   std::size_t count = 0;
 };
 Percentiles percentiles(std::vector<double> values);
+
+// The same percentiles of a stream in constant memory, for runs of any length (a 30-minute soak
+// kept 4.5 million round trips in a vector: 36 MB). Logarithmic bins of 0.1 % width from 0.1 µs
+// to 100 s; each percentile is its bin's centre, clamped to the exact minimum and maximum, so it is
+// within 0.05 % of the nearest-rank value percentiles() gives.
+class LatencyHistogram {
+ public:
+  LatencyHistogram();
+  void add(double us);
+  [[nodiscard]] Percentiles percentiles() const;
+
+ private:
+  [[nodiscard]] std::size_t bin_of(double us) const;
+  std::vector<std::uint32_t> bins_;
+  std::size_t count_ = 0;
+  double min_ = 0.0, max_ = 0.0;
+};
 
 }  // namespace hil::supervisor

@@ -180,7 +180,7 @@ class RunRecorder {
   double failover_peak_until_ = -1;
   std::vector<EventRecord> events_;           // from the plant's record: the same on every lockstep run
   std::vector<EventRecord> observed_events_;  // as the wall clock brought them: node states, requests
-  std::vector<double> latency_us_;
+  LatencyHistogram latency_us_;
   std::deque<std::pair<double, double>> recent_errors_;  // (time, Cartesian error) of the last swap window
   wire::ActuatorValues previous_command_;
   std::ofstream csv_;
