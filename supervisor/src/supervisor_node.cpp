@@ -347,9 +347,9 @@ class Supervisor final : public dds::RunComponent {
         }
       }
       if (dds::stop_requested()) {
-        failure_ = "interrupted";
-        for (const auto& name : silent_nodes_) failure_ += (failure_ == "interrupted" ? " after " : ", ") + name;
-        if (!silent_nodes_.empty()) failure_ += " fell silent";
+        std::string silent;
+        for (const auto& name : silent_nodes_) silent.append(silent.empty() ? "" : ", ").append(name);
+        failure_ = silent.empty() ? "interrupted" : "interrupted after " + silent + " fell silent";
         return false;
       }
       if (Clock::now() - last_progress > 1s) {

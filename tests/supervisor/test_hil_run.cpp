@@ -552,7 +552,11 @@ TEST(HilRun, AKilledPlannerEndsTheRunAndTheRecordNamesIt) {
   EXPECT_EQ(r.status, 1) << r.output;
   ASSERT_FALSE(r.summary.is_null()) << r.output;
   EXPECT_FALSE(r.summary["ok"].get<bool>());
-  EXPECT_EQ(r.summary["failure"], "interrupted after planner fell silent") << r.summary.dump(1);
+  // The controller, waiting for samples the dead planner never sends, may fall silent as well.
+  const std::string failure = r.summary["failure"];
+  EXPECT_EQ(failure.rfind("interrupted after ", 0), 0U) << failure;
+  EXPECT_NE(failure.find("planner"), std::string::npos) << failure;
+  EXPECT_TRUE(failure.ends_with(" fell silent")) << failure;
   bool noted = false;
   for (const auto& e : r.summary["observed_events"]) {
     if (e["event"] == "planner fell silent (no status for 3 s)") noted = e["time_s"].get<double>() > 0.0;
