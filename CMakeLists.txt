@@ -18,6 +18,7 @@ find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(SQLite3 REQUIRED)  # the run record (supervisor/RECORD.md)
 # OFF builds only the transport-free components (models, laws, planner) and their tests.
 option(HIL_WITH_DDS "Build the DDS layer and the processes" ON)
 if(HIL_WITH_DDS)

@@ -6,7 +6,7 @@ include(GoogleTest)
 # the participant moves on, but its peers' discovery still goes to the old port, and Fast DDS 2.9
 # does not check the domain id of what it discovers: runs of different domains were seen mixing.
 #   dds 10-37, planner 2-9, e2e (supervisor) 50-58, the real-time bench test 59, plant 60-79,
-#   controller 80-94, deploy 95-101;
+#   controller 80-94, deploy 95-101, the live view's browser test 1;
 #   42 is the bench's default, never used by a test.
 
 # hil_add_gtest(NAME SOURCES... LIBS libs... [LABELS labels...] [SERIAL gtest-filter])

@@ -87,6 +87,7 @@ inline bool to_vendor(const wire::PlantTruth& in, hil::msg::PlantTruth& out) {
   for (int i = 0; i < 6; ++i) out.contact_wrench()[static_cast<std::size_t>(i)] = in.contact_wrench[i];
   out.command_latency_us(in.command_latency_us);
   out.flags(in.flags);
+  out.applied_answer(in.applied_answer);
   put(out.applied_diagnostics(), in.applied_diagnostics);
   return put(out.applied_owner(), in.applied_owner);
 }
@@ -104,6 +105,7 @@ inline void from_vendor(const hil::msg::PlantTruth& in, wire::PlantTruth& out) {
   out.command_latency_us = in.command_latency_us();
   get(out.applied_owner, in.applied_owner());
   out.flags = in.flags();
+  out.applied_answer = in.applied_answer();
   get(out.applied_diagnostics, in.applied_diagnostics());
 }
 

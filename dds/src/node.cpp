@@ -12,30 +12,6 @@ std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
 }  // namespace
 
-const char* state_name(wire::NodeState state) {
-  switch (state) {
-    case wire::NodeState::starting: return "starting";
-    case wire::NodeState::ready: return "ready";
-    case wire::NodeState::running: return "running";
-    case wire::NodeState::standby: return "standby";
-    case wire::NodeState::safe_stop: return "safe_stop";
-    case wire::NodeState::done: return "done";
-    case wire::NodeState::failed: return "failed";
-  }
-  return "?";
-}
-
-const char* role_name(wire::NodeRole role) {
-  switch (role) {
-    case wire::NodeRole::plant: return "plant";
-    case wire::NodeRole::controller: return "controller";
-    case wire::NodeRole::planner: return "planner";
-    case wire::NodeRole::supervisor: return "supervisor";
-    case wire::NodeRole::tool: return "tool";
-  }
-  return "?";
-}
-
 void add_node_options(CLI::App& app, NodeOptions& options, const std::string& default_name) {
   options.name = default_name;
   app.add_option("--dds", options.vendor, "DDS vendor: fastdds or cyclonedds")

@@ -85,6 +85,16 @@ QosProfile torque_command_plant_reader(const LoopTiming& timing) {
   return p;
 }
 
+QosProfile torque_command_recorder() {
+  LoopTiming timing;
+  timing.deadline_slack = std::chrono::seconds(3600);
+  timing.liveliness_lease = std::chrono::seconds(3600);
+  QosProfile p = torque_command(timing);
+  p.deadline.reset();
+  p.depth = 4096;
+  return p;
+}
+
 QosProfile plant_truth() {
   QosProfile p;
   p.reliability = Reliability::reliable;

@@ -276,6 +276,7 @@ void PlantLoop::fill_records(std::uint64_t k, bool lockstep) {
   truth_msg_.contact_wrench = state_.wrench;
   truth_msg_.command_latency_us = applied_latency_us_;
   truth_msg_.applied_owner = applied_owner_;
+  truth_msg_.applied_answer = applied_answer_;
   truth_msg_.flags = flags;
   // Braking applies no law's output: no law internals belong to the step.
   if (state_.safe_stop()) {

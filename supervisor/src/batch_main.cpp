@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "results folder")->required();
   app.add_option("--set", sets, "KEY=VALUE: a scenario key changed for this run (repeatable)")->take_all();
   app.add_option("--log-level", log_level, "log level")->capture_default_str();
+  bool record = false;
+  app.add_flag("--record", record, "write record.sqlite, every topic of the run (hil replay reads it)");
   CLI11_PARSE(app, argc, argv);
   spdlog::set_default_logger(spdlog::stderr_color_mt("batch"));
   spdlog::set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
@@ -28,7 +30,7 @@ int main(int argc, char** argv) {
     const auto scenario = hil::supervisor::load_scenario(scenario_path, overrides);
     // Ctrl-C, or `hil batch` stopping: the run ends "interrupted" with what it recorded.
     hil::dds::install_stop_handlers();
-    return hil::supervisor::run_in_process(scenario, out, [] { return hil::dds::stop_requested(); });
+    return hil::supervisor::run_in_process(scenario, out, [] { return hil::dds::stop_requested(); }, record);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil-batch: %s\n", e.what());
     return 2;

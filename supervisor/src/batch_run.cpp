@@ -68,7 +68,8 @@ std::unique_ptr<planner::TrajectoryStream> batch_plan(const Scenario& s) {
   }
 }
 
-int run_in_process(const Scenario& s, const std::string& out, const std::function<bool()>& stop_requested) {
+int run_in_process(const Scenario& s, const std::string& out, const std::function<bool()>& stop_requested,
+                   bool record) {
   const auto started = Clock::now();
   const std::unique_ptr<planner::TrajectoryStream> stream = batch_plan(s);
   const plant::PlantOptions plant_options = supervisor::plant_options(s);
@@ -76,8 +77,10 @@ int run_in_process(const Scenario& s, const std::string& out, const std::functio
   plant::PlantLoop plant(plant_options, static_cast<std::int64_t>(timing.liveliness_lease.count()));
   std::vector<std::unique_ptr<Controller>> controllers;
   for (const auto& spec : s.controllers) controllers.push_back(std::make_unique<Controller>(s, spec));
-  RunRecorder recorder(s, out);
+  RunRecorder recorder(s, out, record);
+  TopicRecord* const topics = recorder.topics();
   DisturbanceFeed feed(s, [&](const wire::ContactWrench& w) {
+    if (topics != nullptr) topics->wrench(w);
     if (!plant.wrenches().add(w, plant.sim_time(plant.steps_done()))) {
       spdlog::warn("contact wrench {} from '{}' refused: non-finite values or negative duration", w.id, w.source);
     }
@@ -123,6 +126,7 @@ int run_in_process(const Scenario& s, const std::string& out, const std::functio
     presence.answers_sequence = wire::kAnswersNothing;
     presence.forces.setZero();
     presence.diagnostics.setZero(0);
+    if (topics != nullptr) topics->command(presence);
     plant.offer(presence, clock_at(0), clock_at(0), 0);
   }
 
@@ -156,7 +160,9 @@ int run_in_process(const Scenario& s, const std::string& out, const std::functio
       const bool withhold = c->swaps.before_answer(joint_state.sim_time, c->loop);
       if (!c->loop.answer(joint_state, *reference)) continue;  // refused (not finite): the plant holds
       c->references.advance_to(k);
-      if (!withhold) plant.offer(c->loop.command(), now, now, k);
+      if (withhold) continue;
+      if (topics != nullptr) topics->command(c->loop.command());
+      plant.offer(c->loop.command(), now, now, k);
     }
     const plant::Decision decision = plant.decide(k, now, /*allow_failover_now=*/true);
     if (plant.safe_stop()) {

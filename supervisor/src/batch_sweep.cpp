@@ -242,6 +242,7 @@ int run_batch(const BatchRequest& request, std::vector<BatchOutcome>* outcomes) 
       fs::create_directories(r.out / "logs");
       std::vector<std::string> argv{request.batch_binary, "--scenario", r.scenario, "--out", r.out.string()};
       for (const auto& o : r.overrides) argv.insert(argv.end(), {"--set", o.key + "=" + o.value});
+      if (request.record) argv.emplace_back("--record");
       Subprocess::Options o;
       o.capture_stdout = true;
       o.stderr_file = (r.out / "logs" / "batch.log").string();

@@ -1,10 +1,11 @@
 // hil-launch: one command for a whole HIL run, and the tools that act on a running one.
-//   hil-launch run [SCENARIO.yaml] [--out DIR] [--external NAME]... [--wait-external S]
+//   hil-launch run [SCENARIO.yaml] [--out DIR] [--external NAME]... [--wait-external S] [--view [--view-port P]]
 //   hil-launch node [--run RUN] plant|planner|controller|supervisor OPTIONS...   (one process, on this host)
 //   hil-launch ps                                   (the runs going on this machine)
 //   hil-launch swap [--run RUN] --to LAW|NAME
 //   hil-launch retire [--run RUN] NAME [--force]
 //   hil-launch inject [--run RUN] --force FX FY FZ [--torque MX MY MZ] --duration S
+//   hil-launch view [--run RUN] [--port P] [--dds VENDOR]  (the live view in the browser)
 //   hil-launch compare DIR...
 //   hil-launch reproduce SET [--sets FILE] [--out DIR]   (one of the papers' experiment sets)
 // Each run holds a DDS domain of its own (supervisor/include/hil/supervisor/run_registry.hpp);
@@ -20,6 +21,9 @@
 #include "hil/supervisor/batch_sweep.hpp"
 #include "hil/supervisor/run_plan.hpp"
 #include "hil/supervisor/run_registry.hpp"
+#include "hil/supervisor/replay.hpp"
+#include "hil/supervisor/topic_record.hpp"
+#include "hil/supervisor/run_tools.hpp"
 #include "hil/supervisor/scenario.hpp"
 #include "hil/supervisor/subprocess.hpp"
 #include "plant_node.hpp"
@@ -246,9 +250,36 @@ supervisor::DomainLease lease_domain(const supervisor::Scenario& s, const std::s
                        : supervisor::DomainLease::first_free(info);
 }
 
+// The live view of a run (hil-view), beside its processes: started before them, so that its
+// readers are matched before the plant's first record; stopped with the run, or, when a user
+// at a terminal may still be looking, kept serving the final state until Ctrl-C.
+struct LiveViewProcess {
+  std::unique_ptr<supervisor::Subprocess> process;
+  std::string url;
+
+  static std::string binary() { return std::string(HIL_BUILD_DIR) + "/supervisor/hil-view"; }
+  // The run's last lines are printed; what the view says goes to its log.
+  void linger() {
+    if (!process) return;
+    if (::isatty(STDIN_FILENO) && !dds::stop_requested() && process->running()) {
+      std::printf("hil run: the live view keeps the run's final state at %s; Ctrl-C stops it\n", url.c_str());
+      std::fflush(stdout);
+      while (!dds::stop_requested() && process->running()) std::this_thread::sleep_for(100ms);
+    }
+    stop();
+  }
+  void stop() {
+    if (!process || !process->running()) return;
+    process->signal(SIGTERM);
+    if (!process->wait(3000ms)) process->signal(SIGKILL);
+    (void)process->wait(2000ms);
+  }
+  ~LiveViewProcess() { stop(); }
+};
+
 int run(const std::string& scenario_path, const std::vector<std::string>& sets, std::string out,
         std::optional<int> pinned_domain, const std::string& log_level, const std::vector<std::string>& external,
-        double wait_external_s) {
+        double wait_external_s, std::optional<int> view_port = std::nullopt) {
   supervisor::Scenario s;
   try {
     std::vector<supervisor::ScenarioOverride> overrides;
@@ -291,6 +322,26 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
   std::printf("hil run: %s (%s, %s, %s) on DDS domain %d -> %s\n", s.name.c_str(), s.robot.c_str(),
               s.controllers.front().law.c_str(), s.timing.c_str(), domain, out.c_str());
   if (!sched.report.empty()) std::printf("%s\n", sched.report.c_str());
+
+  LiveViewProcess view;
+  if (view_port) {
+    std::vector<std::string> view_argv{LiveViewProcess::binary(), "--scenario", s.file, "--results", out,
+                                       "--port", std::to_string(*view_port)};
+    const std::vector<std::string> c = node_options(s.supervisor_dds, domain, "hil-view", log_level, run_id);
+    view_argv.insert(view_argv.end(), c.begin(), c.end());
+    supervisor::Subprocess::Options vo;
+    vo.stderr_file = (fs::path(out) / "logs" / "view.log").string();
+    view.process = std::make_unique<supervisor::Subprocess>(view_argv, vo);
+    if (auto line = view.process->wait_for_line("live view: ", 10000ms)) {
+      view.url = line->substr(line->find("http"));
+      std::printf("%s\n", line->c_str());
+    } else {
+      std::fprintf(stderr, "hil run: the live view did not start (log: %s/logs/view.log); the run goes on without it\n",
+                   out.c_str());
+      view.stop();
+      view.process.reset();
+    }
+  }
 
   std::vector<Child> children;
   for (const auto& c : commands) {
@@ -408,8 +459,19 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
     if (fs::exists(csv)) {
       kept = std::string("signals.csv holds the ").append(std::to_string(fs::file_size(csv))).append(" bytes written before then");
     }
+    // The record commits as it goes: what it committed is readable (hil replay, sqlite3).
+    const fs::path record = fs::path(out) / supervisor::kRecordFile;
+    if (fs::exists(record)) {
+      try {
+        const supervisor::RecordReader reader(record.string());
+        kept += "; record.sqlite holds " + std::to_string(reader.count("truth")) + " plant steps";
+      } catch (const supervisor::RecordError& e) {
+        kept += std::string("; record.sqlite cannot be read: ").append(e.what());
+      }
+    }
     std::fprintf(stderr, "hil run: the supervisor exited with status %d before writing summary.json; %s\n",
                  sup_status.value_or(-1), kept.c_str());
+    view.linger();
     return 1;
   }
   const bool report_made = std::system(report_cmd.c_str()) == 0;
@@ -421,6 +483,7 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
   }
   const int status = sup_status.value_or(1);
   if (status != 0) std::fprintf(stderr, "hil run: the run FAILED (supervisor status %d); logs in %s/logs\n", status, out.c_str());
+  view.linger();
   return status == 0 && report_made ? 0 : 1;
 }
 
@@ -441,84 +504,32 @@ int ps() {
   return 0;
 }
 
-// The domain a tool acts on: --domain when given, else that of the run named (or the only one).
-struct ToolTarget {
-  int domain;
-  std::string description;
-};
-ToolTarget tool_target(const std::string& run_arg, std::optional<int> explicit_domain) {
-  if (explicit_domain) return {*explicit_domain, "domain " + std::to_string(*explicit_domain)};
-  const auto r = supervisor::find_run(run_arg);
-  return {r.domain, "run " + r.name + " (domain " + std::to_string(r.domain) + ")"};
-}
+using supervisor::ToolTarget;
+using supervisor::tool_target;
 
 // A short-lived participant that tells the running supervisor to do something, and waits until
-// the supervisor's status says it was done (run control is volatile: it repeats the request
-// until then; the supervisor acts on each id once).
-int tool_send(const std::string& vendor, const ToolTarget& target, wire::RunControl rc) {
-  const int domain = target.domain;
+// the supervisor's status says it was done (supervisor::send_request, which hil-view's buttons
+// use too).
+int tool_send(const std::string& vendor, const ToolTarget& target, const wire::RunControl& rc) {
   dds::NodeOptions o;
   o.vendor = vendor;
-  o.domain_id = domain;
+  o.domain_id = target.domain;
   o.name = "hil-tool";
   o.log_level = "warn";
   dds::setup_logging(o);
-  auto p = dds::Participant::create(dds::parse_vendor(vendor), {domain, "hil-tool"});
-  auto w = p->create_writer(dds::topics::run_control, dds::profiles::run_control());
-  auto status = p->create_reader(dds::topics::node_status, dds::profiles::node_status());
-  const std::string done = "request " + std::to_string(rc.id) + " done";
-  const std::string refused = "request " + std::to_string(rc.id) + " refused";
-  bool supervisor_seen = false;
-  const auto end = Clock::now() + 15s;
-  while (Clock::now() < end) {
-    wire::NodeStatus s;
-    while (status->take(s)) {
-      if (s.role != wire::NodeRole::supervisor) continue;
-      supervisor_seen = true;
-      if (s.message.find(done) != std::string::npos) {
-        std::printf("hil: %s\n", s.message.c_str());
-        return 0;
-      }
-      if (s.message.find(refused) != std::string::npos) {
-        std::fprintf(stderr, "hil: %s\n", s.message.c_str());
-        return 1;
-      }
-    }
-    if (supervisor_seen) w->write(rc);
-    status->wait(200ms);
-  }
-  std::fprintf(stderr, "hil: %s (%s)\n",
-               supervisor_seen ? "the supervisor did not confirm the request within 15 s"
-                               : "no supervisor answered",
-               target.description.c_str());
-  return 1;
+  auto p = dds::Participant::create(dds::parse_vendor(vendor), {target.domain, "hil-tool"});
+  const supervisor::ToolResult r = supervisor::send_request(*p, target, rc);
+  std::fprintf(r.status == 0 ? stdout : stderr, "hil: %s\n", r.message.c_str());
+  return r.status;
 }
 
 int inject(const std::string& vendor, const ToolTarget& target, const std::vector<double>& force,
            const std::vector<double>& torque, double duration) {
-  const int domain = target.domain;
-  auto p = dds::Participant::create(dds::parse_vendor(vendor), {domain, "hil-tool"});
-  auto w = p->create_writer(dds::topics::contact_wrench, dds::profiles::contact_wrench());
-  const auto end = Clock::now() + 10s;
-  while (w->status().matched_readers < 2 && Clock::now() < end) std::this_thread::sleep_for(20ms);  // plant + supervisor
-  if (w->status().matched_readers == 0) {
-    std::fprintf(stderr, "hil inject: nothing takes contact wrenches (%s)\n", target.description.c_str());
-    return 1;
-  }
-  wire::ContactWrench c;
-  c.id = static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
-  c.apply_time = -1.0;  // from the plant's current time
-  c.duration = duration;
-  for (std::size_t i = 0; i < 3; ++i) {
-    c.force[i] = force[i];
-    c.torque[i] = torque[i];
-  }
-  c.source = "inject";
-  w->write(c);
-  std::this_thread::sleep_for(500ms);
-  std::printf("hil inject: %.1f %.1f %.1f N for %.3f s sent to %s\n", force[0], force[1], force[2], duration,
-              target.description.c_str());
-  return 0;
+  auto p = dds::Participant::create(dds::parse_vendor(vendor), {target.domain, "hil-tool"});
+  const supervisor::ToolResult r = supervisor::inject_wrench(*p, target, {force[0], force[1], force[2]},
+                                                             {torque[0], torque[1], torque[2]}, duration);
+  std::fprintf(r.status == 0 ? stdout : stderr, "hil inject: %s\n", r.message.c_str());
+  return r.status;
 }
 
 int compare(const std::vector<std::string>& dirs) {
@@ -869,6 +880,23 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--wait-external", wait_external_s, "seconds to wait for the external processes")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  bool run_view = false;
+  int view_port = 8640;
+  run_cmd->add_flag("--view", run_view,
+                    "show the run live in the browser (hil-view on 127.0.0.1; the URL is printed); at a terminal it "
+                    "keeps the final state until Ctrl-C");
+  run_cmd->add_option("--view-port", view_port, "port of the live view (0: a free one)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+
+  std::string view_run;
+  auto* view_cmd = app.add_subcommand("view", "the live view of a run going on, in the browser, until Ctrl-C");
+  view_cmd->add_option("--run", view_run, "the run: its name or results folder (default: the only run going)");
+  view_cmd->add_option("--port", view_port, "HTTP port on 127.0.0.1 (0: a free one)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  view_cmd->add_option("--dds", vendor, "vendor of the view's participant")->capture_default_str();
+  view_cmd->add_option("--log-level", log_level, "log level of hil-view")->capture_default_str();
 
   std::string role;
   auto* node_cmd = app.add_subcommand(
@@ -932,6 +960,20 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   bool batch_no_report = false;
   batch_cmd->add_flag("--no-report", batch_no_report, "no plots and report.md per run (summary.json, signals.csv only)");
+  batch_cmd->add_flag("--record", batch_request.record, "record.sqlite per run, every topic (hil replay reads it)");
+
+  supervisor::ReplayRequest replay_request;
+  double replay_tolerance = -1.0;
+  auto* replay_cmd = app.add_subcommand(
+      "replay", "answer a recorded run's joint states with a law, open loop, and compare its commands with the run's");
+  replay_cmd->add_option("run", replay_request.run, "results folder of the run (or its record.sqlite)")->required();
+  replay_cmd->add_option("--controller", replay_request.law, "law to replay (pid, pidff; pid, pid_ff, rise, rise_ff, rise_ff_ag)")
+      ->required();
+  replay_cmd->add_option("--gains", replay_request.gains, "gains file (default: the run's for that law, else the shipped one)")
+      ->check(CLI::ExistingFile);
+  replay_cmd->add_option("--out", replay_request.out, "folder for replay.json and replay.csv (the commands step by step)");
+  replay_cmd->add_option("--tolerance", replay_tolerance, "fail (exit 1) when a command differs from the applied one by more (N or N·m)")
+      ->check(CLI::NonNegativeNumber);
 
   std::vector<std::string> dirs;
   auto* compare_cmd = app.add_subcommand("compare", "papers'-style table of several runs");
@@ -961,7 +1003,24 @@ int main(int argc, char** argv) {
   try {
     if (*run_cmd) {
       return run(scenario.empty() ? supervisor::default_scenario_path() : scenario, run_sets, out, pinned_domain, log_level,
-                 external, wait_external_s);
+                 external, wait_external_s,
+                 run_view || run_cmd->get_option("--view-port")->count() > 0 ? std::optional<int>(view_port)
+                                                                            : std::nullopt);
+    }
+    if (*view_cmd) {
+      // Attach to a run going on: its domain, run id, scenario and results folder.
+      const auto r = supervisor::find_run(view_run);
+      const std::string path = LiveViewProcess::binary();
+      std::vector<std::string> args{path, "--scenario", r.scenario, "--results", r.out, "--port", std::to_string(view_port)};
+      const auto c = node_options(vendor, explicit_domain.value_or(r.domain), "hil-view", log_level, r.run_id);
+      args.insert(args.end(), c.begin(), c.end());
+      std::fprintf(stderr, "hil view: run %s on DDS domain %d\n", r.name.c_str(), explicit_domain.value_or(r.domain));
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(path.c_str(), argv.data());
+      std::fprintf(stderr, "hil view: cannot start %s: %s\n", path.c_str(), std::strerror(errno));
+      return 2;
     }
     if (*ps_cmd) return ps();
     if (*node_cmd) {
@@ -996,19 +1055,17 @@ int main(int argc, char** argv) {
     // A request to the run's supervisor, with an id it acts on once however often it is repeated.
     const auto ask_supervisor = [&](wire::RunCommandKind kind, const std::string& argument, double value,
                                     double at_time_s) {
-      wire::RunControl rc;
-      rc.id = static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
-      rc.command = kind;
-      rc.target = "supervisor";
-      rc.argument = argument;
-      rc.value = value;
-      rc.at_time_s = at_time_s;
-      return tool_send(vendor, tool_target(run_arg, explicit_domain), rc);
+      return tool_send(vendor, tool_target(run_arg, explicit_domain),
+                       supervisor::supervisor_request(kind, argument, value, at_time_s));
     };
     if (*swap_cmd) return ask_supervisor(wire::RunCommandKind::swap, to, 0.0, swap_at);
     if (*retire_cmd) return ask_supervisor(wire::RunCommandKind::retire, retiree, force_retire ? 1.0 : 0.0, 0.0);
     if (*inject_cmd) return inject(vendor, tool_target(run_arg, explicit_domain), force, torque, duration);
     if (*compare_cmd) return compare(dirs);
+    if (*replay_cmd) {
+      if (replay_tolerance >= 0) replay_request.tolerance = replay_tolerance;
+      return supervisor::print_replay(replay_request, supervisor::replay(replay_request));
+    }
     if (*batch_cmd) {
       batch_request.report = !batch_no_report;
       batch_request.batch_binary = std::string(HIL_BUILD_DIR) + "/supervisor/hil-batch";

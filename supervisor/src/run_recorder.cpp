@@ -55,7 +55,7 @@ void RunRecorder::DesiredBuffer::drop_before(std::uint64_t k) {
 
 // ---------------------------------------------------------------- the run
 
-RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out)
+RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out, bool record_topics)
     : scenario_(scenario),
       out_(out),
       metrics_(error_definition_for(scenario.robot)),
@@ -75,11 +75,26 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out)
   fs::create_directories(out_);
   csv_.open(fs::path(out_) / "signals.csv");
   if (!csv_) throw std::runtime_error("cannot write " + (fs::path(out_) / "signals.csv").string());
+  if (!record_topics || !scenario_.record.topics) return;
+  json controllers = json::array();
+  for (const auto& c : scenario_.controllers) {
+    controllers.push_back({{"name", c.name}, {"law", c.law}, {"strength", c.strength}, {"gains", c.gains}});
+  }
+  json edits = json::object();
+  for (const auto& o : scenario_.overrides) edits[o.key] = o.value;
+  topics_ = std::make_unique<TopicRecord>(
+      (fs::path(out_) / kRecordFile).string(),
+      RecordLayout{scenario_.robot, nominal_->info().actuators, nominal_->info().dof},
+      std::map<std::string, std::string>{{"scenario", scenario_.file},
+                                         {"scenario_set", edits.dump()},
+                                         {"timing", scenario_.timing},
+                                         {"controllers", controllers.dump()}});
 }
 
 RunRecorder::~RunRecorder() = default;
 
 void RunRecorder::add_chunk(const wire::TrajectoryChunk& chunk) {
+  if (topics_) topics_->chunk(chunk);
   desired_.add(chunk);
   drain_waiting(false);
 }
@@ -128,6 +143,7 @@ void RunRecorder::add_diagnostics(const wire::PlantTruth& t) {
 }
 
 void RunRecorder::record(const wire::PlantTruth& t) {
+  if (topics_) topics_->truth(t);
   if (truth_samples_ > 0 && t.sequence_number > last_truth_sequence_ + 1) {
     lost_truths_ += t.sequence_number - last_truth_sequence_ - 1;
   }
@@ -515,6 +531,18 @@ int RunRecorder::finish(bool completed, const std::string& failure_, const RunFa
                         {"reasons", reasons}};
   summary["ok"] = ok;
   summary["failure"] = failure_;
+  summary["record"] = nullptr;
+  if (topics_) {
+    topics_->set_meta("run_id", facts.run_id);
+    topics_->set_meta("ok", ok ? "true" : "false");
+    topics_->set_meta("failure", failure_);
+    try {
+      topics_->close();
+      summary["record"] = kRecordFile;
+    } catch (const RecordError& e) {
+      spdlog::error("{}", e.what());
+    }
+  }
   std::ofstream(fs::path(out_) / "summary.json") << summary.dump(2) << "\n";
 
   std::string why;

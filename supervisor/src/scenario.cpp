@@ -316,6 +316,7 @@ Scenario read_scenario(const std::string& path, const std::vector<ScenarioOverri
   if (const Value record = m["record"]) {
     Map r = record.map();
     if (const auto x = r["every_step"]) s.record.every_step = x.boolean();
+    if (const auto x = r["topics"]) s.record.topics = x.boolean();
     r.finish();
   }
   if (const Value sched = m["realtime_scheduling"]) {

@@ -56,13 +56,8 @@ class Supervisor final : public dds::RunComponent {
     truth_reader_ = p.create_reader(dds::topics::plant_truth, dds::profiles::plant_truth());
     trajectory_reader_ = p.create_reader(dds::topics::trajectory, dds::profiles::trajectory());
     // Every controller's commands (shared): the laws for the record, and who has announced itself.
-    // Requests no deadline and a lease no writer exceeds: compatible with every controller's
-    // offer (requested deadline and lease must not be shorter than offered). The plant is the
-    // one that counts deadlines and liveliness; the supervisor only logs.
-    dds::LoopTiming timing;
-    timing.deadline_slack = std::chrono::seconds(3600);
-    timing.liveliness_lease = std::chrono::seconds(3600);
-    command_reader_ = p.create_reader(dds::topics::torque_command, dds::profiles::torque_command(timing));
+    // The plant is the one that counts deadlines and liveliness; the supervisor only records.
+    command_reader_ = p.create_reader(dds::topics::torque_command, dds::profiles::torque_command_recorder());
     injected_reader_ = p.create_reader(dds::topics::contact_wrench, dds::profiles::contact_wrench());
     control_writer_ = p.create_writer(dds::topics::run_control, dds::profiles::run_control());
     wrench_writer_ = p.create_writer(dds::topics::contact_wrench, dds::profiles::contact_wrench());
@@ -234,6 +229,7 @@ class Supervisor final : public dds::RunComponent {
     rc.argument = arg;
     rc.at_time_s = at_time_s;
     control_writer_->write(rc);
+    recorder_.topics()->run_control(rc, true);
   }
 
   // A scheduled swap is carried out by the controllers themselves (each has the schedule on its
@@ -409,8 +405,14 @@ class Supervisor final : public dds::RunComponent {
   // hil swap: to a controller by name or by the law a scenario controller runs; a controller that
   // joined must be tracking (a hot standby) before it may take the plant.
   // The run protocol's verbs a supervisor answers: the tools' requests, and a shutdown.
-  void swap_request(const wire::RunControl& rc) override { request_swap(rc); }
-  void retire_request(const wire::RunControl& rc) override { request_retire(rc); }
+  void swap_request(const wire::RunControl& rc) override {
+    recorder_.topics()->run_control(rc, false);
+    request_swap(rc);
+  }
+  void retire_request(const wire::RunControl& rc) override {
+    recorder_.topics()->run_control(rc, false);
+    request_retire(rc);
+  }
   void shutdown() override { failure_ = "shut down by request"; }
 
   void request_swap(const wire::RunControl& rc) {
@@ -508,6 +510,7 @@ class Supervisor final : public dds::RunComponent {
   void poll_status() {
     wire::NodeStatus s;
     while (status_reader_->take(s)) {
+      recorder_.topics()->status(s);
       if (!of_this_run(s)) {
         note_foreign(s);
         continue;
@@ -533,6 +536,7 @@ class Supervisor final : public dds::RunComponent {
   void poll_commands() {
     wire::TorqueCommand c;
     while (command_reader_->take(c)) {
+      recorder_.topics()->command(c);
       if (c.answers_sequence == wire::kAnswersNothing) {
         idle_from_.insert(c.controller_id);
         continue;
@@ -546,6 +550,7 @@ class Supervisor final : public dds::RunComponent {
     (void)protocol_.poll();
     wire::ContactWrench w;
     while (injected_reader_->take(w)) {
+      recorder_.topics()->wrench(w);
       if (w.source == "inject") {
         recorder_.injected_wrench();
         recorder_.observe("wrench injected: id " + std::to_string(w.id));

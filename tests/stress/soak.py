@@ -65,6 +65,7 @@ def main():
     ap.add_argument("--feed", type=float, default=95.0, help="mm/min: slow enough to mill for the whole run")
     ap.add_argument("--every", type=float, default=10.0, help="seconds between samples")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--record", action="store_true", help="also write record.sqlite (about 2.8 MB per simulated second)")
     a = ap.parse_args()
     out = a.out or os.path.join(ROOT, "results", f"soak-{a.timing}-{time.strftime('%Y%m%d-%H%M%S')}")
     os.makedirs(out, exist_ok=True)
@@ -73,6 +74,9 @@ def main():
            os.path.join(ROOT, "supervisor", "scenarios", "default.yaml"), "--out", run_dir, "--log-level", "warn",
            "--set", f"timing={a.timing}", "--set", f"duration_s={a.minutes * 60.0:g}",
            "--set", "program=planner/programs/spider4-milling-paper.gcode", "--set", f"feed_mm_min={a.feed:g}"]
+    if not a.record:
+        # 2.8 MB per simulated second: 5 GB in 30 minutes.
+        cmd += ["--set", "record.topics=false"]
     if a.timing == "realtime":
         # The machine's jitter is not what a soak measures: a watchdog that rides through it.
         cmd += ["--set", "plant.watchdog_periods=250"]

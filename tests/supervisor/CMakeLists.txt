@@ -16,11 +16,12 @@ hil_add_gtest(test_run_registry SOURCES test_run_registry.cpp LIBS hil_superviso
 hil_add_gtest(test_paper_comparison SOURCES test_paper_comparison.cpp LIBS hil_run_core nlohmann_json::nlohmann_json LABELS unit)
 hil_add_gtest(test_run_recorder SOURCES test_run_recorder.cpp LIBS hil_run_core nlohmann_json::nlohmann_json LABELS unit)
 target_compile_definitions(test_run_recorder PRIVATE HIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+hil_add_gtest(test_topic_record SOURCES test_topic_record.cpp LIBS hil_run_core SQLite::SQLite3 LABELS unit)
 
 if(HIL_WITH_DDS)
   # End to end through the launcher: real processes, real DDS on loopback.
   # The real-time runs (SCHED_FIFO where granted) run alone.
-  hil_add_gtest(test_hil_run SOURCES test_hil_run.cpp LIBS hil_subprocess hil_planner nlohmann_json::nlohmann_json
+  hil_add_gtest(test_hil_run SOURCES test_hil_run.cpp LIBS hil_subprocess hil_planner hil_run_core nlohmann_json::nlohmann_json
                 LABELS "supervisor;integration" SERIAL "*RealTime*")
   target_compile_definitions(test_hil_run PRIVATE HIL_LAUNCH="$<TARGET_FILE:hil-launch>"
                              HIL_CONTROLLER="$<TARGET_FILE:hil-controller>"
@@ -85,4 +86,16 @@ if(HIL_WITH_DDS)
       add_dependencies(test_tools ${t})
     endif()
   endforeach()
+endif()
+
+if(HIL_WITH_DDS)
+  # The live view in headless Chromium (Debian's chromium and chromium-driver, driven over the
+  # WebDriver protocol with urllib): `hil run --view` of a lockstep run on pinned domain 1, the
+  # page's swap button, and the page's RMSE and samples against summary.json.
+  add_test(NAME LiveView.PageFollowsTheRunSwapsAndMatchesTheSummary
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_live_view.py --launch $<TARGET_FILE:hil-launch>
+                   --scenario ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/live-view.yaml --domain 1
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/live-view-run)
+  set_tests_properties(LiveView.PageFollowsTheRunSwapsAndMatchesTheSummary PROPERTIES
+                       LABELS "supervisor_integration_browser" TIMEOUT 300)
 endif()

@@ -7,6 +7,7 @@
 #include "hil/planner/trajectory_stream.hpp"
 #include "hil/robots/robot.hpp"
 #include "hil/supervisor/subprocess.hpp"
+#include "hil/supervisor/topic_record.hpp"
 #include "run_records.hpp"
 
 #include <gtest/gtest.h>
@@ -376,6 +377,34 @@ void expect_desired_is_the_plans_sample_of_each_step(const RunResult& r, const f
               robot_name.c_str(), t.size(), beyond_plan, n);
 }
 
+// The run's record (record.sqlite) holds every step's plant record and every answer of the
+// controller process, and `hil replay` of the recorded law, in this process, answers the recorded
+// joint states with exactly the commands the controller process sent: bit for bit, a regression
+// check that can be trusted. Another law differs, and a tolerance of 0 then fails.
+void expect_record_replays_its_owner(const RunResult& r, const std::string& law, const std::string& other_law) {
+  const fs::path file = r.out / "record.sqlite";
+  ASSERT_TRUE(fs::exists(file)) << r.output;
+  EXPECT_EQ(r.summary["record"], "record.sqlite");
+  const supervisor::RecordReader record(file.string());
+  EXPECT_EQ(record.count("truth"), r.summary["samples"].get<std::uint64_t>());
+  EXPECT_GE(record.count("commands"), r.summary["samples"].get<std::uint64_t>());
+  EXPECT_GT(record.count("plan"), 0U);
+  EXPECT_GT(record.count("node_status"), 0U);
+  EXPECT_GE(record.count("run_control"), 2U);  // start, shutdown
+  EXPECT_GT(record.count("wrenches"), 0U);     // milling
+  std::uint64_t next = 0;
+  record.each_truth([&](const wire::PlantTruth& t) { EXPECT_EQ(t.sequence_number, next++); });
+
+  supervisor::Subprocess same({HIL_LAUNCH, "replay", r.out.string(), "--controller", law, "--tolerance", "0"},
+                              {.capture_stdout = true});
+  EXPECT_EQ(same.wait(120s).value_or(-1), 0) << same.transcript();
+  EXPECT_NE(same.transcript().find("identical at every step"), std::string::npos) << same.transcript();
+  supervisor::Subprocess other({HIL_LAUNCH, "replay", r.out.string(), "--controller", other_law, "--tolerance", "0"},
+                               {.capture_stdout = true});
+  EXPECT_EQ(other.wait(120s).value_or(-1), 1) << other.transcript();
+  EXPECT_NE(other.transcript().find("largest:"), std::string::npos) << other.transcript();
+}
+
 TEST(HilRun, Spider4ShortLockstepRun) {
   const RunResult r = hil_run("spider4-short.yaml", 50, "spider4");
   EXPECT_EQ(r.status, 0) << r.output;
@@ -385,6 +414,7 @@ TEST(HilRun, Spider4ShortLockstepRun) {
   expect_desired_is_the_plans_sample_of_each_step(r, kScenarios.parent_path() / "programs" / "spider4-short.gcode");
   expect_encoder_criteria_match_record(r);
   expect_diagnostics_match_record(r, "ctl-main");
+  expect_record_replays_its_owner(r, "rise_ff_ag", "rise_ff");
 }
 
 TEST(HilRun, ArrowShortLockstepRun) {

@@ -23,8 +23,8 @@ struct NodeOptions {
 };
 
 // Lower-case names of node states and roles, for logs, events and summaries.
-[[nodiscard]] const char* state_name(wire::NodeState state);
-[[nodiscard]] const char* role_name(wire::NodeRole role);
+using wire::role_name;
+using wire::state_name;
 
 // Adds --dds, --domain, --name, --log-level and --run-id to a command line.
 void add_node_options(CLI::App& app, NodeOptions& options, const std::string& default_name);

@@ -75,6 +75,12 @@ QosProfile torque_command(const LoopTiming& timing);
 // lockstep a standby catching up writes a burst of answers, which must not push the owner's
 // answer to the plant's step out of the history before the plant takes it.
 QosProfile torque_command_plant_reader(const LoopTiming& timing);
+// The supervisor's reader of every controller's commands, for the record: it requests no deadline
+// and a lease no writer exceeds (requested must not be shorter than offered, so it matches every
+// controller's offer), and keeps up to 4096 samples so a busy supervisor loses none of the
+// 2.5 kHz answers of several controllers between two polls. KEEP_LAST: it never holds a
+// controller back.
+QosProfile torque_command_recorder();
 // Plant → supervisor, for metrics: nothing may be lost, so the plant is flow-controlled.
 QosProfile plant_truth();
 // Planner → controllers: the whole plan, also for a controller that joins late (a swap).

@@ -82,6 +82,9 @@ struct PlantTruth {
   // The diagnostics of the command applied over the step that led here (held with it), so the
   // record of a law's internals belongs to the step, not to whichever command a reader saw last.
   DiagnosticValues applied_diagnostics;
+  // JointState.applied_answer of the same step: with encoder_positions, applied_command,
+  // applied_owner and flags, the whole joint state, so a run's record can replay it.
+  std::uint64_t applied_answer = 0;
 };
 
 struct TorqueCommand {
@@ -147,6 +150,44 @@ struct RunControl {
 
 enum class NodeRole : std::int32_t { plant = 0, controller, planner, supervisor, tool };
 enum class NodeState : std::int32_t { starting = 0, ready, running, standby, safe_stop, done, failed };
+
+[[nodiscard]] constexpr const char* role_name(NodeRole role) {
+  switch (role) {
+    case NodeRole::plant: return "plant";
+    case NodeRole::controller: return "controller";
+    case NodeRole::planner: return "planner";
+    case NodeRole::supervisor: return "supervisor";
+    case NodeRole::tool: return "tool";
+  }
+  return "?";
+}
+
+[[nodiscard]] constexpr const char* state_name(NodeState state) {
+  switch (state) {
+    case NodeState::starting: return "starting";
+    case NodeState::ready: return "ready";
+    case NodeState::running: return "running";
+    case NodeState::standby: return "standby";
+    case NodeState::safe_stop: return "safe_stop";
+    case NodeState::done: return "done";
+    case NodeState::failed: return "failed";
+  }
+  return "?";
+}
+
+[[nodiscard]] constexpr const char* command_name(RunCommandKind kind) {
+  switch (kind) {
+    case RunCommandKind::configure: return "configure";
+    case RunCommandKind::start: return "start";
+    case RunCommandKind::stop: return "stop";
+    case RunCommandKind::swap: return "swap";
+    case RunCommandKind::rearm: return "rearm";
+    case RunCommandKind::shutdown: return "shutdown";
+    case RunCommandKind::set_strength: return "set_strength";
+    case RunCommandKind::retire: return "retire";
+  }
+  return "?";
+}
 
 struct NodeStatus {
   std::string node;

@@ -27,8 +27,9 @@ std::unique_ptr<planner::TrajectoryStream> batch_plan(const Scenario& scenario);
 // ok, 1 when it is not (the summary says why). Throws (naming the file and key) for a scenario
 // that cannot run in one process: real-time timing, or a program the planner refuses.
 // `stop_requested` is asked now and then: once true, the run ends "interrupted" and what it
-// recorded so far is written.
+// recorded so far is written. `record`: also OUT/record.sqlite (topic_record.hpp). Off by
+// default: a study writes hundreds of runs, each of which the same scenario reproduces exactly.
 int run_in_process(const Scenario& scenario, const std::string& out,
-                   const std::function<bool()>& stop_requested = [] { return false; });
+                   const std::function<bool()>& stop_requested = [] { return false; }, bool record = false);
 
 }  // namespace hil::supervisor

@@ -18,6 +18,7 @@ struct BatchRequest {
   std::string out;                // empty: results/batch-<time>
   std::string figure = "rmse_cartesian_m";  // the summary.json key batch.png plots
   bool report = true;             // plots and report.md of every run (report.py)
+  bool record = false;            // record.sqlite of every run (about 2.8 MB per simulated second, SPIDER4)
   std::string batch_binary;       // hil-batch
   std::function<bool()> stop_requested = [] { return false; };
 };

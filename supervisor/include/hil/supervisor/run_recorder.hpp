@@ -7,6 +7,7 @@
 #include "hil/dds/wire.hpp"
 #include "hil/supervisor/metrics.hpp"
 #include "hil/supervisor/scenario.hpp"
+#include "hil/supervisor/topic_record.hpp"
 #include "hil/robots/robot.hpp"
 
 #include <nlohmann/json.hpp>
@@ -45,9 +46,15 @@ struct RunFacts {
 
 class RunRecorder {
  public:
-  // Opens OUT/signals.csv (throws std::runtime_error naming it).
-  RunRecorder(const Scenario& scenario, const std::string& out);
+  // Opens OUT/signals.csv (throws std::runtime_error naming it) and, with `record_topics`,
+  // OUT/record.sqlite (RecordError).
+  RunRecorder(const Scenario& scenario, const std::string& out, bool record_topics = true);
   ~RunRecorder();
+
+  // Every topic of the run (OUT/record.sqlite), or nullptr when not recorded: the truths and
+  // chunks given here go in as they come; the transport adds what only it sees (commands,
+  // wrenches, run control, status).
+  [[nodiscard]] TopicRecord* topics() { return topics_.get(); }
 
   // ---- the plan
   void add_chunk(const wire::TrajectoryChunk& chunk);
@@ -185,6 +192,7 @@ class RunRecorder {
   wire::ActuatorValues previous_command_;
   std::ofstream csv_;
   bool csv_header_ = false;
+  std::unique_ptr<TopicRecord> topics_;
   std::string owner_;
   double sim_time_ = 0.0;
   double duration_ = 0.0;

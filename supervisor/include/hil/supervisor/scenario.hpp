@@ -78,9 +78,12 @@ struct SchedulingSpec {
 
 // What signals.csv holds. By default at most 1 kHz with 10 significant digits (a record to plot
 // and read); every_step: every step the criteria count, with 17 digits (round-trip exact), so
-// that the papers' criteria can be recomputed from the file alone.
+// that the papers' criteria can be recomputed from the file alone. topics: record.sqlite, every
+// topic of the run (supervisor/RECORD.md; about 2.8 MB per simulated second for SPIDER4), which
+// `hil replay` reads; false for long soaks. hil batch writes it only with --record.
 struct RecordSpec {
   bool every_step = false;
+  bool topics = true;
 };
 
 // One `hil batch --set KEY=VALUE`: a dotted key path (plant.geometry_offset_m, controllers.0.law)
