@@ -187,6 +187,7 @@ int run_in_process(const Scenario& s, const std::string& out, const std::functio
                           {"saturated_commands", plant.saturated()},
                           {"message", plant.counters_text()}};
   facts.wall_time_s = std::chrono::duration<double>(Clock::now() - started).count();
+  facts.interrupted = failure == "interrupted";
   recorder.set_milling_segments(feed.milling_segments());
   const bool completed = failure.empty() && recorder.samples() >= recorder.expected_samples();
   if (!completed && failure.empty()) {

@@ -22,6 +22,7 @@
 #include "hil/supervisor/run_plan.hpp"
 #include "hil/supervisor/run_registry.hpp"
 #include "hil/supervisor/replay.hpp"
+#include "hil/supervisor/run_outcome.hpp"
 #include "hil/supervisor/topic_record.hpp"
 #include "hil/supervisor/run_tools.hpp"
 #include "hil/supervisor/scenario.hpp"
@@ -385,6 +386,7 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
   std::optional<Clock::time_point> results_written;
   std::string first_dead;
   bool interrupted = false;
+  bool stopped_by_user = false;
   for (;;) {
     if (auto line = sup->read_line(200ms)) {
       std::printf("%s\n", line->c_str());
@@ -431,6 +433,7 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
     }
     if (dds::stop_requested() && !interrupted) {
       interrupted = true;
+      stopped_by_user = true;
       std::fprintf(stderr, "hil run: interrupted, stopping every process\n");
       sup->signal(SIGTERM);
     }
@@ -472,7 +475,8 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
     std::fprintf(stderr, "hil run: the supervisor exited with status %d before writing summary.json; %s\n",
                  sup_status.value_or(-1), kept.c_str());
     view.linger();
-    return 1;
+    return supervisor::exit_status(stopped_by_user ? supervisor::RunOutcome::interrupted
+                                                   : supervisor::RunOutcome::process_fault);
   }
   const bool report_made = std::system(report_cmd.c_str()) == 0;
   if (!report_made) {
@@ -484,7 +488,21 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
   const int status = sup_status.value_or(1);
   if (status != 0) std::fprintf(stderr, "hil run: the run FAILED (supervisor status %d); logs in %s/logs\n", status, out.c_str());
   view.linger();
-  return status == 0 && report_made ? 0 : 1;
+  // The exit status names how the run ended (run_outcome.hpp). The supervisor cannot know that
+  // the stop it was sent followed a death the launcher saw.
+  supervisor::RunOutcome outcome = supervisor::RunOutcome::process_fault;
+  try {
+    std::ifstream in(fs::path(out) / "summary.json");
+    outcome = supervisor::outcome_named(nlohmann::json::parse(in).value("outcome", std::string()));
+  } catch (const std::exception&) {
+  }
+  if (!first_dead.empty() && outcome == supervisor::RunOutcome::interrupted && !stopped_by_user) {
+    outcome = supervisor::RunOutcome::process_fault;
+  }
+  if (status != 0 && outcome == supervisor::RunOutcome::ok) outcome = supervisor::RunOutcome::process_fault;
+  const int code = supervisor::exit_status(outcome);
+  if (code == 0 && !report_made) return supervisor::kExitReportFailed;
+  return code;
 }
 
 // `hil ps`: the runs going on this machine.
@@ -529,6 +547,13 @@ int inject(const std::string& vendor, const ToolTarget& target, const std::vecto
   const supervisor::ToolResult r = supervisor::inject_wrench(*p, target, {force[0], force[1], force[2]},
                                                              {torque[0], torque[1], torque[2]}, duration);
   std::fprintf(r.status == 0 ? stdout : stderr, "hil inject: %s\n", r.message.c_str());
+  return r.status;
+}
+
+int stop(const std::string& vendor, const ToolTarget& target) {
+  auto p = dds::Participant::create(dds::parse_vendor(vendor), {target.domain, "hil-tool"});
+  const supervisor::ToolResult r = supervisor::stop_run(*p, target);
+  std::fprintf(r.status == 0 ? stdout : stderr, "hil stop: %s\n", r.message.c_str());
   return r.status;
 }
 
@@ -927,6 +952,10 @@ int main(int argc, char** argv) {
 
   std::string retiree;
   bool force_retire = false;
+  auto* stop_cmd = app.add_subcommand("stop", "end the running run now, its results written (hil run exits 5: interrupted)");
+  stop_cmd->add_option("--run", run_arg, run_help);
+  stop_cmd->add_option("--dds", vendor, "vendor of this tool")->capture_default_str();
+
   auto* retire_cmd = app.add_subcommand("retire", "stop a controller of the running run cleanly (not the owner, unless forced)");
   retire_cmd->add_option("name", retiree, "controller name")->required();
   retire_cmd->add_flag("--force", force_retire,
@@ -1061,6 +1090,7 @@ int main(int argc, char** argv) {
     if (*swap_cmd) return ask_supervisor(wire::RunCommandKind::swap, to, 0.0, swap_at);
     if (*retire_cmd) return ask_supervisor(wire::RunCommandKind::retire, retiree, force_retire ? 1.0 : 0.0, 0.0);
     if (*inject_cmd) return inject(vendor, tool_target(run_arg, explicit_domain), force, torque, duration);
+    if (*stop_cmd) return stop(vendor, tool_target(run_arg, explicit_domain));
     if (*compare_cmd) return compare(dirs);
     if (*replay_cmd) {
       if (replay_tolerance >= 0) replay_request.tolerance = replay_tolerance;

@@ -531,6 +531,9 @@ int RunRecorder::finish(bool completed, const std::string& failure_, const RunFa
                         {"reasons", reasons}};
   summary["ok"] = ok;
   summary["failure"] = failure_;
+  const RunOutcome outcome = completed ? (ok ? RunOutcome::ok : RunOutcome::degraded)
+                                       : (facts.interrupted ? RunOutcome::interrupted : RunOutcome::process_fault);
+  summary["outcome"] = outcome_name(outcome);
   summary["record"] = nullptr;
   if (topics_) {
     topics_->set_meta("run_id", facts.run_id);

@@ -89,31 +89,31 @@ ToolResult stop_run(dds::Participant& p, const ToolTarget& target, std::chrono::
   auto status = p.create_reader(dds::topics::node_status, dds::profiles::node_status());
   wire::RunControl rc;
   rc.id = fresh_id();
-  rc.command = wire::RunCommandKind::stop;
-  rc.target = "plant";
-  bool plant_seen = false;
+  rc.command = wire::RunCommandKind::shutdown;
+  rc.target = "supervisor";
+  bool supervisor_seen = false;
   auto last_sent = Clock::now() - 1s;
   const auto end = Clock::now() + timeout;
   while (Clock::now() < end) {
     wire::NodeStatus s;
     while (status->take(s)) {
-      if (s.role != wire::NodeRole::plant) continue;
-      plant_seen = true;
-      // DONE once it stopped stepping (FAILED: it is gone anyway); READY: not started yet.
+      if (s.role != wire::NodeRole::supervisor) continue;
+      supervisor_seen = true;
+      // It finishes the run (results written), then tells every node to shut down.
       if (s.state == wire::NodeState::done || s.state == wire::NodeState::failed) {
-        return {0, "the plant stopped stepping at t = " + std::to_string(s.sim_time) + " s (" +
-                       std::string(wire::state_name(s.state)) + "); the supervisor writes the results"};
+        return {0, "the run was stopped at t = " + std::to_string(s.sim_time) + " s: " + s.message + " (" +
+                       target.description + ")"};
       }
     }
-    // The same command again (the plant acts on it once) until its status says it stopped.
-    if (plant_seen && Clock::now() - last_sent > 200ms) {
+    // Run control is volatile: said again until the supervisor's status says it finished.
+    if (supervisor_seen && Clock::now() - last_sent > 200ms) {
       w->write(rc);
       last_sent = Clock::now();
     }
     status->wait(100ms);
   }
-  return {1, (plant_seen ? std::string("the plant was still stepping after the stop request")
-                         : std::string("no plant answered")) +
+  return {1, (supervisor_seen ? std::string("the supervisor did not finish the run within the timeout")
+                              : std::string("no supervisor answered")) +
                  " (" + target.description + ")"};
 }
 

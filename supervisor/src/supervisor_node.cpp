@@ -158,6 +158,7 @@ class Supervisor final : public dds::RunComponent {
       if (missing.empty() && recorder_.step() > 0) return true;
       if (dds::stop_requested()) {
         failure_ = "interrupted before the start";
+        interrupted_ = true;
         return false;
       }
       if (Clock::now() > deadline) {
@@ -289,6 +290,8 @@ class Supervisor final : public dds::RunComponent {
       poll_trajectory();
       poll_commands();
       poll_requests();
+      // hil stop, the live view's stop: the run ends here, its results written, as interrupted.
+      if (interrupted_) return false;
       repeat_pending_swap();
       node_.status().state = wire::NodeState::running;
       node_.status().sim_time = recorder_.sim_time();
@@ -346,6 +349,7 @@ class Supervisor final : public dds::RunComponent {
         std::string silent;
         for (const auto& name : silent_nodes_) silent.append(silent.empty() ? "" : ", ").append(name);
         failure_ = silent.empty() ? "interrupted" : "interrupted after " + silent + " fell silent";
+        interrupted_ = silent.empty();
         return false;
       }
       if (Clock::now() - last_progress > 1s) {
@@ -413,7 +417,10 @@ class Supervisor final : public dds::RunComponent {
     recorder_.topics()->run_control(rc, false);
     request_retire(rc);
   }
-  void shutdown() override { failure_ = "shut down by request"; }
+  void shutdown() override {
+    failure_ = "shut down by request";
+    interrupted_ = true;
+  }
 
   void request_swap(const wire::RunControl& rc) {
     std::string to = rc.argument;
@@ -579,6 +586,7 @@ class Supervisor final : public dds::RunComponent {
     facts.run_id = options_.node.run_id;
     facts.domain = options_.node.domain_id;
     facts.wall_time_s = std::chrono::duration<double>(Clock::now() - started_).count();
+    facts.interrupted = interrupted_;
     for (const auto& [name, rec] : nodes_) {
       facts.deadline_misses += rec.last.offered_deadline_missed + rec.last.requested_deadline_missed;
       if (rec.last.role == wire::NodeRole::plant) {
@@ -647,6 +655,7 @@ class Supervisor final : public dds::RunComponent {
   std::optional<PendingSwap> pending_swap_;
   std::optional<std::string> retire_after_swap_;  // a forced retirement waiting for its hand-over
   std::string failure_;
+  bool interrupted_ = false;  // failure_ is a stop asked for (Ctrl-C, a signal, a shutdown request), not a fault
   bool resend_wrenches_ = true;                  // until the plant's first record
   std::vector<wire::ContactWrench> sent_wrenches_;
   Clock::time_point last_wrench_resend_ = Clock::now();

@@ -75,7 +75,8 @@ function redraw(s) {
   const c = table(rows.command, 1);
   draw("plot-cmd", c.data, names("u", c.width));
   draw("plot-wrench", table(rows.wrench, 1).data, ["t", "Fx", "Fy", "Fz", "Mx", "My", "Mz"]);
-  const d = table(rows.diag, 1);
+  // Each law has internals of its own: the current owner's rows only.
+  const d = table(rows.diag.map((v, i) => (rows.owner[i] === s.diag_owner ? v : [])), 1);
   if (d.width > 0) {
     const labels = ["t"];
     for (let i = 0; i < d.width; ++i) labels.push(s.diag_names[i] || "diag" + i);

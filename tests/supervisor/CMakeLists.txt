@@ -36,7 +36,7 @@ endif()
 
 if(HIL_WITH_DDS)
   # `hil batch` / hil-batch against `hil run` of the same scenarios (real processes, real DDS).
-  hil_add_gtest(test_batch SOURCES test_batch.cpp LIBS hil_subprocess nlohmann_json::nlohmann_json
+  hil_add_gtest(test_batch SOURCES test_batch.cpp LIBS hil_subprocess hil_run_core nlohmann_json::nlohmann_json
                 LABELS "supervisor;integration")
   target_compile_definitions(test_batch PRIVATE HIL_LAUNCH="$<TARGET_FILE:hil-launch>"
                              HIL_BATCH="$<TARGET_FILE:hil-batch>"

@@ -3,7 +3,9 @@
 // wall-clock keys, signals.csv without its wall-clock column), and sweeps write every run's
 // results, a table and a plot.
 
+#include "../dds/samples.hpp"
 #include "hil/supervisor/subprocess.hpp"
+#include "hil/supervisor/topic_record.hpp"
 #include "run_records.hpp"
 
 #include <gtest/gtest.h>
@@ -66,9 +68,11 @@ Finished run(const std::vector<std::string>& argv, const fs::path& out, std::chr
   return f;
 }
 
-Finished batch_run(const fs::path& scenario, const std::string& tag, const std::vector<std::string>& sets = {}) {
+Finished batch_run(const fs::path& scenario, const std::string& tag, const std::vector<std::string>& sets = {},
+                   bool record = false) {
   const fs::path out = fresh_dir(tag);
   std::vector<std::string> argv{HIL_BATCH, "--scenario", scenario.string(), "--out", out.string()};
+  if (record) argv.emplace_back("--record");
   for (const auto& s : sets) argv.insert(argv.end(), {"--set", s});
   return run(argv, out);
 }
@@ -76,6 +80,49 @@ Finished batch_run(const fs::path& scenario, const std::string& tag, const std::
 Finished dds_run(const fs::path& scenario, const std::string& tag) {
   const fs::path out = fresh_dir(tag);
   return run({HIL_LAUNCH, "run", scenario.string(), "--out", out.string(), "--log-level", "warn"}, out);
+}
+
+// The two runs' record.sqlite: every plant step the same to the last bit but for its wall-clock
+// latency, and every controller's answer to every step the same (the DDS run's controllers also
+// repeat their presence before the start; those are not answers). The DDS record's answers are
+// all in the batch's.
+void expect_same_topics(const fs::path& dds_out, const fs::path& batch_out) {
+  const supervisor::RecordReader a((dds_out / "record.sqlite").string());
+  const supervisor::RecordReader b((batch_out / "record.sqlite").string());
+  std::vector<wire::PlantTruth> truths;
+  a.each_truth([&](const wire::PlantTruth& t) { truths.push_back(t); });
+  std::size_t i = 0;
+  b.each_truth([&](const wire::PlantTruth& t) {
+    ASSERT_LT(i, truths.size());
+    wire::PlantTruth expected = truths[i++];
+    expected.command_latency_us = t.command_latency_us;
+    EXPECT_EQ(test::diff(expected, t), "") << "step " << t.sequence_number;
+  });
+  EXPECT_EQ(i, truths.size());
+  using Key = std::pair<std::string, std::uint64_t>;
+  std::map<Key, wire::TorqueCommand> answers;
+  const auto collect = [](std::map<Key, wire::TorqueCommand>& into) {
+    return [&into](const wire::TorqueCommand& c, double) {
+      if (c.answers_sequence != wire::kAnswersNothing) into[{c.controller_id, c.answers_sequence}] = c;
+    };
+  };
+  a.each_command(collect(answers));
+  std::map<Key, wire::TorqueCommand> batch_answers;
+  b.each_command(collect(batch_answers));
+  for (const auto& [key, c] : answers) EXPECT_TRUE(batch_answers.count(key)) << key.first << " answering " << key.second;
+  // The answers to the last step come after the plant's last record, when the supervisor is
+  // closing: the DDS record may lack those.
+  const std::uint64_t last_step = truths.empty() ? 0 : truths.back().sequence_number;
+  for (auto& [key, c] : batch_answers) {
+    const auto found = answers.find(key);
+    if (found == answers.end()) {
+      EXPECT_EQ(key.second, last_step) << key.first << "'s answer to step " << key.second << " is not in the DDS record";
+      continue;
+    }
+    wire::TorqueCommand expected = found->second;
+    expected.compute_time_us = c.compute_time_us;  // wall clock
+    EXPECT_EQ(test::diff(expected, c), "") << key.first << " answering " << key.second;
+  }
 }
 
 // Each scenario exercises a part of the run: ARROW with a scheduled swap and a scripted push;
@@ -86,9 +133,10 @@ TEST_P(SameNumbers, AsTheDdsLockstepRun) {
   const fs::path scenario = kScenarios / (std::string(GetParam()) + ".yaml");
   const Finished dds = dds_run(scenario, std::string("dds-") + GetParam());
   ASSERT_EQ(dds.status, 0) << dds.output;
-  const Finished one = batch_run(scenario, std::string("one-") + GetParam());
+  const Finished one = batch_run(scenario, std::string("one-") + GetParam(), {}, true);
   ASSERT_EQ(one.status, 0) << one.output;
   EXPECT_EQ(deterministic_part(one.summary), deterministic_part(dds.summary)) << one.summary.dump(1);
+  expect_same_topics(dds.out, one.out);
   EXPECT_EQ(record_difference(deterministic_record(dds.out, dds.summary), deterministic_record(one.out, one.summary)),
             "");
   // The run exercised what it is here for.

@@ -395,12 +395,10 @@ void expect_record_replays_its_owner(const RunResult& r, const std::string& law,
   std::uint64_t next = 0;
   record.each_truth([&](const wire::PlantTruth& t) { EXPECT_EQ(t.sequence_number, next++); });
 
-  supervisor::Subprocess same({HIL_LAUNCH, "replay", r.out.string(), "--controller", law, "--tolerance", "0"},
-                              {.capture_stdout = true});
+  supervisor::Subprocess same({HIL_LAUNCH, "replay", r.out.string(), "--controller", law, "--tolerance", "0"});
   EXPECT_EQ(same.wait(120s).value_or(-1), 0) << same.transcript();
   EXPECT_NE(same.transcript().find("identical at every step"), std::string::npos) << same.transcript();
-  supervisor::Subprocess other({HIL_LAUNCH, "replay", r.out.string(), "--controller", other_law, "--tolerance", "0"},
-                               {.capture_stdout = true});
+  supervisor::Subprocess other({HIL_LAUNCH, "replay", r.out.string(), "--controller", other_law, "--tolerance", "0"});
   EXPECT_EQ(other.wait(120s).value_or(-1), 1) << other.transcript();
   EXPECT_NE(other.transcript().find("largest:"), std::string::npos) << other.transcript();
 }
@@ -408,6 +406,7 @@ void expect_record_replays_its_owner(const RunResult& r, const std::string& law,
 TEST(HilRun, Spider4ShortLockstepRun) {
   const RunResult r = hil_run("spider4-short.yaml", 50, "spider4");
   EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.summary["outcome"], "ok");
   expect_sane(r, 1e-3);
   EXPECT_GT(r.summary["milling_segments"].get<int>(), 0);
   expect_summary_matches_record(r);
@@ -552,7 +551,8 @@ TEST(HilRun, KilledControllerMakesThePlantBrakeToASafeStop) {
     const std::string cmd = "pkill -KILL -f '[h]il-controller.*--domain " + std::to_string(domain) + " '";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
   });
-  EXPECT_NE(r.status, 0) << r.output;
+  // The only controller's death ends the run: a process fault (exit 4), not a degraded run.
+  EXPECT_EQ(r.status, 4) << r.output;
   ASSERT_FALSE(r.summary.is_null()) << r.output;
   EXPECT_FALSE(r.summary["ok"].get<bool>());
   EXPECT_GE(r.summary["safe_stops"].get<int>(), 1) << r.output;
@@ -579,7 +579,8 @@ TEST(HilRun, AKilledPlannerEndsTheRunAndTheRecordNamesIt) {
     ASSERT_EQ(std::system(cmd.c_str()), 0);
   });
   fs::remove(scenario);
-  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_EQ(r.status, 4) << r.output;  // a process fault (run_outcome.hpp)
+  EXPECT_EQ(r.summary["outcome"], "process_fault");
   ASSERT_FALSE(r.summary.is_null()) << r.output;
   EXPECT_FALSE(r.summary["ok"].get<bool>());
   // The controller, waiting for samples the dead planner never sends, may fall silent as well.
@@ -609,8 +610,9 @@ TEST(HilRun, AKilledOwnerIsReplacedByItsStandbyAndTheVerdictSaysSo) {
     const std::string cmd = "pkill -KILL -f '[h]il-controller.*--name ctl-pid .*--run-id " + name + "[.]'";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
   });
-  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_EQ(r.status, 1) << r.output;  // completed, degraded: a failover is not a process fault
   ASSERT_FALSE(r.summary.is_null()) << r.output;
+  EXPECT_EQ(r.summary["outcome"], "degraded");
   EXPECT_EQ(r.summary["samples"], r.summary["expected_samples"]);
   EXPECT_EQ(r.summary["safe_stops"], 0);
   EXPECT_FALSE(r.summary["ok"].get<bool>());
@@ -824,7 +826,8 @@ TEST(HilRun, CtrlCStopsEveryProcessAndKeepsTheResultsSoFar) {
     ASSERT_EQ(std::system(mine.c_str()), 0) << "no process of the run found";
     launcher.signal(SIGINT);
   });
-  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_EQ(r.status, 5) << r.output;  // interrupted (run_outcome.hpp)
+  EXPECT_EQ(r.summary["outcome"], "interrupted");
   EXPECT_EQ(std::system(mine.c_str()), 256) << "a process of the run outlived its launcher";
   ASSERT_FALSE(r.summary.is_null()) << r.output;
   EXPECT_FALSE(r.summary["ok"].get<bool>());

@@ -6,6 +6,7 @@
 
 #include "hil/dds/wire.hpp"
 #include "hil/supervisor/metrics.hpp"
+#include "hil/supervisor/run_outcome.hpp"
 #include "hil/supervisor/scenario.hpp"
 #include "hil/supervisor/topic_record.hpp"
 #include "hil/robots/robot.hpp"
@@ -42,6 +43,9 @@ struct RunFacts {
   nlohmann::json joined_controllers = nlohmann::json::array();
   nlohmann::json scheduling = nullptr;
   double wall_time_s = 0.0;
+  // A run that did not complete was stopped on purpose (Ctrl-C, a signal, a shutdown request),
+  // not by a fault: summary.json's outcome (run_outcome.hpp).
+  bool interrupted = false;
 };
 
 class RunRecorder {

@@ -42,12 +42,10 @@ ToolResult send_request(dds::Participant& participant, const ToolTarget& target,
 ToolResult inject_wrench(dds::Participant& participant, const ToolTarget& target, const std::array<double, 3>& force,
                          const std::array<double, 3>& torque, double duration_s);
 
-// Ends the run early with its results written: RUN_STOP to the plant, which stops stepping and
-// reports DONE; the supervisor then finishes the run as one the plant ended early (summary.json
-// with `ok: false`, "plant finished after N of M steps"), and tells every node to shut down.
-// (RUN_SHUTDOWN addressed to the supervisor is not acted on while it supervises a run: its
-// shutdown() only notes the failure; see supervisor_node.cpp.)
-// Said again until the plant's status leaves RUNNING, for at most `timeout`.
+// Ends the run early with its results written (hil stop, the live view's stop): RUN_SHUTDOWN to
+// the supervisor, which finishes the run as interrupted (summary.json `outcome`, "shut down by
+// request"; hil run exits 5) and tells every node to shut down. Said again until the
+// supervisor's status says it finished, for at most `timeout`.
 ToolResult stop_run(dds::Participant& participant, const ToolTarget& target,
                     std::chrono::milliseconds timeout = std::chrono::seconds(15));
 
