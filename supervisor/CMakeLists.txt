@@ -68,7 +68,7 @@ target_link_libraries(hil_live_view PUBLIC hil_supervisor_core hil_wire nlohmann
 target_compile_options(hil_live_view PRIVATE ${HIL_WARNINGS})
 if(HIL_WITH_DDS)
   add_executable(hil-view src/view_main.cpp)
-  target_link_libraries(hil-view PRIVATE hil_live_view hil_run_tools hil_supervisor_core hil_dds CLI11::CLI11
+  target_link_libraries(hil-view PRIVATE hil_live_view hil_run_tools hil_run_core hil_supervisor_core hil_dds CLI11::CLI11
                         spdlog::spdlog nlohmann_json::nlohmann_json)
   target_compile_options(hil-view PRIVATE ${HIL_WARNINGS})
   target_compile_definitions(hil-view PRIVATE HIL_VIEW_ASSETS="${CMAKE_CURRENT_SOURCE_DIR}/view")

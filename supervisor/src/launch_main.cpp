@@ -996,8 +996,15 @@ int main(int argc, char** argv) {
   auto* replay_cmd = app.add_subcommand(
       "replay", "answer a recorded run's joint states with a law, open loop, and compare its commands with the run's");
   replay_cmd->add_option("run", replay_request.run, "results folder of the run (or its record.sqlite)")->required();
-  replay_cmd->add_option("--controller", replay_request.law, "law to replay (pid, pidff; pid, pid_ff, rise, rise_ff, rise_ff_ag)")
-      ->required();
+  replay_cmd->add_option("--controller", replay_request.law, "law to replay (pid, pidff; pid, pid_ff, rise, rise_ff, rise_ff_ag)");
+  bool replay_view = false;
+  double replay_speed = 1.0;
+  int replay_port = 8640;
+  replay_cmd->add_flag("--view", replay_view, "play the run back into the live view (no --controller: only that)");
+  replay_cmd->add_option("--speed", replay_speed, "--view: simulated seconds per wall second (0: at once)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  replay_cmd->add_option("--view-port", replay_port, "--view: HTTP port on 127.0.0.1 (0: a free one)")->capture_default_str();
   replay_cmd->add_option("--gains", replay_request.gains, "gains file (default: the run's for that law, else the shipped one)")
       ->check(CLI::ExistingFile);
   replay_cmd->add_option("--out", replay_request.out, "folder for replay.json and replay.csv (the commands step by step)");
@@ -1093,8 +1100,26 @@ int main(int argc, char** argv) {
     if (*stop_cmd) return stop(vendor, tool_target(run_arg, explicit_domain));
     if (*compare_cmd) return compare(dirs);
     if (*replay_cmd) {
-      if (replay_tolerance >= 0) replay_request.tolerance = replay_tolerance;
-      return supervisor::print_replay(replay_request, supervisor::replay(replay_request));
+      if (replay_request.law.empty() && !replay_view) {
+        std::fprintf(stderr, "hil replay: give --controller LAW (a regression check), --view (play it back), or both\n");
+        return 2;
+      }
+      int status = 0;
+      if (!replay_request.law.empty()) {
+        if (replay_tolerance >= 0) replay_request.tolerance = replay_tolerance;
+        status = supervisor::print_replay(replay_request, supervisor::replay(replay_request));
+      }
+      if (!replay_view) return status;
+      const std::string path = std::string(HIL_BUILD_DIR) + "/supervisor/hil-view";
+      std::vector<std::string> args{path, "--replay", replay_request.run, "--speed", fmt_double(replay_speed),
+                                    "--port", std::to_string(replay_port)};
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      std::fflush(stdout);
+      ::execv(path.c_str(), argv.data());
+      std::fprintf(stderr, "hil replay: cannot start %s: %s\n", path.c_str(), std::strerror(errno));
+      return 2;
     }
     if (*batch_cmd) {
       batch_request.report = !batch_no_report;

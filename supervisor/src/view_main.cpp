@@ -10,6 +10,7 @@
 #include "hil/supervisor/live_view_server.hpp"
 #include "hil/supervisor/run_tools.hpp"
 #include "hil/supervisor/scenario.hpp"
+#include "hil/supervisor/topic_record.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -20,7 +21,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <thread>
+#include <vector>
+#include <algorithm>
 
 namespace {
 
@@ -39,6 +43,102 @@ std::optional<nlohmann::json> read_summary(const fs::path& file) {
   }
 }
 
+// `hil replay RUN --view`: the record, paced at `speed`, into a view without the run's verbs.
+int replay_into_view(const std::string& run, int port, const std::string& assets, const std::string& dygraphs,
+                     double speed, bool exit_when_done) {
+  const fs::path file = fs::is_directory(run) ? fs::path(run) / supervisor::kRecordFile : fs::path(run);
+  std::unique_ptr<supervisor::RecordReader> record;
+  supervisor::Scenario scenario;
+  try {
+    record = std::make_unique<supervisor::RecordReader>(file.string());
+    // The scenario as the run had it: the file and the run's --set edits.
+    std::vector<supervisor::ScenarioOverride> overrides;
+    const auto edits = nlohmann::json::parse(record->meta("scenario_set"), nullptr, false);
+    if (edits.is_object()) {
+      for (const auto& [k, v] : edits.items()) overrides.push_back({k, v.get<std::string>()});
+    }
+    scenario = supervisor::load_scenario(record->meta("scenario"), overrides);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil-view: %s\n", e.what());
+    return dds::exit_bad_input;
+  }
+  const fs::path folder = file.parent_path();
+  std::vector<wire::PlantTruth> truths;
+  record->each_truth([&](const wire::PlantTruth& t) { truths.push_back(t); });
+  // The run's length is known: the summary's, else as far as the record goes.
+  supervisor::LiveViewConfig config = supervisor::live_view_config(scenario, folder.filename().string(), record->meta("run_id"));
+  const auto summary = read_summary(folder / "summary.json");
+  if (summary && summary->contains("duration_s")) {
+    config.duration_s = (*summary)["duration_s"].get<double>();
+  } else if (!truths.empty()) {
+    config.duration_s = truths.back().sim_time;
+  }
+  supervisor::LiveStore store(config);
+
+  // The plan whole, the answers by the step they answer, the statuses by simulated time; then
+  // the plant's records one by one at the record's pace.
+  record->each_chunk([&](const wire::TrajectoryChunk& c) { store.add_chunk(c); });
+  std::multimap<std::uint64_t, wire::TorqueCommand> answers;
+  record->each_command([&](const wire::TorqueCommand& c, double) {
+    answers.emplace(c.answers_sequence == wire::kAnswersNothing ? 0 : c.answers_sequence, c);
+  });
+  std::vector<wire::NodeStatus> statuses;
+  record->each_status([&](const wire::NodeStatus& s, double) { statuses.push_back(s); });
+  std::stable_sort(statuses.begin(), statuses.end(),
+                   [](const wire::NodeStatus& a, const wire::NodeStatus& b) { return a.sim_time < b.sim_time; });
+  std::vector<wire::ContactWrench> wrenches;
+  record->each_wrench([&](const wire::ContactWrench& w, double) { wrenches.push_back(w); });
+
+  supervisor::LiveViewServerOptions so;
+  so.port = port;
+  so.assets_dir = assets;
+  so.dygraphs_dir = dygraphs;
+  so.mode = "replay";
+  supervisor::LiveViewServer server(store, so);
+  try {
+    server.start();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil-view: %s\n", e.what());
+    return dds::exit_bad_input;
+  }
+  std::printf("live view: %s (replaying %s, %zu steps, at %gx)\n", server.url().c_str(), file.c_str(), truths.size(),
+              speed);
+  std::fflush(stdout);
+
+  std::size_t next_truth = 0, next_status = 0, next_wrench = 0;
+  supervisor::PacedFeed feed(
+      [&]() -> std::optional<double> {
+        if (next_truth >= truths.size()) return std::nullopt;
+        const wire::PlantTruth& t = truths[next_truth++];
+        const auto [from, to] = answers.equal_range(t.sequence_number);
+        for (auto it = from; it != to; ++it) store.add_command(it->second);
+        while (next_status < statuses.size() && statuses[next_status].sim_time <= t.sim_time) {
+          store.add_status(statuses[next_status++]);
+        }
+        while (next_wrench < wrenches.size() && wrenches[next_wrench].apply_time <= t.sim_time) {
+          store.add_wrench(wrenches[next_wrench++]);
+        }
+        store.add_truth(t);
+        return t.sim_time;
+      },
+      speed);
+  bool summarized = false;
+  while (!dds::stop_requested()) {
+    std::this_thread::sleep_for(100ms);
+    if (!feed.done() || summarized) continue;
+    summarized = true;
+    for (; next_status < statuses.size(); ++next_status) store.add_status(statuses[next_status]);
+    if (summary) store.set_summary(*summary);
+    std::printf("hil-view: replayed %zu steps: RMSE %.3f um over %llu samples\n", truths.size(),
+                store.rmse_cartesian() * 1e6, static_cast<unsigned long long>(store.samples()));
+    std::fflush(stdout);
+    if (exit_when_done) break;
+  }
+  feed.stop();
+  server.stop();
+  return dds::exit_ok;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -49,7 +149,15 @@ int main(int argc, char** argv) {
   int port = 8640;
   bool read_only = false;
   std::string assets = HIL_VIEW_ASSETS, dygraphs = "/usr/share/javascript/dygraphs";
-  app.add_option("--scenario", scenario_path, "the run's scenario (robot, controllers, duration)")->required();
+  std::string replay;
+  double speed = 1.0;
+  bool exit_when_done = false;
+  app.add_option("--scenario", scenario_path, "the run's scenario (robot, controllers, duration)");
+  app.add_option("--replay", replay, "play a recorded run (its record.sqlite) into the view instead of joining a domain");
+  app.add_option("--speed", speed, "replay: simulated seconds per wall second (0: at once)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_flag("--exit-when-done", exit_when_done, "replay: leave once the record is played (else: until Ctrl-C)");
   app.add_option("--results", results, "the run's results folder, where summary.json appears");
   app.add_option("--port", port, "HTTP port on 127.0.0.1 (0: a free one)")->check(CLI::Range(0, 65535))->capture_default_str();
   app.add_flag("--read-only", read_only, "no buttons: the page only watches");
@@ -58,6 +166,11 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   dds::setup_logging(node);
   dds::install_stop_handlers();
+  if (!replay.empty()) return replay_into_view(replay, port, assets, dygraphs, speed, exit_when_done);
+  if (scenario_path.empty()) {
+    std::fprintf(stderr, "hil-view: --scenario is required (or --replay RECORD)\n");
+    return dds::exit_bad_input;
+  }
 
   supervisor::Scenario scenario;
   try {
@@ -80,12 +193,8 @@ int main(int argc, char** argv) {
   auto truth_reader = p.create_reader(dds::topics::plant_truth, dds::profiles::plant_truth());
   auto chunk_reader = p.create_reader(dds::topics::trajectory, dds::profiles::trajectory());
   auto status_reader = p.create_reader(dds::topics::node_status, dds::profiles::node_status());
-  // As the supervisor's: no deadline and a lease no writer exceeds, so it is compatible with
-  // every controller's offer; only the plant counts deadlines and liveliness.
-  dds::LoopTiming timing;
-  timing.deadline_slack = std::chrono::seconds(3600);
-  timing.liveliness_lease = std::chrono::seconds(3600);
-  auto command_reader = p.create_reader(dds::topics::torque_command, dds::profiles::torque_command(timing));
+  // As the supervisor's: compatible with every controller's offer, and it holds none back.
+  auto command_reader = p.create_reader(dds::topics::torque_command, dds::profiles::torque_command_recorder());
   std::unique_ptr<dds::Reader<wire::ContactWrench>> wrench_reader;
 
   const supervisor::ToolTarget target{node.domain_id, "run " + run_name + " (domain " + std::to_string(node.domain_id) + ")"};

@@ -97,6 +97,7 @@ def page(driver):
                 summary_shown: !d('summary').classList.contains('hidden'),
                 summary_rmse: d('summary-rmse').dataset.exact, summary_samples: d('summary-samples').dataset.exact,
                 events: Array.from(d('events').children).map(li => li.textContent),
+                mode: d('mode').textContent, buttons: !d('verbs').classList.contains('hidden'),
                 plots: document.querySelectorAll('.graph canvas').length};""")
 
 
@@ -263,6 +264,28 @@ def main():
         if status != 0 or not summary["ok"]:
             fail("the run failed (launcher status %s, ok %s): %s" % (status, summary["ok"],
                                                                      summary.get("verdict")))
+
+        # The run played back from its record.sqlite (hil replay --view, at once): the same page,
+        # read-only, in the same browser, reaching summary.json's RMSE and samples again.
+        replay = subprocess.Popen([a.launch, "replay", a.out, "--view", "--speed", "0", "--view-port", "0"],
+                                  stdout=subprocess.PIPE, text=True, start_new_session=True)
+        try:
+            line = replay.stdout.readline()
+            if "live view: http://127.0.0.1:" not in line:
+                fail("hil replay --view did not print its URL: %r" % line)
+            replay_url = line.split()[2]
+            driver.get(replay_url)
+            played = wait_for("the replay on the page", lambda p: p["summary_shown"] and p["mode"] == "replay", driver, 120)
+            if float(played["rmse"]) != rmse_summary or int(played["samples"]) != summary["samples"]:
+                fail("the replay's page shows RMSE %s over %s samples, summary.json %r over %d" %
+                     (played["rmse"], played["samples"], rmse_summary, summary["samples"]))
+            if played["buttons"]:
+                fail("the replay's page offers the run's verbs")
+            print("replay = summary.json: RMSE %.17g m over %s samples" % (float(played["rmse"]), played["samples"]),
+                  flush=True)
+        finally:
+            os.killpg(replay.pid, signal.SIGINT)
+            replay.wait(timeout=30)
         print("PASS", flush=True)
     finally:
         driver.quit()
