@@ -18,7 +18,7 @@ target_compile_definitions(hil_supervisor_core PRIVATE HIL_PROJECT_ROOT="${CMAKE
 
 # The record of a run, its contact wrenches and its figures beside the papers', transport-free:
 # hil-supervisor feeds them from DDS, the batch runner from the plant loop in the same process.
-add_library(hil_run_core src/run_recorder.cpp src/topic_record.cpp src/disturbance_feed.cpp src/run_plan.cpp
+add_library(hil_run_core src/run_recorder.cpp src/plan_matcher.cpp src/topic_record.cpp src/disturbance_feed.cpp src/run_plan.cpp
             src/paper_comparison.cpp)
 target_include_directories(hil_run_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hil_run_core PUBLIC hil_supervisor_core hil_milling hil_wire hil_robots hil_planner hil_plant_loop
@@ -63,7 +63,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_library(hil_live_view src/live_view.cpp src/live_view_server.cpp)
 target_include_directories(hil_live_view PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_live_view PUBLIC hil_supervisor_core hil_wire nlohmann_json::nlohmann_json
+target_link_libraries(hil_live_view PUBLIC hil_run_core hil_supervisor_core hil_wire nlohmann_json::nlohmann_json
                       PRIVATE PkgConfig::CPP_HTTPLIB hil_control_laws hil_robots spdlog::spdlog Threads::Threads)
 target_compile_options(hil_live_view PRIVATE ${HIL_WARNINGS})
 if(HIL_WITH_DDS)

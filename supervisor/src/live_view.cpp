@@ -17,7 +17,6 @@ using Clock = std::chrono::steady_clock;
 
 // RunRecorder's: a truth whose desired sample has not come after this much simulated time is
 // recorded without it (a dead planner).
-constexpr double kDesiredWaitS = 5.0;
 // The round-trip histogram: logarithmic bins from 1 us to 1 s.
 constexpr int kBinsPerDecade = 20;
 constexpr int kDecades = 6;
@@ -55,71 +54,28 @@ LiveViewConfig live_view_config(const Scenario& s, const std::string& run_name, 
   return c;
 }
 
-// ---------------------------------------------------------------- desired samples
-
-const wire::TrajectorySample* LiveStore::Desired::at(std::uint64_t k) const {
-  if (samples.empty()) return nullptr;
-  if (k < base) return &samples.front();
-  if (k - base < samples.size()) return &samples[k - base];
-  if (last_seen) return &samples.back();
-  return nullptr;
-}
-
-void LiveStore::Desired::drop_before(std::uint64_t k) {
-  while (samples.size() > 1 && base < k) {
-    samples.pop_front();
-    ++base;
-  }
-}
-
 // ---------------------------------------------------------------- the store
 
 LiveStore::LiveStore(LiveViewConfig config)
     : config_(std::move(config)),
+      plan_([this](const wire::PlantTruth& t, const wire::TrajectorySample* d) { process(t, d); }),
       metrics_(error_definition_for(config_.robot)),
       latency_bins_(static_cast<std::size_t>(kBinsPerDecade * kDecades), 0) {}
 
 void LiveStore::add_chunk(const wire::TrajectoryChunk& c) {
   std::lock_guard lock(mutex_);
-  if (desired_.step == 0) desired_.step = c.step;
-  for (std::size_t i = 0; i < c.samples.size(); ++i) {
-    const std::uint64_t k = c.first_sample + i;
-    if (k < desired_.base + desired_.samples.size()) continue;  // redelivered
-    if (desired_.samples.empty()) desired_.base = k;
-    desired_.samples.push_back(c.samples[i]);
-  }
-  if (c.last) desired_.last_seen = true;
-  drain(false);
+  plan_.add_chunk(c);
 }
 
 void LiveStore::add_truth(const wire::PlantTruth& t) {
   std::lock_guard lock(mutex_);
-  if (truth_samples_ > 0 && t.sequence_number > last_sequence_ + 1) lost_ += t.sequence_number - last_sequence_ - 1;
-  last_sequence_ = t.sequence_number;
   ++truth_samples_;
   sim_time_ = t.sim_time;
-  // As RunRecorder: a truth may come before the chunk holding its sample; it waits for it, so the
-  // criteria never depend on the order the two writers' samples arrive in.
-  if (waiting_.empty() && desired_.at(t.sequence_number) != nullptr) {
-    process(t);
-    return;
-  }
-  waiting_.push_back(t);
-  drain(false);
+  // RunRecorder's matching (plan_matcher.hpp), so the figures are summary.json's.
+  plan_.add_truth(t);
 }
 
-void LiveStore::drain(bool everything) {
-  while (!waiting_.empty()) {
-    const wire::PlantTruth& t = waiting_.front();
-    const bool given_up = waiting_.back().sim_time - t.sim_time > kDesiredWaitS;
-    if (!everything && !given_up && desired_.at(t.sequence_number) == nullptr) return;
-    process(t);
-    waiting_.pop_front();
-  }
-}
-
-void LiveStore::process(const wire::PlantTruth& t) {
-  const wire::TrajectorySample* d = desired_.at(t.sequence_number);
+void LiveStore::process(const wire::PlantTruth& t, const wire::TrajectorySample* d) {
   double cart = std::numeric_limits<double>::quiet_NaN();
   Eigen::VectorXd joint_err;
   if (d != nullptr) {
@@ -151,7 +107,6 @@ void LiveStore::process(const wire::PlantTruth& t) {
   in_failover_ = failover;
   if (t.flags & wire::kFlagSaturated) ++saturated_;
   flags_ = t.flags;
-  if (d != nullptr) desired_.drop_before(t.sequence_number);
 
   // A plot row per 1/plot_rate_hz of simulated time.
   if (t.sim_time + 1e-12 < next_row_time_ && !rows_.empty()) return;
@@ -228,7 +183,7 @@ void LiveStore::add_wrench(const wire::ContactWrench& w) {
 
 void LiveStore::set_summary(const json& summary) {
   std::lock_guard lock(mutex_);
-  drain(true);
+  plan_.finish();
   summary_ = summary;
   event(sim_time_, std::string("summary.json written: ") + (summary.value("ok", false) ? "ok" : "NOT ok"));
 }
@@ -269,10 +224,10 @@ json LiveStore::state(std::uint64_t since_row) const {
   const double dur = duration();
   s["duration"] = dur;
   s["expected_samples"] =
-      desired_.step > 0 && dur > 0 ? static_cast<std::uint64_t>(std::llround(dur / desired_.step)) : 0;
+      plan_.step() > 0 && dur > 0 ? static_cast<std::uint64_t>(std::llround(dur / plan_.step())) : 0;
   s["samples"] = truth_samples_;
-  s["lost_samples"] = lost_;
-  s["waiting_samples"] = waiting_.size();
+  s["lost_samples"] = plan_.lost();
+  s["waiting_samples"] = plan_.waiting();
   s["samples_without_desired"] = without_desired_;
   s["metric_samples"] = metrics_.samples();
   s["rmse_cartesian_m"] = metrics_.rmse_cartesian();

@@ -27,32 +27,6 @@ constexpr double kSwapWindowS = 0.5;  // the transient after a swap is measured 
 
 // ---------------------------------------------------------------- the plan
 
-void RunRecorder::DesiredBuffer::add(const wire::TrajectoryChunk& c) {
-  if (step_ == 0) step_ = c.step;
-  for (std::size_t i = 0; i < c.samples.size(); ++i) {
-    const std::uint64_t k = c.first_sample + i;
-    if (k < base_ + samples_.size()) continue;  // already have it (redelivery)
-    if (samples_.empty()) base_ = k;
-    samples_.push_back(c.samples[i]);
-  }
-  if (c.last) last_seen_ = true;
-}
-
-const wire::TrajectorySample* RunRecorder::DesiredBuffer::at(std::uint64_t k) const {
-  if (samples_.empty()) return nullptr;
-  if (k < base_) return &samples_.front();
-  if (k - base_ < samples_.size()) return &samples_[k - base_];
-  if (last_seen_) return &samples_.back();
-  return nullptr;
-}
-
-void RunRecorder::DesiredBuffer::drop_before(std::uint64_t k) {
-  while (samples_.size() > 1 && base_ < k) {
-    samples_.pop_front();
-    ++base_;
-  }
-}
-
 // ---------------------------------------------------------------- the run
 
 RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out, bool record_topics)
@@ -60,7 +34,8 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out, bool 
       out_(out),
       metrics_(error_definition_for(scenario.robot)),
       encoder_metrics_(error_definition_for(scenario.robot)),
-      nominal_(robots::make_robot(scenario.robot)) {
+      nominal_(robots::make_robot(scenario.robot)),
+      plan_([this](const wire::PlantTruth& t, const wire::TrajectorySample* d) { process(t, d); }) {
   for (const auto& c : scenario_.controllers) {
     strengths_[c.name] = c.strength;
     // The names of its law's internals, from the law itself (its gains decide which there are).
@@ -95,13 +70,12 @@ RunRecorder::~RunRecorder() = default;
 
 void RunRecorder::add_chunk(const wire::TrajectoryChunk& chunk) {
   if (topics_) topics_->chunk(chunk);
-  desired_.add(chunk);
-  drain_waiting(false);
+  plan_.add_chunk(chunk);
 }
 
 void RunRecorder::start(double duration_s) {
   duration_ = duration_s;
-  expected_steps_ = static_cast<std::uint64_t>(std::llround(duration_ / desired_.step()));
+  expected_steps_ = static_cast<std::uint64_t>(std::llround(duration_ / plan_.step()));
 }
 
 void RunRecorder::swap_to(const std::string& name, bool requested, int strength, double at_s) {
@@ -144,50 +118,21 @@ void RunRecorder::add_diagnostics(const wire::PlantTruth& t) {
 
 void RunRecorder::record(const wire::PlantTruth& t) {
   if (topics_) topics_->truth(t);
-  if (truth_samples_ > 0 && t.sequence_number > last_truth_sequence_ + 1) {
-    lost_truths_ += t.sequence_number - last_truth_sequence_ - 1;
-  }
-  last_truth_sequence_ = t.sequence_number;
   ++truth_samples_;
   sim_time_ = t.sim_time;
-  // A truth can come before the chunk that holds its sample (the planner's writer and the plant's
-  // are separate, and a loaded machine delivers them in either order): it waits for it, so that
-  // what is recorded never depends on that order.
-  if (waiting_.empty() && desired_.at(t.sequence_number) != nullptr) {
-    process(t);
-    return;
-  }
-  waiting_.push_back(t);
-  drain_waiting(false);
+  plan_.add_truth(t);
 }
 
-void RunRecorder::drain_waiting(bool everything) {
-  while (!waiting_.empty()) {
-    const wire::PlantTruth& t = waiting_.front();
-    // So far behind the plant that the plan is lost for that step (a dead planner), not late.
-    const bool given_up = waiting_.back().sim_time - t.sim_time > kDesiredWaitS;
-    if (!everything && !given_up && desired_.at(t.sequence_number) == nullptr) return;
-    if (given_up && !gave_up_waiting_) {
-      gave_up_waiting_ = true;
-      spdlog::warn("t={:.3f} s: no trajectory sample {} after {} s of the plant's records: recorded without it",
-                   t.sim_time, t.sequence_number, kDesiredWaitS);
-    }
-    process(t);
-    waiting_.pop_front();
-  }
-}
-
-void RunRecorder::process(const wire::PlantTruth& t) {
+void RunRecorder::process(const wire::PlantTruth& t, const wire::TrajectorySample* d) {
   // At the step the controllers hand over (the first at or after the scheduled time, as they
   // reckon it), before this truth's owner is looked at.
   while (next_scheduled_swap_ < scenario_.swaps.size() &&
-         t.sim_time + 0.5 * desired_.step() >= scenario_.swaps[next_scheduled_swap_].at_s) {
+         t.sim_time + 0.5 * plan_.step() >= scenario_.swaps[next_scheduled_swap_].at_s) {
     const auto& sw = scenario_.swaps[next_scheduled_swap_++];
     swap_to(sw.to, false, sw.strength);
   }
   // Events and counters from every truth; errors where the desired sample is known (all but the
   // truths still waiting at the end of the run, or given up on).
-  const wire::TrajectorySample* d = desired_.at(t.sequence_number);
   double cart = 0.0;
   if (d != nullptr) {
     const Eigen::VectorXd pose_err = d->pose - t.pose;
@@ -251,7 +196,6 @@ void RunRecorder::process(const wire::PlantTruth& t) {
   }
   previous_command_ = t.applied_command;
   if (d == nullptr) return;
-  desired_.drop_before(t.sequence_number);
   write_csv(t, *d);
 }
 
@@ -331,7 +275,7 @@ void RunRecorder::write_csv(const wire::PlantTruth& t, const wire::TrajectorySam
   // At most 1 kHz in the file unless the scenario asks for every step; metrics use every sample.
   const auto every = scenario_.record.every_step
                          ? std::uint64_t{1}
-                         : std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1e-3 / desired_.step())));
+                         : std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1e-3 / plan_.step())));
   if (t.sequence_number % every != 0) return;
   if (!csv_header_) {
     csv_header_ = true;
@@ -377,7 +321,7 @@ json RunRecorder::criteria(const TrackingMetrics& m) const {
 
 
 int RunRecorder::finish(bool completed, const std::string& failure_, const RunFacts& facts) {
-  drain_waiting(true);
+  plan_.finish();
   csv_.close();
 
   json summary;
@@ -492,8 +436,8 @@ int RunRecorder::finish(bool completed, const std::string& failure_, const RunFa
                       " ownership change(s) no swap or retirement asked for (" + list +
                       (unrequested_owner_changes_ > unrequested_changes_.size() ? "; ..." : "") + ")");
   }
-  if (lost_truths_ > v.max_lost_samples) {
-    reasons.push_back(std::to_string(lost_truths_) + " plant record(s) never reached the supervisor, over verdict.max_lost_samples " +
+  if (plan_.lost() > v.max_lost_samples) {
+    reasons.push_back(std::to_string(plan_.lost()) + " plant record(s) never reached the supervisor, over verdict.max_lost_samples " +
                       std::to_string(v.max_lost_samples));
   }
   const bool ok = reasons.empty();
@@ -523,7 +467,7 @@ int RunRecorder::finish(bool completed, const std::string& failure_, const RunFa
                          {"worst_periods_to_standby", worst_periods},
                          {"takeovers", takeover_list},
                          {"first", first_list}};
-  summary["lost_samples"] = lost_truths_;
+  summary["lost_samples"] = plan_.lost();
   summary["late_share"] = late_share;
   summary["verdict"] = {{"max_late_share", v.max_late_share},
                         {"allow_unrequested_owner_changes", v.allow_unrequested_owner_changes},

@@ -9,6 +9,7 @@
 
 #include "hil/dds/wire.hpp"
 #include "hil/supervisor/metrics.hpp"
+#include "hil/supervisor/plan_matcher.hpp"
 #include "hil/supervisor/scenario.hpp"
 
 #include <nlohmann/json.hpp>
@@ -65,16 +66,6 @@ class LiveStore {
   [[nodiscard]] bool has_summary() const;
 
  private:
-  // Desired samples by global index: RunRecorder's rule (the first one before the plan's
-  // start, the last one after its end, nothing for a sample not yet come).
-  struct Desired {
-    std::deque<wire::TrajectorySample> samples;
-    std::uint64_t base = 0;
-    double step = 0;
-    bool last_seen = false;
-    [[nodiscard]] const wire::TrajectorySample* at(std::uint64_t k) const;
-    void drop_before(std::uint64_t k);
-  };
   struct Row {
     std::uint64_t id;
     double t, cart_um;
@@ -93,20 +84,18 @@ class LiveStore {
     std::uint64_t commands = 0;
   };
 
-  void drain(bool everything);
-  void process(const wire::PlantTruth& t);
+  void process(const wire::PlantTruth& t, const wire::TrajectorySample* d);
   void event(double t, const std::string& what);
   [[nodiscard]] std::vector<std::string> names_for(const std::string& controller, std::size_t n) const;
   [[nodiscard]] double duration() const;
 
   const LiveViewConfig config_;
   mutable std::mutex mutex_;
-  Desired desired_;
-  std::deque<wire::PlantTruth> waiting_;
+  PlanMatcher plan_;
   TrackingMetrics metrics_;
   LatencyHistogram latency_;
   std::vector<std::uint64_t> latency_bins_;  // logarithmic, kBinsPerDecade from 1 us
-  std::uint64_t truth_samples_ = 0, lost_ = 0, last_sequence_ = 0, without_desired_ = 0;
+  std::uint64_t truth_samples_ = 0, without_desired_ = 0;
   double sim_time_ = 0, next_row_time_ = 0;
   std::string owner_;
   bool in_safe_stop_ = false, in_failover_ = false;

@@ -6,6 +6,7 @@
 
 #include "hil/dds/wire.hpp"
 #include "hil/supervisor/metrics.hpp"
+#include "hil/supervisor/plan_matcher.hpp"
 #include "hil/supervisor/run_outcome.hpp"
 #include "hil/supervisor/scenario.hpp"
 #include "hil/supervisor/topic_record.hpp"
@@ -62,7 +63,7 @@ class RunRecorder {
 
   // ---- the plan
   void add_chunk(const wire::TrajectoryChunk& chunk);
-  [[nodiscard]] double step() const { return desired_.step(); }
+  [[nodiscard]] double step() const { return plan_.step(); }
 
   // ---- the run
   // The run's length: expected samples = round(duration / step).
@@ -93,22 +94,6 @@ class RunRecorder {
   int finish(bool completed, const std::string& failure, const RunFacts& facts);
 
  private:
-  // Desired samples by global index, kept only as long as the plant may still reach them.
-  class DesiredBuffer {
-   public:
-    void add(const wire::TrajectoryChunk& c);
-    // The sample for global index k, or the last one after the plan ended.
-    [[nodiscard]] const wire::TrajectorySample* at(std::uint64_t k) const;
-    void drop_before(std::uint64_t k);
-    [[nodiscard]] double step() const { return step_; }
-
-   private:
-    std::deque<wire::TrajectorySample> samples_;
-    std::uint64_t base_ = 0;
-    double step_ = 0;
-    bool last_seen_ = false;
-  };
-
   // A run of steps in which the owner's answers were missing and a hot standby's stood in (the
   // plant's FLAG_FAILOVER), from its first such step to the next step without the flag.
   struct FailoverRecord {
@@ -135,19 +120,15 @@ class RunRecorder {
 
   void track_failover(const wire::PlantTruth& t, double cart);
   void add_encoder_errors(const wire::PlantTruth& t, const wire::TrajectorySample& d);
-  // Records one truth whose desired sample has come (or never will): everything but the counts
-  // of what arrived, which record() keeps as it arrives.
-  void process(const wire::PlantTruth& t);
-  // Processes the waiting truths, in order, up to the first whose sample has not come yet
-  // (`everything`: all of them, the run is over).
-  void drain_waiting(bool everything);
+  // Records one truth with its desired sample (nullptr: it never came), in order (plan_):
+  // everything but the counts of what arrived, which record() keeps as it arrives.
+  void process(const wire::PlantTruth& t, const wire::TrajectorySample* d);
   void write_csv(const wire::PlantTruth& t, const wire::TrajectorySample& d);
   [[nodiscard]] nlohmann::json criteria(const TrackingMetrics& m) const;
 
   const Scenario scenario_;
   const std::string out_;
   std::map<std::string, int> strengths_;
-  DesiredBuffer desired_;
   TrackingMetrics metrics_;
   // The papers' way (ARROW eq. 55-58, SPIDER4 eq. 57-60 from the encoders): desired against
   // the encoder readings, and against the pose the nominal kinematics (the controllers' model)
@@ -173,13 +154,6 @@ class RunRecorder {
   void add_diagnostics(const wire::PlantTruth& t);
   std::size_t next_scheduled_swap_ = 0;
   std::uint64_t truths_without_desired_ = 0;  // not in the metrics: reported
-  // Truths that came before their desired sample, in order; given up on after this much
-  // simulated time of later records.
-  static constexpr double kDesiredWaitS = 5.0;
-  std::deque<wire::PlantTruth> waiting_;
-  bool gave_up_waiting_ = false;
-  std::uint64_t last_truth_sequence_ = 0;
-  std::uint64_t lost_truths_ = 0;             // gaps in the plant's record as it arrived
   std::uint64_t unrequested_owner_changes_ = 0;
   std::vector<std::string> unrequested_changes_;  // the first few, for the summary
   std::vector<FailoverRecord> failovers_;
@@ -197,6 +171,8 @@ class RunRecorder {
   std::ofstream csv_;
   bool csv_header_ = false;
   std::unique_ptr<TopicRecord> topics_;
+  // The truths matched with their desired samples, in order; calls process().
+  PlanMatcher plan_;
   std::string owner_;
   double sim_time_ = 0.0;
   double duration_ = 0.0;
