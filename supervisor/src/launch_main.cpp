@@ -525,6 +525,17 @@ int ps() {
 using supervisor::ToolTarget;
 using supervisor::tool_target;
 
+// Becomes `args` (argv[0] the binary's path); returns 2, saying so as `tool`, if it cannot.
+int exec_program(std::vector<std::string> args, const char* tool) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::fflush(stdout);
+  ::execv(args.front().c_str(), argv.data());
+  std::fprintf(stderr, "%s: cannot start %s: %s\n", tool, args.front().c_str(), std::strerror(errno));
+  return 2;
+}
+
 // A short-lived participant that tells the running supervisor to do something, and waits until
 // the supervisor's status says it was done (supervisor::send_request, which hil-view's buttons
 // use too).
@@ -1051,12 +1062,7 @@ int main(int argc, char** argv) {
       const auto c = node_options(vendor, explicit_domain.value_or(r.domain), "hil-view", log_level, r.run_id);
       args.insert(args.end(), c.begin(), c.end());
       std::fprintf(stderr, "hil view: run %s on DDS domain %d\n", r.name.c_str(), explicit_domain.value_or(r.domain));
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(path.c_str(), argv.data());
-      std::fprintf(stderr, "hil view: cannot start %s: %s\n", path.c_str(), std::strerror(errno));
-      return 2;
+      return exec_program(args, "hil view");
     }
     if (*ps_cmd) return ps();
     if (*node_cmd) {
@@ -1081,12 +1087,7 @@ int main(int argc, char** argv) {
         // An explicit --domain before `node` counts for the process too.
         args.insert(args.end(), {"--domain", std::to_string(domain)});
       }
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(path.c_str(), argv.data());
-      std::fprintf(stderr, "hil node: cannot start %s: %s\n", path.c_str(), std::strerror(errno));
-      return 2;
+      return exec_program(args, "hil node");
     }
     // A request to the run's supervisor, with an id it acts on once however often it is repeated.
     const auto ask_supervisor = [&](wire::RunCommandKind kind, const std::string& argument, double value,
@@ -1110,16 +1111,10 @@ int main(int argc, char** argv) {
         status = supervisor::print_replay(replay_request, supervisor::replay(replay_request));
       }
       if (!replay_view) return status;
-      const std::string path = std::string(HIL_BUILD_DIR) + "/supervisor/hil-view";
+      const std::string path = LiveViewProcess::binary();
       std::vector<std::string> args{path, "--replay", replay_request.run, "--speed", fmt_double(replay_speed),
                                     "--port", std::to_string(replay_port)};
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      std::fflush(stdout);
-      ::execv(path.c_str(), argv.data());
-      std::fprintf(stderr, "hil replay: cannot start %s: %s\n", path.c_str(), std::strerror(errno));
-      return 2;
+      return exec_program(args, "hil replay");
     }
     if (*batch_cmd) {
       batch_request.report = !batch_no_report;

@@ -3,6 +3,8 @@
 #include "hil/supervisor/run_registry.hpp"
 
 #include <cstdio>
+#include <functional>
+#include <optional>
 #include <thread>
 
 namespace hil::supervisor {
@@ -34,14 +36,13 @@ wire::RunControl supervisor_request(wire::RunCommandKind kind, const std::string
   return rc;
 }
 
-// Run control is volatile: the request is said again until the supervisor's status answers it
-// (the supervisor acts on each id once).
-ToolResult send_request(dds::Participant& p, const ToolTarget& target, const wire::RunControl& rc,
-                        std::chrono::milliseconds timeout) {
+// Run control is volatile: `rc` is said again until the supervisor's status answers it
+// (`answer`: a result for that status, or nothing yet; the supervisor acts on each id once).
+ToolResult until_the_supervisor_answers(dds::Participant& p, const ToolTarget& target, const wire::RunControl& rc,
+                                        const std::function<std::optional<ToolResult>(const wire::NodeStatus&)>& answer,
+                                        std::chrono::milliseconds timeout) {
   auto w = p.create_writer(dds::topics::run_control, dds::profiles::run_control());
   auto status = p.create_reader(dds::topics::node_status, dds::profiles::node_status());
-  const std::string done = "request " + std::to_string(rc.id) + " done";
-  const std::string refused = "request " + std::to_string(rc.id) + " refused";
   bool supervisor_seen = false;
   const auto end = Clock::now() + timeout;
   while (Clock::now() < end) {
@@ -49,16 +50,29 @@ ToolResult send_request(dds::Participant& p, const ToolTarget& target, const wir
     while (status->take(s)) {
       if (s.role != wire::NodeRole::supervisor) continue;
       supervisor_seen = true;
-      if (s.message.find(done) != std::string::npos) return {0, s.message};
-      if (s.message.find(refused) != std::string::npos) return {1, s.message};
+      if (auto r = answer(s)) return *r;
     }
     if (supervisor_seen) w->write(rc);
     status->wait(200ms);
   }
   const auto seconds = std::chrono::duration_cast<std::chrono::seconds>(timeout).count();
-  return {1, (supervisor_seen ? "the supervisor did not confirm the request within " + std::to_string(seconds) + " s"
+  return {1, (supervisor_seen ? "the supervisor did not answer within " + std::to_string(seconds) + " s"
                               : std::string("no supervisor answered")) +
                  " (" + target.description + ")"};
+}
+
+ToolResult send_request(dds::Participant& p, const ToolTarget& target, const wire::RunControl& rc,
+                        std::chrono::milliseconds timeout) {
+  const std::string done = "request " + std::to_string(rc.id) + " done";
+  const std::string refused = "request " + std::to_string(rc.id) + " refused";
+  return until_the_supervisor_answers(
+      p, target, rc,
+      [&](const wire::NodeStatus& s) -> std::optional<ToolResult> {
+        if (s.message.find(done) != std::string::npos) return ToolResult{0, s.message};
+        if (s.message.find(refused) != std::string::npos) return ToolResult{1, s.message};
+        return std::nullopt;
+      },
+      timeout);
 }
 
 ToolResult inject_wrench(dds::Participant& p, const ToolTarget& target, const std::array<double, 3>& force,
@@ -85,36 +99,19 @@ ToolResult inject_wrench(dds::Participant& p, const ToolTarget& target, const st
 }
 
 ToolResult stop_run(dds::Participant& p, const ToolTarget& target, std::chrono::milliseconds timeout) {
-  auto w = p.create_writer(dds::topics::run_control, dds::profiles::run_control());
-  auto status = p.create_reader(dds::topics::node_status, dds::profiles::node_status());
   wire::RunControl rc;
   rc.id = fresh_id();
   rc.command = wire::RunCommandKind::shutdown;
   rc.target = "supervisor";
-  bool supervisor_seen = false;
-  auto last_sent = Clock::now() - 1s;
-  const auto end = Clock::now() + timeout;
-  while (Clock::now() < end) {
-    wire::NodeStatus s;
-    while (status->take(s)) {
-      if (s.role != wire::NodeRole::supervisor) continue;
-      supervisor_seen = true;
-      // It finishes the run (results written), then tells every node to shut down.
-      if (s.state == wire::NodeState::done || s.state == wire::NodeState::failed) {
-        return {0, "the run was stopped at t = " + std::to_string(s.sim_time) + " s: " + s.message + " (" +
-                       target.description + ")"};
-      }
-    }
-    // Run control is volatile: said again until the supervisor's status says it finished.
-    if (supervisor_seen && Clock::now() - last_sent > 200ms) {
-      w->write(rc);
-      last_sent = Clock::now();
-    }
-    status->wait(100ms);
-  }
-  return {1, (supervisor_seen ? std::string("the supervisor did not finish the run within the timeout")
-                              : std::string("no supervisor answered")) +
-                 " (" + target.description + ")"};
+  return until_the_supervisor_answers(
+      p, target, rc,
+      [&](const wire::NodeStatus& s) -> std::optional<ToolResult> {
+        // It finishes the run (results written), then tells every node to shut down.
+        if (s.state != wire::NodeState::done && s.state != wire::NodeState::failed) return std::nullopt;
+        return ToolResult{0, "the run was stopped at t = " + std::to_string(s.sim_time) + " s: " + s.message + " (" +
+                                 target.description + ")"};
+      },
+      timeout);
 }
 
 }  // namespace hil::supervisor

@@ -43,6 +43,17 @@ std::optional<nlohmann::json> read_summary(const fs::path& file) {
   }
 }
 
+// Binds the page's port; false, saying why, if it cannot.
+bool started(supervisor::LiveViewServer& server) {
+  try {
+    server.start();
+    return true;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil-view: %s\n", e.what());
+    return false;
+  }
+}
+
 // `hil replay RUN --view`: the record, paced at `speed`, into a view without the run's verbs.
 int replay_into_view(const std::string& run, int port, const std::string& assets, const std::string& dygraphs,
                      double speed, bool exit_when_done) {
@@ -95,12 +106,7 @@ int replay_into_view(const std::string& run, int port, const std::string& assets
   so.dygraphs_dir = dygraphs;
   so.mode = "replay";
   supervisor::LiveViewServer server(store, so);
-  try {
-    server.start();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil-view: %s\n", e.what());
-    return dds::exit_bad_input;
-  }
+  if (!started(server)) return dds::exit_bad_input;
   std::printf("live view: %s (replaying %s, %zu steps, at %gx)\n", server.url().c_str(), file.c_str(), truths.size(),
               speed);
   std::fflush(stdout);
@@ -216,12 +222,7 @@ int main(int argc, char** argv) {
     so.verbs = v;
   }
   supervisor::LiveViewServer server(store, so);
-  try {
-    server.start();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil-view: %s\n", e.what());
-    return dds::exit_bad_input;
-  }
+  if (!started(server)) return dds::exit_bad_input;
   std::printf("live view: %s\n", server.url().c_str());
   std::fflush(stdout);
 
