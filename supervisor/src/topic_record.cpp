@@ -490,7 +490,7 @@ std::uint64_t RecordReader::count(const std::string& table) const {
   return n;
 }
 
-void RecordReader::each_truth(const std::function<void(const wire::PlantTruth&)>& f) const {
+void RecordReader::each_truth(const std::function<void(const wire::PlantTruth&)>& f, std::uint64_t from) const {
   const int n = layout_.actuators;
   const int d = layout_.pose;
   wire::PlantTruth t;
@@ -499,7 +499,8 @@ void RecordReader::each_truth(const std::function<void(const wire::PlantTruth&)>
             group_names("pose_velocity", d) + "," + group_names("pose_acceleration", d) + "," +
             group_names("joint_position", n) + "," + group_names("encoder", n) + "," +
             group_names("joint_velocity", n) + "," + group_names("command", n) + "," + group_names("wrench", 6) + "," +
-            group_names("diag", wire::kMaxDiagnostics) + " FROM truth ORDER BY seq",
+            group_names("diag", wire::kMaxDiagnostics) + " FROM truth WHERE seq >= " + std::to_string(from) +
+            " ORDER BY seq",
         [&](Row& r) {
           t.sequence_number = from_sql(r.integer());
           t.sim_time = r.real();

@@ -21,7 +21,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <deque>
 #include <map>
+#include <optional>
 #include <thread>
 #include <vector>
 #include <algorithm>
@@ -31,6 +33,7 @@ namespace {
 using namespace hil;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
 
 // The run's summary.json once it is whole (the supervisor may be writing it as we look).
 std::optional<nlohmann::json> read_summary(const fs::path& file) {
@@ -229,18 +232,60 @@ int main(int argc, char** argv) {
   // The plant's records are reliable and kept whole: a reader that falls behind holds the plant
   // back. This thread does nothing but take and store.
   std::atomic<bool> feeding{true};
+  // A view that joins a run already going takes the steps it missed, and the plan before them,
+  // from the run's record (committed every 250 ms), then the live ones after them: its figures
+  // are still over every step, summary.json's.
+  const fs::path record_file = results.empty() ? fs::path() : fs::path(results) / supervisor::kRecordFile;
   std::thread feeder([&] {
     std::uint64_t truths = 0;
+    std::uint64_t next_step = 0;  // the next step the store takes: older ones are in it already
+    std::deque<wire::PlantTruth> live;
+    std::deque<wire::TrajectoryChunk> live_chunks;
+    bool caught_up = false;
+    std::optional<Clock::time_point> catching_up_since;
     while (feeding && !dds::stop_requested()) {
       bool any = false;
       wire::PlantTruth t;
       while (truth_reader->take(t)) {
-        store.add_truth(t);
+        live.push_back(t);
         any = true;
         ++truths;
       }
       wire::TrajectoryChunk c;
-      while (chunk_reader->take(c)) store.add_chunk(c);
+      while (chunk_reader->take(c)) live_chunks.push_back(c);
+      if (!caught_up && !live.empty()) {
+        const std::uint64_t first_live = live.front().sequence_number;
+        if (first_live == 0 || record_file.empty() || !fs::exists(record_file)) {
+          caught_up = true;
+        } else {
+          if (!catching_up_since) catching_up_since = Clock::now();
+          try {
+            const supervisor::RecordReader record(record_file.string());
+            if (next_step == 0) record.each_chunk([&](const wire::TrajectoryChunk& rc) { store.add_chunk(rc); });
+            record.each_truth(
+                [&](const wire::PlantTruth& rt) {
+                  if (rt.sequence_number != next_step || rt.sequence_number >= first_live) return;
+                  store.add_truth(rt);
+                  ++next_step;
+                },
+                next_step);
+          } catch (const supervisor::RecordError& e) {
+            spdlog::warn("the steps before this view joined are not in the record: {}", e.what());
+            caught_up = true;
+          }
+          // The record commits every 250 ms: a step it does not hold within 5 s is lost to the view.
+          if (next_step >= first_live || Clock::now() - *catching_up_since > 5s) {
+            spdlog::info("joined at step {}: steps 0-{} from {}", first_live, next_step, record_file.string());
+            caught_up = true;
+          }
+        }
+      }
+      if (caught_up) {
+        for (; !live_chunks.empty(); live_chunks.pop_front()) store.add_chunk(live_chunks.front());
+        for (; !live.empty(); live.pop_front()) {
+          if (live.front().sequence_number >= next_step) store.add_truth(live.front());
+        }
+      }
       wire::NodeStatus s;
       while (status_reader->take(s)) store.add_status(s);
       wire::TorqueCommand tc;
@@ -254,7 +299,7 @@ int main(int argc, char** argv) {
         wire::ContactWrench w;
         while (wrench_reader->take(w)) store.add_wrench(w);
       }
-      if (!any) truth_reader->wait(20ms);
+      if (!any) truth_reader->wait(caught_up ? 20ms : 100ms);
     }
   });
 

@@ -222,6 +222,15 @@ def main():
         if a.screenshot:
             driver.screenshot(a.screenshot)  # after the swap: both owners in the plots
 
+        # A second view that joins the run already going (hil view): the steps it missed come
+        # from the run's record.sqlite, so at the end its figures are summary.json's too.
+        late = subprocess.Popen([a.launch, "view", "--run", a.out, "--port", "0"], stdout=subprocess.PIPE,
+                                stderr=subprocess.DEVNULL, text=True, start_new_session=True)
+        late_line = late.stdout.readline()
+        if "live view: http://127.0.0.1:" not in late_line:
+            fail("hil view did not print its URL: %r" % late_line)
+        late_url = late_line.split()[2]
+
         # The end: the page's figures are summary.json's.
         final = wait_for("summary.json on the page", lambda p: p["summary_shown"], driver, 180)
         with open(os.path.join(a.out, "summary.json")) as f:
@@ -233,6 +242,21 @@ def main():
             fail("the page's %s samples are not summary.json's %d" % (final["samples"], summary["samples"]))
         if float(final["summary_rmse"]) != rmse_summary:
             fail("the page shows summary.json's RMSE as %r, not %r" % (final["summary_rmse"], rmse_summary))
+        late_state = None
+        end = time.monotonic() + 60
+        while time.monotonic() < end:
+            late_state = json.loads(urllib.request.urlopen(late_url + "api/state?since=999999999", timeout=5).read())
+            if late_state.get("summary") is not None:
+                break
+            time.sleep(0.5)
+        os.killpg(late.pid, signal.SIGINT)
+        late.wait(timeout=30)
+        if late_state is None or late_state["rmse_cartesian_m"] != rmse_summary or late_state["samples"] != summary["samples"]:
+            fail("the view that joined late shows RMSE %s over %s samples, summary.json %r over %d" %
+                 (late_state and late_state["rmse_cartesian_m"], late_state and late_state["samples"], rmse_summary,
+                  summary["samples"]))
+        print("late view = summary.json: RMSE %.17g m over %d samples" % (late_state["rmse_cartesian_m"],
+                                                                         late_state["samples"]), flush=True)
         requested = [s for s in summary["swaps"] if s["to"] == "ctl-rise" and s["requested"]]
         if len(requested) != 1 or requested[0]["effective_time_s"] is None:
             fail("summary.json's swaps do not hold the requested swap to ctl-rise: %s" % summary["swaps"])

@@ -92,8 +92,8 @@ class RecordReader {
   [[nodiscard]] std::string meta(const std::string& key) const;
   [[nodiscard]] std::uint64_t count(const std::string& table) const;
 
-  // By sequence number.
-  void each_truth(const std::function<void(const wire::PlantTruth&)>& f) const;
+  // By sequence number, from step `from` on.
+  void each_truth(const std::function<void(const wire::PlantTruth&)>& f, std::uint64_t from = 0) const;
   // The joint state the plant published at each step, rebuilt from its record of the step.
   void each_joint_state(const std::function<void(const wire::JointState&)>& f) const;
   // As they arrived, with the seconds since the record was opened.
