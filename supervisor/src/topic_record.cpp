@@ -454,6 +454,8 @@ RecordReader::RecordReader(const std::string& path) : path_(path) {
     db_ = nullptr;
     throw RecordError("cannot read " + path + ": " + why);
   }
+  // A record being written may hold a lock for a moment (its creation, a checkpoint).
+  sqlite3_busy_timeout(db_, 2000);
   const std::string format = meta("format");
   if (format.empty()) throw RecordError(path + ": not a run record (no 'format' in its meta table)");
   if (format != std::to_string(kRecordFormat)) {

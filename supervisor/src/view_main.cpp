@@ -243,7 +243,9 @@ int main(int argc, char** argv) {
     std::deque<wire::TrajectoryChunk> live_chunks;
     bool caught_up = false;
     std::optional<Clock::time_point> catching_up_since;
-    while (feeding && !dds::stop_requested()) {
+    // Until told to stop, then once more: what came meanwhile is taken too.
+    for (bool last = false; !last;) {
+      last = !feeding || dds::stop_requested();
       bool any = false;
       wire::PlantTruth t;
       while (truth_reader->take(t)) {
@@ -270,12 +272,17 @@ int main(int argc, char** argv) {
                 },
                 next_step);
           } catch (const supervisor::RecordError& e) {
-            spdlog::warn("the steps before this view joined are not in the record: {}", e.what());
-            caught_up = true;
+            // A record being created or checkpointed can refuse a reader for a moment: again.
+            spdlog::debug("the record is not readable yet: {}", e.what());
           }
-          // The record commits every 250 ms: a step it does not hold within 5 s is lost to the view.
-          if (next_step >= first_live || Clock::now() - *catching_up_since > 5s) {
-            spdlog::info("joined at step {}: steps 0-{} from {}", first_live, next_step, record_file.string());
+          // The record commits every 250 ms: a step it does not hold within 15 s is lost to the view.
+          if (next_step >= first_live || Clock::now() - *catching_up_since > 15s) {
+            if (next_step < first_live) {
+              spdlog::warn("joined at step {}: only steps 0-{} are in {}; the view's figures miss the others", first_live,
+                           next_step, record_file.string());
+            } else {
+              spdlog::info("joined at step {}: steps 0-{} from {}", first_live, next_step, record_file.string());
+            }
             caught_up = true;
           }
         }
@@ -299,7 +306,7 @@ int main(int argc, char** argv) {
         wire::ContactWrench w;
         while (wrench_reader->take(w)) store.add_wrench(w);
       }
-      if (!any) truth_reader->wait(caught_up ? 20ms : 100ms);
+      if (!any && !last) truth_reader->wait(caught_up ? 20ms : 100ms);
     }
   });
 
@@ -313,12 +320,13 @@ int main(int argc, char** argv) {
     if (summary_file.empty() || store.has_summary() || !fs::exists(summary_file)) continue;
     if (stale && fs::last_write_time(summary_file, ec) == *stale) continue;
     if (auto summary = read_summary(summary_file)) {
-      // Everything the plant sent came before the summary: take it, then nothing more.
-      std::this_thread::sleep_for(300ms);
+      // Everything the plant sent came before the summary: take it all (a view catching up may
+      // be behind), then nothing more.
+      const auto want = summary->value("samples", std::uint64_t{0});
+      const auto until = Clock::now() + 10s;
+      while (store.samples() < want && Clock::now() < until) std::this_thread::sleep_for(50ms);
       feeding = false;
       feeder.join();
-      wire::PlantTruth t;
-      while (truth_reader->take(t)) store.add_truth(t);
       store.set_summary(*summary);
       spdlog::info("summary.json: ok {}; {} samples, RMSE {:.3f} um", summary->value("ok", false), store.samples(),
                    store.rmse_cartesian() * 1e6);

@@ -96,6 +96,9 @@ if(HIL_WITH_DDS)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_live_view.py --launch $<TARGET_FILE:hil-launch>
                    --scenario ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/live-view.yaml --domain 1
                    --out ${CMAKE_CURRENT_BINARY_DIR}/live-view-run)
+  # Alone: beside it (Chromium drawing 20 times a second, two views, a run and a replay) the
+  # default DDS lockstep run had 11 answers later than its 2 s step timeout and moved off its
+  # pinned figures, and this run's standby took the plant for a step (a lease on the wall clock).
   set_tests_properties(LiveView.PageFollowsTheRunSwapsAndMatchesTheSummary PROPERTIES
-                       LABELS "supervisor_integration_browser" TIMEOUT 300)
+                       LABELS "supervisor_integration_browser" TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
