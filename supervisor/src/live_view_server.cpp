@@ -55,7 +55,14 @@ int LiveViewServer::start() {
     s["verbs"] = options_.verbs.has_value();
     reply(res, s);
   });
-  const auto verbs_or_403 = [this](httplib::Response& res) -> const ViewVerbs* {
+  // A page of another site in the same browser may POST to 127.0.0.1 too, but cannot add a
+  // header of its own without a CORS preflight, which this server never grants: the verbs take
+  // only requests that carry X-HIL-View, as the view's page sends them.
+  const auto verbs_or_403 = [this](const httplib::Request& req, httplib::Response& res) -> const ViewVerbs* {
+    if (!req.has_header("X-HIL-View")) {
+      reply(res, {{"ok", false}, {"message", "the run's verbs answer the view's own page only (header X-HIL-View)"}}, 403);
+      return nullptr;
+    }
     if (options_.verbs) return &*options_.verbs;
     reply(res, {{"ok", false}, {"message", "this view is read-only (" + options_.mode + ")"}}, 403);
     return nullptr;
@@ -64,7 +71,7 @@ int LiveViewServer::start() {
     return req.body.empty() ? json::object() : json::parse(req.body);
   };
   svr.Post("/api/swap", [=, this](const httplib::Request& req, httplib::Response& res) {
-    const ViewVerbs* v = verbs_or_403(res);
+    const ViewVerbs* v = verbs_or_403(req, res);
     if (v == nullptr) return;
     try {
       const std::string to = body(req).at("to").get<std::string>();
@@ -77,7 +84,7 @@ int LiveViewServer::start() {
     }
   });
   svr.Post("/api/inject", [=, this](const httplib::Request& req, httplib::Response& res) {
-    const ViewVerbs* v = verbs_or_403(res);
+    const ViewVerbs* v = verbs_or_403(req, res);
     if (v == nullptr) return;
     try {
       const json b = body(req);
@@ -98,8 +105,8 @@ int LiveViewServer::start() {
             400);
     }
   });
-  svr.Post("/api/stop", [=, this](const httplib::Request&, httplib::Response& res) {
-    const ViewVerbs* v = verbs_or_403(res);
+  svr.Post("/api/stop", [=, this](const httplib::Request& req, httplib::Response& res) {
+    const ViewVerbs* v = verbs_or_403(req, res);
     if (v == nullptr) return;
     store_.note("view: stop requested");
     const VerbResult r = v->stop();

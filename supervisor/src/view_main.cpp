@@ -255,15 +255,18 @@ int main(int argc, char** argv) {
       }
       wire::TrajectoryChunk c;
       while (chunk_reader->take(c)) live_chunks.push_back(c);
-      if (!caught_up && !live.empty()) {
-        const std::uint64_t first_live = live.front().sequence_number;
-        if (first_live == 0 || record_file.empty() || !fs::exists(record_file)) {
+      if (!caught_up) {
+        // Until the first live step is known (none comes once the run is over), the record is
+        // read as far as it goes.
+        const bool live_known = !live.empty();
+        const std::uint64_t first_live = live_known ? live.front().sequence_number : UINT64_MAX;
+        if (live_known && (first_live == 0 || record_file.empty() || !fs::exists(record_file))) {
           caught_up = true;
-        } else {
-          if (!catching_up_since) catching_up_since = Clock::now();
+        } else if (!record_file.empty() && fs::exists(record_file)) {
+          if (live_known && !catching_up_since) catching_up_since = Clock::now();
           try {
             const supervisor::RecordReader record(record_file.string());
-            if (next_step == 0) record.each_chunk([&](const wire::TrajectoryChunk& rc) { store.add_chunk(rc); });
+            record.each_chunk([&](const wire::TrajectoryChunk& rc) { store.add_chunk(rc); });  // known ones: ignored
             record.each_truth(
                 [&](const wire::PlantTruth& rt) {
                   if (rt.sequence_number != next_step || rt.sequence_number >= first_live) return;
@@ -276,7 +279,7 @@ int main(int argc, char** argv) {
             spdlog::debug("the record is not readable yet: {}", e.what());
           }
           // The record commits every 250 ms: a step it does not hold within 15 s is lost to the view.
-          if (next_step >= first_live || Clock::now() - *catching_up_since > 15s) {
+          if (live_known && (next_step >= first_live || Clock::now() - *catching_up_since > 15s)) {
             if (next_step < first_live) {
               spdlog::warn("joined at step {}: only steps 0-{} are in {}; the view's figures miss the others", first_live,
                            next_step, record_file.string());

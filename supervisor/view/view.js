@@ -229,7 +229,7 @@ async function poll() {
 async function verb(path, body) {
   $("verb-result").textContent = path + " ...";
   try {
-    const res = await fetch(path, { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(body || {}) });
+    const res = await fetch(path, { method: "POST", headers: { "Content-Type": "application/json", "X-HIL-View": "1" }, body: JSON.stringify(body || {}) });
     const r = await res.json();
     $("verb-result").textContent = (r.ok ? "done: " : "refused: ") + r.message;
   } catch (e) {

@@ -186,6 +186,13 @@ def main():
         first = wait_for("the run showing on the page", lambda p: p["sim_time"] > 0 and p["owner"] == "ctl-pid",
                          driver, 120)
         wait_for("ctl-rise in the swap list", lambda p: "ctl-rise" in p["controllers"], driver, 30)
+        # A request another site's page could make (no X-HIL-View header) is refused, and the run goes on.
+        try:
+            urllib.request.urlopen(urllib.request.Request(url + "api/stop", data=b"{}", method="POST"), timeout=5)
+            fail("a stop without the view's header was accepted")
+        except urllib.error.HTTPError as e:
+            if e.code != 403:
+                fail("a stop without the view's header answered %d, not 403" % e.code)
         # The swap button, first, while the run is surely going (a loaded machine runs lockstep
         # fast and draws the page slowly): the plant's owner changes on the page.
         swap_sim_time = page(driver)["sim_time"]
