@@ -77,10 +77,12 @@ class Supervisor final : public dds::RunComponent {
  private:
   // The plant's final status carries its whole-run figures (tick lateness, counts frozen at
   // the last step); it comes just after the last truth.
+  // The controllers' answers to the last steps are still coming: the record takes them too.
   void await_plant_done() {
     const auto end = Clock::now() + 3s;
     while (Clock::now() < end) {
       poll_status();
+      poll_commands();
       const auto plant = nodes_.find("plant");
       if (plant != nodes_.end() && (plant->second.last.state == wire::NodeState::done ||
                                      plant->second.last.state == wire::NodeState::failed)) {
@@ -577,6 +579,7 @@ class Supervisor final : public dds::RunComponent {
 
   // ---------------------------------------------------------------- results
   int finish(bool completed) {
+    poll_commands();
     send(wire::RunCommandKind::shutdown, "", 0);
     node_.status().state = completed ? wire::NodeState::done : wire::NodeState::failed;
     node_.status().message = failure_;
