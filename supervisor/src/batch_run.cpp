@@ -78,9 +78,8 @@ int run_in_process(const Scenario& s, const std::string& out, const std::functio
   std::vector<std::unique_ptr<Controller>> controllers;
   for (const auto& spec : s.controllers) controllers.push_back(std::make_unique<Controller>(s, spec));
   RunRecorder recorder(s, out, record);
-  TopicRecord* const topics = recorder.topics();
   DisturbanceFeed feed(s, [&](const wire::ContactWrench& w) {
-    if (topics != nullptr) topics->wrench(w);
+    recorder.record_wrench(w);
     if (!plant.wrenches().add(w, plant.sim_time(plant.steps_done()))) {
       spdlog::warn("contact wrench {} from '{}' refused: non-finite values or negative duration", w.id, w.source);
     }
@@ -126,7 +125,7 @@ int run_in_process(const Scenario& s, const std::string& out, const std::functio
     presence.answers_sequence = wire::kAnswersNothing;
     presence.forces.setZero();
     presence.diagnostics.setZero(0);
-    if (topics != nullptr) topics->command(presence);
+    recorder.record_command(presence);
     plant.offer(presence, clock_at(0), clock_at(0), 0);
   }
 
@@ -161,7 +160,7 @@ int run_in_process(const Scenario& s, const std::string& out, const std::functio
       if (!c->loop.answer(joint_state, *reference)) continue;  // refused (not finite): the plant holds
       c->references.advance_to(k);
       if (withhold) continue;
-      if (topics != nullptr) topics->command(c->loop.command());
+      recorder.record_command(c->loop.command());
       plant.offer(c->loop.command(), now, now, k);
     }
     const plant::Decision decision = plant.decide(k, now, /*allow_failover_now=*/true);

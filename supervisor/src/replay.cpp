@@ -123,9 +123,7 @@ ReplayResult replay(const ReplayRequest& request) {
     s.put(c.answers_sequence, c.forces);
   });
   Stream applied;
-  std::uint64_t steps = 0;
   record.each_truth([&](const wire::PlantTruth& t) {
-    ++steps;
     if ((t.flags & wire::kFlagCommandHeld) != 0 || (t.flags & wire::kFlagSafeStop) != 0) return;
     const auto it = by_controller.find(t.applied_owner);
     if (it == by_controller.end()) return;
@@ -215,7 +213,6 @@ ReplayResult replay(const ReplayRequest& request) {
       csv << "\n";
     }
   });
-  (void)steps;
   result.differences.push_back(against_applied.done());
   for (auto& [n, acc] : against_controller) result.differences.push_back(acc.done());
 

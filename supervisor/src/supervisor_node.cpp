@@ -232,7 +232,7 @@ class Supervisor final : public dds::RunComponent {
     rc.argument = arg;
     rc.at_time_s = at_time_s;
     control_writer_->write(rc);
-    recorder_.topics()->run_control(rc, true);
+    recorder_.record_run_control(rc, true);
   }
 
   // A scheduled swap is carried out by the controllers themselves (each has the schedule on its
@@ -412,11 +412,11 @@ class Supervisor final : public dds::RunComponent {
   // joined must be tracking (a hot standby) before it may take the plant.
   // The run protocol's verbs a supervisor answers: the tools' requests, and a shutdown.
   void swap_request(const wire::RunControl& rc) override {
-    recorder_.topics()->run_control(rc, false);
+    recorder_.record_run_control(rc, false);
     request_swap(rc);
   }
   void retire_request(const wire::RunControl& rc) override {
-    recorder_.topics()->run_control(rc, false);
+    recorder_.record_run_control(rc, false);
     request_retire(rc);
   }
   void shutdown() override {
@@ -519,7 +519,7 @@ class Supervisor final : public dds::RunComponent {
   void poll_status() {
     wire::NodeStatus s;
     while (status_reader_->take(s)) {
-      recorder_.topics()->status(s);
+      recorder_.record_status(s);
       if (!of_this_run(s)) {
         note_foreign(s);
         continue;
@@ -545,7 +545,7 @@ class Supervisor final : public dds::RunComponent {
   void poll_commands() {
     wire::TorqueCommand c;
     while (command_reader_->take(c)) {
-      recorder_.topics()->command(c);
+      recorder_.record_command(c);
       if (c.answers_sequence == wire::kAnswersNothing) {
         idle_from_.insert(c.controller_id);
         continue;
@@ -559,7 +559,7 @@ class Supervisor final : public dds::RunComponent {
     (void)protocol_.poll();
     wire::ContactWrench w;
     while (injected_reader_->take(w)) {
-      recorder_.topics()->wrench(w);
+      recorder_.record_wrench(w);
       if (w.source == "inject") {
         recorder_.injected_wrench();
         recorder_.observe("wrench injected: id " + std::to_string(w.id));

@@ -56,10 +56,21 @@ class RunRecorder {
   RunRecorder(const Scenario& scenario, const std::string& out, bool record_topics = true);
   ~RunRecorder();
 
-  // Every topic of the run (OUT/record.sqlite), or nullptr when not recorded: the truths and
-  // chunks given here go in as they come; the transport adds what only it sees (commands,
-  // wrenches, run control, status).
-  [[nodiscard]] TopicRecord* topics() { return topics_.get(); }
+  // Every topic of the run (OUT/record.sqlite, unless the scenario or the batch runner turned it
+  // off): the truths and chunks given here go in as they come; the transport adds what only it
+  // sees.
+  void record_command(const wire::TorqueCommand& c) {
+    if (topics_) topics_->command(c);
+  }
+  void record_wrench(const wire::ContactWrench& w) {
+    if (topics_) topics_->wrench(w);
+  }
+  void record_run_control(const wire::RunControl& rc, bool sent) {
+    if (topics_) topics_->run_control(rc, sent);
+  }
+  void record_status(const wire::NodeStatus& s) {
+    if (topics_) topics_->status(s);
+  }
 
   // ---- the plan
   void add_chunk(const wire::TrajectoryChunk& chunk);
