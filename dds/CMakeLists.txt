@@ -5,7 +5,14 @@ add_library(hil_dds
   src/node.cpp
   src/run_protocol.cpp
   src/fastdds_backend.cpp
-  src/cyclonedds_backend.cpp)
+  src/cyclonedds_backend.cpp
+  src/security.cpp)
+# Cyclone DDS loads its security plugins by path; Debian installs them beside libddsc.
+find_path(HIL_CYCLONEDDS_SECURITY_DIR libdds_security_auth.so
+          PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}
+          NO_DEFAULT_PATH REQUIRED)
+set_source_files_properties(src/cyclonedds_backend.cpp PROPERTIES
+                            COMPILE_DEFINITIONS "HIL_CYCLONEDDS_SECURITY_DIR=\"${HIL_CYCLONEDDS_SECURITY_DIR}\"")
 target_include_directories(hil_dds
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

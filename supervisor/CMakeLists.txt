@@ -42,9 +42,9 @@ if(HIL_WITH_DDS)
   target_compile_options(hil-supervisor PRIVATE ${HIL_WARNINGS})
 
   # The verbs on a running run (hil swap, retire, inject, a stop), shared by hil-launch and hil-view.
-  add_library(hil_run_tools src/run_tools.cpp)
+  add_library(hil_run_tools src/run_tools.cpp src/security_folder.cpp)
   target_include_directories(hil_run_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(hil_run_tools PUBLIC hil_dds PRIVATE hil_supervisor_core)
+  target_link_libraries(hil_run_tools PUBLIC hil_dds PRIVATE hil_supervisor_core hil_subprocess)
   target_compile_options(hil_run_tools PRIVATE ${HIL_WARNINGS})
 
   add_executable(hil-launch src/launch_main.cpp)

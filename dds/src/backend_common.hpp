@@ -77,4 +77,12 @@ inline constexpr const char* kFastddsLoopbackProfileName = "hil_loopback";
 
 inline std::int64_t to_ns(Duration d) { return static_cast<std::int64_t>(d.count()); }
 
+// Appended to a refused writer or reader: with security on, the usual reason is the identity's
+// permissions (security.hpp's role table).
+inline std::string permission_hint(bool secured) {
+  return secured ? " (security is on: the access-control plugin refuses a topic this identity's signed "
+                   "permissions do not name)"
+                 : std::string();
+}
+
 }  // namespace hil::dds::detail

@@ -7,6 +7,7 @@
 #include <dds/dds.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <set>
@@ -74,18 +75,46 @@ void apply(const QosProfile& p, dds_qos_t* q) {
                       lease);
 }
 
+// The builtin plugins (Debian installs them beside libddsc, HIL_CYCLONEDDS_SECURITY_DIR) take their
+// files as participant QoS properties.
+void add_security(const SecurityFiles& files, dds_qos_t* q) {
+  const std::string dir = HIL_CYCLONEDDS_SECURITY_DIR;
+  const auto file = [](const std::filesystem::path& p) { return "file:" + p.string(); };
+  const auto plugin = [&](const char* kind, const char* library, const char* init, const char* fini) {
+    const std::string prefix = std::string("dds.sec.") + kind + ".library.";
+    dds_qset_prop(q, (prefix + "path").c_str(), (dir + "/lib" + library + ".so").c_str());
+    dds_qset_prop(q, (prefix + "init").c_str(), init);
+    dds_qset_prop(q, (prefix + "finalize").c_str(), fini);
+  };
+  plugin("auth", "dds_security_auth", "init_authentication", "finalize_authentication");
+  plugin("crypto", "dds_security_crypto", "init_crypto", "finalize_crypto");
+  plugin("access", "dds_security_ac", "init_access_control", "finalize_access_control");
+  dds_qset_prop(q, "dds.sec.auth.identity_ca", file(files.identity_ca).c_str());
+  dds_qset_prop(q, "dds.sec.auth.identity_certificate", file(files.identity_certificate).c_str());
+  dds_qset_prop(q, "dds.sec.auth.private_key", file(files.private_key).c_str());
+  dds_qset_prop(q, "dds.sec.access.permissions_ca", file(files.permissions_ca).c_str());
+  dds_qset_prop(q, "dds.sec.access.governance", file(files.governance).c_str());
+  dds_qset_prop(q, "dds.sec.access.permissions", file(files.permissions).c_str());
+}
+
 class Context {
  public:
-  explicit Context(const ParticipantOptions& options) : domain_id_(options.domain_id) {
+  explicit Context(const ParticipantOptions& options) : domain_id_(options.domain_id), secured_(options.security) {
     if (user_supplied_configuration()) {
       source_ = ConfigSource::user_environment;
     } else {
       ensure_domain(options.domain_id);
     }
-    participant_ = dds_create_participant(static_cast<dds_domainid_t>(options.domain_id), nullptr, nullptr);
+    QosHandle qos;
+    if (options.security) add_security(*options.security, qos.qos);
+    participant_ = dds_create_participant(static_cast<dds_domainid_t>(options.domain_id), qos.qos, nullptr);
     if (participant_ < 0) {
       throw std::runtime_error("cyclonedds: could not create a participant on domain " +
-                               std::to_string(options.domain_id) + ": " + describe(participant_));
+                               std::to_string(options.domain_id) + ": " + describe(participant_) +
+                               (options.security ? " (with security: the plugins' messages are above, or in the "
+                                                   "Cyclone trace: a certificate, key, governance or permissions "
+                                                   "file they refused)"
+                                                 : ""));
     }
   }
   ~Context() { dds_delete(participant_); }
@@ -105,9 +134,11 @@ class Context {
   dds_entity_t participant() const { return participant_; }
   ConfigSource source() const { return source_; }
   int domain_id() const { return domain_id_; }
+  bool secured() const { return secured_; }
 
  private:
   int domain_id_;
+  bool secured_ = false;
   ConfigSource source_ = ConfigSource::loopback_default;
   dds_entity_t participant_ = 0;
   std::mutex mutex_;
@@ -149,7 +180,7 @@ class CycloneWriter final : public Writer<T> {
     dds_lset_publication_matched(l.listener, &CycloneWriter::on_matched);
     writer_ = dds_create_writer(context_->participant(), context_->template topic<T>(topic.name), q.qos, l.listener);
     if (writer_ < 0) {
-      throw std::runtime_error("cyclonedds: could not create a writer on '" + topic_name_ + "': " + describe(writer_));
+      throw std::runtime_error("cyclonedds: could not create a writer on '" + topic_name_ + "'" + detail::permission_hint(context_->secured()) + ": " + describe(writer_));
     }
   }
   ~CycloneWriter() override {
@@ -219,7 +250,7 @@ class CycloneReader final : public Reader<T> {
     dds_lset_sample_lost(l.listener, &CycloneReader::on_lost);
     reader_ = dds_create_reader(context_->participant(), context_->template topic<T>(topic.name), q.qos, l.listener);
     if (reader_ < 0) {
-      throw std::runtime_error("cyclonedds: could not create a reader on '" + topic_name_ + "': " + describe(reader_));
+      throw std::runtime_error("cyclonedds: could not create a reader on '" + topic_name_ + "'" + detail::permission_hint(context_->secured()) + ": " + describe(reader_));
     }
   }
   ~CycloneReader() override {

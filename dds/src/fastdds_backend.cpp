@@ -58,6 +58,24 @@ fdds::DomainParticipantQos user_participant_qos(fdds::DomainParticipantFactory& 
   return qos;
 }
 
+// The builtin plugins (PKI-DH, Access-Permissions, AES-GCM-GMAC) take their files as properties.
+void add_security(const SecurityFiles& files, fdds::DomainParticipantQos& qos) {
+  auto& properties = qos.properties().properties();
+  // Fast DDS takes only file:// URIs (Cyclone DDS, file: and a path).
+  const auto file = [](const std::filesystem::path& p) { return "file://" + p.string(); };
+  const std::string auth = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string access = "dds.sec.access.builtin.Access-Permissions.";
+  properties.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  properties.emplace_back(auth + "identity_ca", file(files.identity_ca));
+  properties.emplace_back(auth + "identity_certificate", file(files.identity_certificate));
+  properties.emplace_back(auth + "private_key", file(files.private_key));
+  properties.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  properties.emplace_back(access + "permissions_ca", file(files.permissions_ca));
+  properties.emplace_back(access + "governance", file(files.governance));
+  properties.emplace_back(access + "permissions", file(files.permissions));
+  properties.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 template <class EntityQos>
 void apply_common(const QosProfile& p, EntityQos& q) {
   q.reliability().kind = p.reliability == Reliability::reliable ? fdds::RELIABLE_RELIABILITY_QOS
@@ -88,7 +106,7 @@ void apply_common(const QosProfile& p, EntityQos& q) {
 
 class Context {
  public:
-  Context(const ParticipantOptions& options) : domain_id_(options.domain_id) {
+  Context(const ParticipantOptions& options) : domain_id_(options.domain_id), secured_(options.security) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     fdds::DomainParticipantQos pqos;
     if (const std::string file = user_configuration_file(); !file.empty()) {
@@ -108,10 +126,14 @@ class Context {
       source_ = ConfigSource::loopback_default;
     }
     pqos.name(options.name);
+    if (options.security) add_security(*options.security, pqos);
     participant_ = factory->create_participant(options.domain_id, pqos);
     if (participant_ == nullptr) {
       throw std::runtime_error("fastdds: could not create a participant on domain " +
-                               std::to_string(options.domain_id));
+                               std::to_string(options.domain_id) +
+                               (options.security ? " with security (the plugins' messages are above: a certificate, "
+                                                   "key, governance or permissions file they refused)"
+                                                 : ""));
     }
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -146,9 +168,11 @@ class Context {
   fdds::Subscriber* subscriber() const { return subscriber_; }
   ConfigSource source() const { return source_; }
   int domain_id() const { return domain_id_; }
+  bool secured() const { return secured_; }
 
  private:
   int domain_id_;
+  bool secured_ = false;
   ConfigSource source_ = ConfigSource::loopback_default;
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
@@ -182,7 +206,7 @@ class FastWriter final : public Writer<T>, private fdds::DataWriterListener {
     if (qos.reliability == Reliability::reliable) wq.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 50'000'000);
     writer_ = context_->publisher()->create_datawriter(context_->template topic<T>(topic.name), wq, this,
                                                        fdds::StatusMask::all());
-    if (writer_ == nullptr) throw std::runtime_error("fastdds: could not create a writer on '" + topic_name_ + "'");
+    if (writer_ == nullptr) throw std::runtime_error("fastdds: could not create a writer on '" + topic_name_ + "'" + detail::permission_hint(context_->secured()));
   }
   ~FastWriter() override {
     writer_->set_listener(nullptr);
@@ -235,7 +259,7 @@ class FastReader final : public Reader<T>, private fdds::DataReaderListener {
     apply_common(qos, rq);
     reader_ = context_->subscriber()->create_datareader(context_->template topic<T>(topic.name), rq, this,
                                                        fdds::StatusMask::all());
-    if (reader_ == nullptr) throw std::runtime_error("fastdds: could not create a reader on '" + topic_name_ + "'");
+    if (reader_ == nullptr) throw std::runtime_error("fastdds: could not create a reader on '" + topic_name_ + "'" + detail::permission_hint(context_->secured()));
   }
   ~FastReader() override {
     reader_->set_listener(nullptr);

@@ -26,6 +26,23 @@ void add_node_options(CLI::App& app, NodeOptions& options, const std::string& de
       ->capture_default_str();
   app.add_option("--run-id", options.run_id,
                  "the run this node belongs to (hil run sets it; a supervisor names nodes of other runs by it)");
+  app.add_option("--security", options.security_dir,
+                 "DDS Security folder (hil security init DIR): authenticate, encrypt, and publish only what "
+                 "this node's role may")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--security-identity", options.security_identity,
+                 "the identity of the security folder to use (default: the node's role)")
+      ->needs("--security");
+}
+
+ParticipantOptions participant_options(const NodeOptions& options, wire::NodeRole role) {
+  ParticipantOptions p{options.domain_id, options.name};
+  if (!options.security_dir.empty()) {
+    p.security = security_files(options.security_dir, options.security_identity.empty()
+                                                          ? default_security_identity(role)
+                                                          : std::string_view(options.security_identity));
+  }
+  return p;
 }
 
 void setup_logging(const NodeOptions& options) {
@@ -51,15 +68,19 @@ Node::Node(const NodeOptions& options, wire::NodeRole role) {
     throw std::invalid_argument("--run-id '" + options.run_id + "' is longer than " +
                                 std::to_string(wire::kRunIdLength) + " characters");
   }
-  participant_ = Participant::create(parse_vendor(options.vendor), {options.domain_id, options.name});
+  participant_ = Participant::create(parse_vendor(options.vendor), participant_options(options, role));
   status_writer_ = participant_->create_writer(topics::node_status, profiles::node_status());
   control_reader_ = participant_->create_reader(topics::run_control, profiles::run_control());
   status_.node = options.name;
   status_.role = role;
   status_.vendor = std::string(to_string(participant_->vendor()));
   status_.run_id = options.run_id;
-  spdlog::info("{} on {} (domain {}, {} transport){}", options.name, status_.vendor, participant_->domain_id(),
+  spdlog::info("{} on {} (domain {}, {} transport{}){}", options.name, status_.vendor, participant_->domain_id(),
                participant_->config_source() == ConfigSource::loopback_default ? "loopback" : "user-configured",
+               options.security_dir.empty()
+                   ? std::string()
+                   : ", secured as " + (options.security_identity.empty() ? std::string(wire::role_name(role))
+                                                                          : options.security_identity),
                options.run_id.empty() ? std::string() : ", run " + options.run_id);
 }
 

@@ -50,6 +50,11 @@ std::string_view to_string(EventKind kind) {
 }
 
 std::unique_ptr<Participant> Participant::create(Vendor vendor, const ParticipantOptions& options) {
+  if (options.security && options.domain_id > kLastSecuredDomain) {
+    throw std::invalid_argument("domain " + std::to_string(options.domain_id) + ": a secured participant needs a domain "
+                                "of 0.." + std::to_string(kLastSecuredDomain) +
+                                " (Cyclone DDS's access control refuses the documents naming higher ones)");
+  }
   switch (vendor) {
     case Vendor::fastdds: return fastdds::create_participant(options);
     case Vendor::cyclonedds: return cyclonedds::create_participant(options);

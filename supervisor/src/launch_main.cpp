@@ -26,6 +26,7 @@
 #include "hil/supervisor/topic_record.hpp"
 #include "hil/supervisor/run_tools.hpp"
 #include "hil/supervisor/scenario.hpp"
+#include "hil/supervisor/security_folder.hpp"
 #include "hil/supervisor/subprocess.hpp"
 #include "plant_node.hpp"
 
@@ -99,9 +100,12 @@ struct NodeCommand {
 
 // The node options every process of a run gets (dds::add_node_options).
 std::vector<std::string> node_options(const std::string& vendor, int domain, const std::string& name,
-                                      const std::string& log_level, const std::string& run_id) {
-  return {"--dds", vendor, "--domain", std::to_string(domain), "--name", name, "--log-level", log_level,
-          "--run-id", run_id};
+                                      const std::string& log_level, const std::string& run_id,
+                                      const std::string& security) {
+  std::vector<std::string> o{"--dds", vendor, "--domain", std::to_string(domain), "--name", name, "--log-level",
+                             log_level, "--run-id", run_id};
+  if (!security.empty()) o.insert(o.end(), {"--security", security});
+  return o;
 }
 
 // The scheduling a real-time run's processes get: what the scenario asks
@@ -176,7 +180,7 @@ Scheduling plan_scheduling(const supervisor::Scenario& s) {
 std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain, const std::string& run_id,
                                        const std::string& log_level, const Scheduling& sched) {
   const auto common = [&](const std::string& vendor, const std::string& name) {
-    return node_options(vendor, domain, name, log_level, run_id);
+    return node_options(vendor, domain, name, log_level, run_id, s.security ? s.security_folder : std::string());
   };
   std::vector<NodeCommand> commands;
   {
@@ -246,6 +250,7 @@ supervisor::DomainLease lease_domain(const supervisor::Scenario& s, const std::s
   info.out = fs::absolute(out).string();
   info.started = local_time("%Y-%m-%dT%H:%M:%S");
   info.supervisor_dds = s.supervisor_dds;
+  if (s.security) info.security = fs::absolute(s.security_folder).string();
   if (!pinned_domain && s.domain) pinned_domain = s.domain;
   return pinned_domain ? supervisor::DomainLease::pinned(*pinned_domain, info)
                        : supervisor::DomainLease::first_free(info);
@@ -278,6 +283,28 @@ struct LiveViewProcess {
   ~LiveViewProcess() { stop(); }
 };
 
+// Fast DDS 2.9 and Cyclone DDS 0.10 cannot always complete a secure handshake: when the Fast DDS
+// participant initiates (which of a pair does depends on their GUIDs), it proposes DH+MODP-2048-256
+// and sends its public key as raw big-endian bytes, which Cyclone DDS reads as ASN.1 and drops
+// ("Failed to convert octet sequence to ASN1 integer", cyclonedds#1547, Fast-DDS#3802); the
+// participants then never match. Measured on 8 mixed layouts of a secured run (deploy/security/
+// README.md): 5 hung at discovery, 3 ran. So a secured run keeps to one vendor. Empty: it does.
+std::string secured_vendor_mix(const supervisor::Scenario& s) {
+  std::vector<std::pair<std::string, std::string>> processes{
+      {"plant", s.plant_dds}, {"planner", s.planner_dds}, {"supervisor", s.supervisor_dds}};
+  for (const auto& c : s.controllers) processes.emplace_back(c.name, c.dds);
+  for (const auto& p : processes) {
+    if (p.second == processes.front().second) continue;
+    return "a secured run needs every process on one DDS vendor, but the plant is on " + processes.front().second +
+           " and " + p.first + " on " + p.second +
+           ": a Fast DDS 2.9 participant that starts the secure handshake with a Cyclone DDS 0.10 one sends a "
+           "Diffie-Hellman key Cyclone cannot read (\"Failed to convert octet sequence to ASN1 integer\", "
+           "cyclonedds#1547), and which of the two starts it depends on their GUIDs, so the run may never "
+           "discover its processes; put them all on fastdds or all on cyclonedds";
+  }
+  return {};
+}
+
 int run(const std::string& scenario_path, const std::vector<std::string>& sets, std::string out,
         std::optional<int> pinned_domain, const std::string& log_level, const std::vector<std::string>& external,
         double wait_external_s, std::optional<int> view_port = std::nullopt) {
@@ -295,6 +322,18 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil run: %s: 'program': %s\n", s.file.c_str(), e.what());
     return 2;
+  }
+  if (s.security) {
+    if (const std::string mixed = secured_vendor_mix(s); !mixed.empty()) {
+      std::fprintf(stderr, "hil run: %s: 'security': %s\n", s.file.c_str(), mixed.c_str());
+      return 2;
+    }
+    try {
+      supervisor::ensure_security_folder(s.security_folder);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "hil run: %s: 'security': %s\n", s.file.c_str(), e.what());
+      return 2;
+    }
   }
   if (out.empty()) out = (fs::path(supervisor::project_root()) / "results" / (s.name + "-" + timestamp())).string();
   std::optional<supervisor::DomainLease> lease;
@@ -323,12 +362,17 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
   std::printf("hil run: %s (%s, %s, %s) on DDS domain %d -> %s\n", s.name.c_str(), s.robot.c_str(),
               s.controllers.front().law.c_str(), s.timing.c_str(), domain, out.c_str());
   if (!sched.report.empty()) std::printf("%s\n", sched.report.c_str());
+  if (s.security) {
+    std::printf("DDS Security: every process authenticated against %s/identity_ca.pem, discovery and data "
+                "encrypted, each role held to its signed permissions\n",
+                s.security_folder.c_str());
+  }
 
   LiveViewProcess view;
   if (view_port) {
     std::vector<std::string> view_argv{LiveViewProcess::binary(), "--scenario", s.file, "--results", out,
                                        "--port", std::to_string(*view_port)};
-    const std::vector<std::string> c = node_options(s.supervisor_dds, domain, "hil-view", log_level, run_id);
+    const std::vector<std::string> c = node_options(s.supervisor_dds, domain, "hil-view", log_level, run_id, lease->info().security);
     view_argv.insert(view_argv.end(), c.begin(), c.end());
     supervisor::Subprocess::Options vo;
     vo.stderr_file = (fs::path(out) / "logs" / "view.log").string();
@@ -368,7 +412,7 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
   std::vector<std::string> sup_argv{node_binary("supervisor"), "--scenario", s.file, "--out", out};
   for (const auto& o : s.overrides) sup_argv.insert(sup_argv.end(), {"--set", o.key + "=" + o.value});
   {
-    const std::vector<std::string> c = node_options(s.supervisor_dds, domain, "supervisor", log_level, run_id);
+    const std::vector<std::string> c = node_options(s.supervisor_dds, domain, "supervisor", log_level, run_id, lease->info().security);
     sup_argv.insert(sup_argv.end(), c.begin(), c.end());
     if (!external.empty()) sup_argv.insert(sup_argv.end(), {"--discovery-timeout", fmt_double(wait_external_s)});
     sup_argv.insert(sup_argv.end(), {"--scheduling", sched.record.dump()});
@@ -546,7 +590,7 @@ int tool_send(const std::string& vendor, const ToolTarget& target, const wire::R
   o.name = "hil-tool";
   o.log_level = "warn";
   dds::setup_logging(o);
-  auto p = dds::Participant::create(dds::parse_vendor(vendor), {target.domain, "hil-tool"});
+  auto p = dds::Participant::create(dds::parse_vendor(vendor), supervisor::tool_participant(target));
   const supervisor::ToolResult r = supervisor::send_request(*p, target, rc);
   std::fprintf(r.status == 0 ? stdout : stderr, "hil: %s\n", r.message.c_str());
   return r.status;
@@ -554,7 +598,7 @@ int tool_send(const std::string& vendor, const ToolTarget& target, const wire::R
 
 int inject(const std::string& vendor, const ToolTarget& target, const std::vector<double>& force,
            const std::vector<double>& torque, double duration) {
-  auto p = dds::Participant::create(dds::parse_vendor(vendor), {target.domain, "hil-tool"});
+  auto p = dds::Participant::create(dds::parse_vendor(vendor), supervisor::tool_participant(target));
   const supervisor::ToolResult r = supervisor::inject_wrench(*p, target, {force[0], force[1], force[2]},
                                                              {torque[0], torque[1], torque[2]}, duration);
   std::fprintf(r.status == 0 ? stdout : stderr, "hil inject: %s\n", r.message.c_str());
@@ -562,7 +606,7 @@ int inject(const std::string& vendor, const ToolTarget& target, const std::vecto
 }
 
 int stop(const std::string& vendor, const ToolTarget& target) {
-  auto p = dds::Participant::create(dds::parse_vendor(vendor), {target.domain, "hil-tool"});
+  auto p = dds::Participant::create(dds::parse_vendor(vendor), supervisor::tool_participant(target));
   const supervisor::ToolResult r = supervisor::stop_run(*p, target);
   std::fprintf(r.status == 0 ? stdout : stderr, "hil stop: %s\n", r.message.c_str());
   return r.status;
@@ -1040,8 +1084,31 @@ int main(int argc, char** argv) {
                           "run the set without DDS, each run in one process, side by side (hil batch): the same "
                           "lockstep numbers in a fraction of the time");
 
+  std::string security_dir;
+  bool security_force = false;
+  auto* security_cmd = app.add_subcommand("security", "DDS Security: certificates and signed permissions");
+  auto* security_init = security_cmd->add_subcommand(
+      "init", "make a security folder: two CAs, one identity per role, the signed governance and permissions");
+  security_init->add_option("dir", security_dir, "the folder (default: HIL_SECURITY_DIR or ~/.local/share/hil/security)");
+  security_init->add_flag("--force", security_force, "replace the folder's CAs and identities");
+  security_cmd->require_subcommand(1);
+
   CLI11_PARSE(app, argc, argv);
   dds::install_stop_handlers();
+  if (*security_init) {
+    const std::string dir = security_dir.empty() ? supervisor::default_security_folder() : security_dir;
+    try {
+      const std::string made = supervisor::make_security_folder(dir, security_force);
+      std::printf("hil security: made %s\n%s", dir.c_str(), made.c_str());
+      std::printf("hil security: scenario `security: true` (and `security_folder: %s` unless it is the default) "
+                  "secures a run; a node on another host needs the folder without its ca/ subfolder\n",
+                  dir.c_str());
+      return 0;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "hil security: %s\n", e.what());
+      return 2;
+    }
+  }
   // A domain the user chose: on the command line or in the environment.
   std::optional<int> pinned_domain;
   if (app.get_option("--domain")->count() > 0 || std::getenv("HIL_DOMAIN_ID") != nullptr) pinned_domain = domain;
@@ -1059,7 +1126,7 @@ int main(int argc, char** argv) {
       const auto r = supervisor::find_run(view_run);
       const std::string path = LiveViewProcess::binary();
       std::vector<std::string> args{path, "--scenario", r.scenario, "--results", r.out, "--port", std::to_string(view_port)};
-      const auto c = node_options(vendor, explicit_domain.value_or(r.domain), "hil-view", log_level, r.run_id);
+      const auto c = node_options(vendor, explicit_domain.value_or(r.domain), "hil-view", log_level, r.run_id, r.security);
       args.insert(args.end(), c.begin(), c.end());
       std::fprintf(stderr, "hil view: run %s on DDS domain %d\n", r.name.c_str(), explicit_domain.value_or(r.domain));
       return exec_program(args, "hil view");
@@ -1074,6 +1141,10 @@ int main(int argc, char** argv) {
         const auto r = supervisor::find_run(node_run);
         if (!has_domain) args.insert(args.end(), {"--domain", std::to_string(r.domain)});
         if (std::find(args.begin(), args.end(), "--run-id") == args.end()) args.insert(args.end(), {"--run-id", r.run_id});
+        // A secured run admits only a node with the run's certificates.
+        if (!r.security.empty() && std::find(args.begin(), args.end(), "--security") == args.end()) {
+          args.insert(args.end(), {"--security", r.security});
+        }
         // A controller joining a run drives the run's robot at the run's timing, unless told otherwise.
         if (role == "controller") {
           const auto sc = supervisor::load_scenario(r.scenario);

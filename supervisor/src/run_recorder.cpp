@@ -409,6 +409,7 @@ int RunRecorder::finish(bool completed, const std::string& failure_, const RunFa
   summary["foreign_participants"] = facts.foreign_participants;
   summary["joined_controllers"] = facts.joined_controllers;
   summary["scheduling"] = facts.scheduling;
+  summary["security"] = facts.security;
   summary["wall_clock_keys"] = json::array();
   for (const auto k : kWallClockSummaryKeys) summary["wall_clock_keys"].push_back(std::string(k));
   summary["wall_clock_csv_columns"] = json::array();

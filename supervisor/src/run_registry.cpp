@@ -73,7 +73,8 @@ const std::vector<int>& automatic_domains() {
 
 std::string to_json(const RunInfo& r) {
   nlohmann::json j{{"name", r.name},     {"run_id", r.run_id}, {"domain", r.domain},   {"pid", r.pid},
-                   {"scenario", r.scenario}, {"out", r.out},   {"started", r.started}, {"supervisor_dds", r.supervisor_dds}};
+                   {"scenario", r.scenario}, {"out", r.out},   {"started", r.started}, {"supervisor_dds", r.supervisor_dds},
+                   {"security", r.security}};
   return j.dump(2) + "\n";
 }
 
@@ -89,6 +90,7 @@ RunInfo run_info_from_json(const std::string& text, const std::string& file) {
     r.out = j.value("out", "");
     r.started = j.value("started", "");
     r.supervisor_dds = j.value("supervisor_dds", "fastdds");
+    r.security = j.value("security", "");
     return r;
   } catch (const nlohmann::json::exception& e) {
     throw RunError(file + ": not a run description (" + e.what() + ")");

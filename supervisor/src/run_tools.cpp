@@ -19,9 +19,23 @@ std::uint64_t fresh_id() {
 }  // namespace
 
 ToolTarget tool_target(const std::string& run_arg, std::optional<int> explicit_domain) {
-  if (explicit_domain) return {*explicit_domain, "domain " + std::to_string(*explicit_domain)};
+  if (explicit_domain) {
+    // The run on that domain, if this machine holds it, says whether it is secured.
+    for (const auto& r : running_runs()) {
+      if (r.domain == *explicit_domain) return {r.domain, "domain " + std::to_string(r.domain), r.security};
+    }
+    return {*explicit_domain, "domain " + std::to_string(*explicit_domain), {}};
+  }
   const auto r = find_run(run_arg);
-  return {r.domain, "run " + r.name + " (domain " + std::to_string(r.domain) + ")"};
+  return {r.domain, "run " + r.name + " (domain " + std::to_string(r.domain) + ")", r.security};
+}
+
+dds::ParticipantOptions tool_participant(const ToolTarget& target, const std::string& name) {
+  dds::ParticipantOptions o{target.domain, name};
+  if (!target.security.empty()) {
+    o.security = dds::security_files(target.security, dds::default_security_identity(wire::NodeRole::tool));
+  }
+  return o;
 }
 
 wire::RunControl supervisor_request(wire::RunCommandKind kind, const std::string& argument, double value,

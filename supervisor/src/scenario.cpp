@@ -200,6 +200,12 @@ std::string project_root() {
   return HIL_PROJECT_ROOT;
 }
 
+std::string default_security_folder() {
+  if (const char* env = std::getenv("HIL_SECURITY_DIR"); env != nullptr && *env != '\0') return env;
+  const char* home = std::getenv("HOME");
+  return (fs::path(home != nullptr && *home != '\0' ? home : "/root") / ".local/share/hil/security").string();
+}
+
 std::string default_scenario_path() { return project_root() + "/supervisor/scenarios/default.yaml"; }
 
 namespace {
@@ -319,6 +325,14 @@ Scenario read_scenario(const std::string& path, const std::vector<ScenarioOverri
     if (const auto x = r["topics"]) s.record.topics = x.boolean();
     r.finish();
   }
+  if (const auto v = m["security"]) s.security = v.boolean();
+  if (const auto v = m["security_folder"]) {
+    s.security_folder = v.text();
+    v.require(!s.security_folder.empty(), "expected a folder path");
+    s.security_folder = fs::absolute(base / s.security_folder).lexically_normal().string();
+    v.require(s.security, "needs `security: true`");
+  }
+  if (s.security && s.security_folder.empty()) s.security_folder = default_security_folder();
   if (const Value sched = m["realtime_scheduling"]) {
     Map r = sched.map();
     auto& rs = s.realtime_scheduling;

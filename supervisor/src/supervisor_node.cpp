@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <set>
@@ -622,6 +623,10 @@ class Supervisor final : public dds::RunComponent {
                                           {"announced", j.first.message},
                                           {"retired", retired_.count(name) > 0},
                                           {"state", it == nodes_.end() ? "?" : dds::state_name(it->second.last.state)}});
+    }
+    if (!options_.node.security_dir.empty()) {
+      facts.security = {{"folder", std::filesystem::absolute(options_.node.security_dir).string()},
+                        {"plugins", "PKI-DH, Access-Permissions, AES-GCM-GMAC"}};
     }
     if (!options_.scheduling.empty()) facts.scheduling = json::parse(options_.scheduling, nullptr, false);
     recorder_.set_milling_segments(feed_.milling_segments());

@@ -193,7 +193,8 @@ int main(int argc, char** argv) {
 
   std::unique_ptr<dds::Participant> participant;
   try {
-    participant = dds::Participant::create(dds::parse_vendor(node.vendor), {node.domain_id, node.name});
+    participant = dds::Participant::create(dds::parse_vendor(node.vendor),
+                                           dds::participant_options(node, wire::NodeRole::tool));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil-view: %s\n", e.what());
     return dds::exit_failed;
@@ -206,7 +207,8 @@ int main(int argc, char** argv) {
   auto command_reader = p.create_reader(dds::topics::torque_command, dds::profiles::torque_command_recorder());
   std::unique_ptr<dds::Reader<wire::ContactWrench>> wrench_reader;
 
-  const supervisor::ToolTarget target{node.domain_id, "run " + run_name + " (domain " + std::to_string(node.domain_id) + ")"};
+  const supervisor::ToolTarget target{node.domain_id, "run " + run_name + " (domain " + std::to_string(node.domain_id) + ")",
+                                      node.security_dir};
   supervisor::LiveViewServerOptions so;
   so.port = port;
   so.assets_dir = assets;

@@ -101,4 +101,16 @@ if(HIL_WITH_DDS)
   # pinned figures, and this run's standby took the plant for a step (a lease on the wall clock).
   set_tests_properties(LiveView.PageFollowsTheRunSwapsAndMatchesTheSummary PROPERTIES
                        LABELS "supervisor_integration_browser" TIMEOUT 300 RUN_SERIAL TRUE)
+
+  # DDS Security: a secured lockstep run on a free domain, three intruders at strength 1000
+  # (no certificate; a valid identity without the permission; the same with permissions it
+  # signed itself), on each vendor.
+  foreach(vendor fastdds cyclonedds)
+    add_test(NAME Security.IntrudersNeverHaveACommandApplied.${vendor}
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_security.py --launch $<TARGET_FILE:hil-launch>
+                     --controller $<TARGET_FILE:hil-controller> --batch $<TARGET_FILE:hil-batch>
+                     --scenario ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/security.yaml --vendor ${vendor})
+    set_tests_properties(Security.IntrudersNeverHaveACommandApplied.${vendor} PROPERTIES
+                         LABELS "supervisor_integration_security" TIMEOUT 400)
+  endforeach()
 endif()

@@ -20,14 +20,19 @@ struct NodeOptions {
   std::string name;
   std::string log_level = "info";
   std::string run_id;  // the launcher's name for the run; goes out in every NodeStatus
+  std::string security_dir;       // empty: unsecured (security.hpp)
+  std::string security_identity;  // empty: the node's role
 };
 
 // Lower-case names of node states and roles, for logs, events and summaries.
 using wire::role_name;
 using wire::state_name;
 
-// Adds --dds, --domain, --name, --log-level and --run-id to a command line.
+// Adds --dds, --domain, --name, --log-level, --run-id, --security and --security-identity.
 void add_node_options(CLI::App& app, NodeOptions& options, const std::string& default_name);
+
+// The participant a node of `role` with these options makes (its identity when secured).
+[[nodiscard]] ParticipantOptions participant_options(const NodeOptions& options, wire::NodeRole role);
 
 // spdlog at the requested level, with the node's name in every line, on stderr.
 void setup_logging(const NodeOptions& options);

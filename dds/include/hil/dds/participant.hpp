@@ -12,6 +12,7 @@
 // a lock the application holds while it calls take().
 
 #include "hil/dds/qos.hpp"
+#include "hil/dds/security.hpp"
 #include "hil/dds/topics.hpp"
 #include "hil/dds/wire.hpp"
 
@@ -19,8 +20,10 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace hil::dds {
 
@@ -35,8 +38,12 @@ inline constexpr int kDefaultDomainId = 42;
 [[nodiscard]] int default_domain_id();
 
 struct ParticipantOptions {
-  int domain_id = default_domain_id();
-  std::string name = "hil";
+  ParticipantOptions(int domain = default_domain_id(), std::string participant_name = "hil",
+                     std::optional<SecurityFiles> security_files = std::nullopt)
+      : domain_id(domain), name(std::move(participant_name)), security(std::move(security_files)) {}
+  int domain_id;
+  std::string name;
+  std::optional<SecurityFiles> security;  // none: an unsecured participant
 };
 
 // Where the participant's transport configuration came from (reported at start-up).

@@ -43,6 +43,7 @@ struct RunFacts {
   nlohmann::json foreign_participants = nlohmann::json::array();
   nlohmann::json joined_controllers = nlohmann::json::array();
   nlohmann::json scheduling = nullptr;
+  nlohmann::json security = nullptr;  // the DDS Security folder of a secured run
   double wall_time_s = 0.0;
   // A run that did not complete was stopped on purpose (Ctrl-C, a signal, a shutdown request),
   // not by a fault: summary.json's outcome (run_outcome.hpp).

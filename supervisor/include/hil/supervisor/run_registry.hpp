@@ -29,6 +29,7 @@ struct RunInfo {
   std::string out;             // results folder (absolute)
   std::string started;         // local time, ISO 8601
   std::string supervisor_dds;  // the vendor a tool may use to reach the supervisor
+  std::string security;        // the run's DDS Security folder; empty: unsecured
 };
 
 // HIL_RUNS_DIR, else /tmp/hil-runs (made world-writable, sticky, on first use).

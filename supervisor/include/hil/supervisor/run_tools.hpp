@@ -16,7 +16,10 @@ namespace hil::supervisor {
 struct ToolTarget {
   int domain = -1;
   std::string description;
+  std::string security;  // the run's security folder: the tool joins as its "tool" identity
 };
+// The participant a tool makes to act on `target`.
+[[nodiscard]] dds::ParticipantOptions tool_participant(const ToolTarget& target, const std::string& name = "hil-tool");
 // --domain when given, else that of the run named (or the only one going; find_run's RunError).
 ToolTarget tool_target(const std::string& run_arg, std::optional<int> explicit_domain);
 

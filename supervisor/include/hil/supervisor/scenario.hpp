@@ -118,6 +118,10 @@ struct Scenario {
   VerdictSpec verdict;
   SchedulingSpec realtime_scheduling;
   RecordSpec record;
+  // DDS Security (dds/include/hil/dds/security.hpp): every process authenticated, encrypted and
+  // held to its role's permissions. The folder is made on first use (hil security init).
+  bool security = false;
+  std::string security_folder;  // `security_folder`, else default_security_folder()
   std::vector<WrenchEvent> wrenches;
   std::vector<SwapSpec> swaps;
 };
@@ -135,5 +139,8 @@ const ControllerSpec* strongest_controller(const Scenario& scenario);
 // The shipped default: SPIDER4, RISE FF AG, the milling program at 2400 mm/min, milling on, lockstep.
 std::string default_scenario_path();
 std::string project_root();
+// HIL_SECURITY_DIR, else ~/.local/share/hil/security: where a secured run's certificates live
+// unless its scenario names a folder (not the results folder: the CA's keys outlive a run).
+std::string default_security_folder();
 
 }  // namespace hil::supervisor
