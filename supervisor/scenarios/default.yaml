@@ -25,3 +25,5 @@ disturbances:
     # the 1 in plate the program mills, in program coordinates
     stock_min_mm: [-110, -70, -25.4]
     stock_max_mm: [110, 70, 0]
+# security: true          # DDS Security for every process (deploy/security/README.md)
+# security_folder: DIR    # default: HIL_SECURITY_DIR or ~/.local/share/hil/security

@@ -580,6 +580,13 @@ int exec_program(std::vector<std::string> args, const char* tool) {
   return 2;
 }
 
+// The vendor a tool speaks: the one asked, else the run's supervisor's (a secured run keeps to one
+// vendor: secured_vendor_mix), else Fast DDS.
+std::string tool_vendor(const std::string& asked, const supervisor::ToolTarget& target) {
+  if (!asked.empty()) return asked;
+  return target.vendor.empty() ? std::string("fastdds") : target.vendor;
+}
+
 // A short-lived participant that tells the running supervisor to do something, and waits until
 // the supervisor's status says it was done (supervisor::send_request, which hil-view's buttons
 // use too).
@@ -936,7 +943,7 @@ int main(int argc, char** argv) {
   CLI::App app{"hil: hardware-in-the-loop runs of ARROW and SPIDER4 over DDS"};
   app.require_subcommand(1);
   int domain = dds::default_domain_id();
-  std::string vendor = "fastdds";
+  std::string vendor;  // a tool's; empty: the run's supervisor's (RunInfo::supervisor_dds)
   std::string log_level = "info";
   app.add_option("--domain", domain,
                  "DDS domain id: pins a run's domain (else it gets a free one); for the tools, the run's domain")
@@ -975,7 +982,7 @@ int main(int argc, char** argv) {
   view_cmd->add_option("--port", view_port, "HTTP port on 127.0.0.1 (0: a free one)")
       ->check(CLI::Range(0, 65535))
       ->capture_default_str();
-  view_cmd->add_option("--dds", vendor, "vendor of the view's participant")->capture_default_str();
+  view_cmd->add_option("--dds", vendor, "vendor of the view's participant (default: the run's supervisor's)");
   view_cmd->add_option("--log-level", log_level, "log level of hil-view")->capture_default_str();
 
   std::string role;
@@ -1003,13 +1010,13 @@ int main(int argc, char** argv) {
                    "every run), not as soon as the request arrives; refused once the run is past it")
       ->check(CLI::PositiveNumber);
   swap_cmd->add_option("--run", run_arg, run_help);
-  swap_cmd->add_option("--dds", vendor, "vendor of this tool")->capture_default_str();
+  swap_cmd->add_option("--dds", vendor, "vendor of this tool (default: the run's supervisor's)");
 
   std::string retiree;
   bool force_retire = false;
   auto* stop_cmd = app.add_subcommand("stop", "end the running run now, its results written (hil run exits 5: interrupted)");
   stop_cmd->add_option("--run", run_arg, run_help);
-  stop_cmd->add_option("--dds", vendor, "vendor of this tool")->capture_default_str();
+  stop_cmd->add_option("--dds", vendor, "vendor of this tool (default: the run's supervisor's)");
 
   auto* retire_cmd = app.add_subcommand("retire", "stop a controller of the running run cleanly (not the owner, unless forced)");
   retire_cmd->add_option("name", retiree, "controller name")->required();
@@ -1017,7 +1024,7 @@ int main(int argc, char** argv) {
                        "even if it owns the plant: the strongest other controller takes over, or the plant brakes to a "
                        "safe stop");
   retire_cmd->add_option("--run", run_arg, run_help);
-  retire_cmd->add_option("--dds", vendor, "vendor of this tool")->capture_default_str();
+  retire_cmd->add_option("--dds", vendor, "vendor of this tool (default: the run's supervisor's)");
 
   std::vector<double> force{0, 0, 0}, torque{0, 0, 0};
   double duration = 0.5;
@@ -1025,7 +1032,7 @@ int main(int argc, char** argv) {
   inject_cmd->add_option("--force", force, "FX FY FZ (N)")->expected(3);
   inject_cmd->add_option("--torque", torque, "MX MY MZ (N·m)")->expected(3);
   inject_cmd->add_option("--duration", duration, "seconds of simulated time")->check(CLI::PositiveNumber);
-  inject_cmd->add_option("--dds", vendor, "vendor of this tool")->capture_default_str();
+  inject_cmd->add_option("--dds", vendor, "vendor of this tool (default: the run's supervisor's)");
   inject_cmd->add_option("--run", run_arg, run_help);
 
   supervisor::BatchRequest batch_request;
@@ -1126,7 +1133,8 @@ int main(int argc, char** argv) {
       const auto r = supervisor::find_run(view_run);
       const std::string path = LiveViewProcess::binary();
       std::vector<std::string> args{path, "--scenario", r.scenario, "--results", r.out, "--port", std::to_string(view_port)};
-      const auto c = node_options(vendor, explicit_domain.value_or(r.domain), "hil-view", log_level, r.run_id, r.security);
+      const auto c = node_options(vendor.empty() ? r.supervisor_dds : vendor, explicit_domain.value_or(r.domain), "hil-view",
+                                  log_level, r.run_id, r.security);
       args.insert(args.end(), c.begin(), c.end());
       std::fprintf(stderr, "hil view: run %s on DDS domain %d\n", r.name.c_str(), explicit_domain.value_or(r.domain));
       return exec_program(args, "hil view");
@@ -1163,13 +1171,19 @@ int main(int argc, char** argv) {
     // A request to the run's supervisor, with an id it acts on once however often it is repeated.
     const auto ask_supervisor = [&](wire::RunCommandKind kind, const std::string& argument, double value,
                                     double at_time_s) {
-      return tool_send(vendor, tool_target(run_arg, explicit_domain),
-                       supervisor::supervisor_request(kind, argument, value, at_time_s));
+      const auto target = tool_target(run_arg, explicit_domain);
+      return tool_send(tool_vendor(vendor, target), target, supervisor::supervisor_request(kind, argument, value, at_time_s));
     };
     if (*swap_cmd) return ask_supervisor(wire::RunCommandKind::swap, to, 0.0, swap_at);
     if (*retire_cmd) return ask_supervisor(wire::RunCommandKind::retire, retiree, force_retire ? 1.0 : 0.0, 0.0);
-    if (*inject_cmd) return inject(vendor, tool_target(run_arg, explicit_domain), force, torque, duration);
-    if (*stop_cmd) return stop(vendor, tool_target(run_arg, explicit_domain));
+    if (*inject_cmd) {
+      const auto target = tool_target(run_arg, explicit_domain);
+      return inject(tool_vendor(vendor, target), target, force, torque, duration);
+    }
+    if (*stop_cmd) {
+      const auto target = tool_target(run_arg, explicit_domain);
+      return stop(tool_vendor(vendor, target), target);
+    }
     if (*compare_cmd) return compare(dirs);
     if (*replay_cmd) {
       if (replay_request.law.empty() && !replay_view) {

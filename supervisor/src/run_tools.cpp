@@ -22,12 +22,14 @@ ToolTarget tool_target(const std::string& run_arg, std::optional<int> explicit_d
   if (explicit_domain) {
     // The run on that domain, if this machine holds it, says whether it is secured.
     for (const auto& r : running_runs()) {
-      if (r.domain == *explicit_domain) return {r.domain, "domain " + std::to_string(r.domain), r.security};
+      if (r.domain == *explicit_domain) {
+        return {r.domain, "domain " + std::to_string(r.domain), r.security, r.supervisor_dds};
+      }
     }
-    return {*explicit_domain, "domain " + std::to_string(*explicit_domain), {}};
+    return {*explicit_domain, "domain " + std::to_string(*explicit_domain), {}, {}};
   }
   const auto r = find_run(run_arg);
-  return {r.domain, "run " + r.name + " (domain " + std::to_string(r.domain) + ")", r.security};
+  return {r.domain, "run " + r.name + " (domain " + std::to_string(r.domain) + ")", r.security, r.supervisor_dds};
 }
 
 dds::ParticipantOptions tool_participant(const ToolTarget& target, const std::string& name) {

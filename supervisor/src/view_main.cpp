@@ -208,7 +208,7 @@ int main(int argc, char** argv) {
   std::unique_ptr<dds::Reader<wire::ContactWrench>> wrench_reader;
 
   const supervisor::ToolTarget target{node.domain_id, "run " + run_name + " (domain " + std::to_string(node.domain_id) + ")",
-                                      node.security_dir};
+                                      node.security_dir, node.vendor};
   supervisor::LiveViewServerOptions so;
   so.port = port;
   so.assets_dir = assets;

@@ -4,6 +4,9 @@
 //
 //   hil_bench_roundtrip [--count N] [--rate-hz R] [--json FILE] [--pairing PLANT:CONTROLLER]...
 //                       [--actuators N] [--paced-only] [--echo-wrapper 'CMD ...'] [--udp-address IP]
+//                       [--security DIR]
+// --security runs both sides secured (DDS Security, hil security init DIR), as the plant and a
+// controller: what authentication, access control and AES-GCM encryption cost a round trip.
 // --echo-wrapper starts the answering side through a command (e.g. `ip netns exec HOST env ...`:
 // another host's namespace); --udp-address is where that side's UDP floor answers.
 
@@ -42,6 +45,13 @@ using Clock = std::chrono::steady_clock;
 int g_actuators = 6;
 std::vector<std::string> g_echo_wrapper;  // words before the echo's own command line
 std::string g_udp_address = "127.0.0.1";
+std::string g_security_dir;  // empty: unsecured
+
+dds::ParticipantOptions bench_participant(const std::string& name, const char* identity) {
+  dds::ParticipantOptions o(dds::default_domain_id(), name);
+  if (!g_security_dir.empty()) o.security = dds::security_files(g_security_dir, identity);
+  return o;
+}
 
 std::vector<std::string> echo_command(std::vector<std::string> own) {
   std::vector<std::string> argv = g_echo_wrapper;
@@ -64,7 +74,7 @@ void say(const std::string& s) {
 
 // The controller side: answers each joint state from the middleware's callback thread.
 int run_echo(dds::Vendor vendor) {
-  auto participant = dds::Participant::create(vendor, {dds::default_domain_id(), "bench-echo"});
+  auto participant = dds::Participant::create(vendor, bench_participant("bench-echo", "controller"));
   auto writer = participant->create_writer(dds::topics::torque_command, dds::profiles::torque_command(bench_timing()));
   std::unique_ptr<dds::Reader<wire::JointState>> reader;
   wire::JointState state;
@@ -127,9 +137,13 @@ Stats summarize(std::string name, std::vector<double> us, std::size_t lost) {
 // The plant side of one pairing: N round trips, paced at `rate_hz` (0: flat out).
 Stats ping_dds(dds::Vendor plant, dds::Vendor controller, int count, double rate_hz, const std::string& exe) {
   supervisor::Subprocess echo(
-      echo_command({exe, "--echo", std::string(dds::to_string(controller)), "--actuators", std::to_string(g_actuators)}));
+      echo_command(g_security_dir.empty()
+                       ? std::vector<std::string>{exe, "--echo", std::string(dds::to_string(controller)), "--actuators",
+                                                  std::to_string(g_actuators)}
+                       : std::vector<std::string>{exe, "--echo", std::string(dds::to_string(controller)), "--actuators",
+                                                  std::to_string(g_actuators), "--security", g_security_dir}));
   if (!echo.wait_for_line("READY", 20s)) throw std::runtime_error("echo process did not start");
-  auto participant = dds::Participant::create(plant, {dds::default_domain_id(), "bench-ping"});
+  auto participant = dds::Participant::create(plant, bench_participant("bench-ping", "plant"));
   auto writer = participant->create_writer(dds::topics::joint_state, dds::profiles::joint_state(bench_timing()));
   std::vector<Clock::time_point> arrival(static_cast<std::size_t>(count));
   std::vector<std::atomic<bool>> arrived(static_cast<std::size_t>(count));
@@ -206,7 +220,8 @@ Stats ping_dds(dds::Vendor plant, dds::Vendor controller, int count, double rate
     us.push_back(std::chrono::duration<double, std::micro>(arrival[i] - sent[i]).count());
   }
   const std::string name = std::string(dds::to_string(plant)) + " -> " + std::string(dds::to_string(controller)) +
-                           (rate_hz > 0 ? " @" + std::to_string(static_cast<int>(rate_hz)) + " Hz" : " flat out");
+                           (rate_hz > 0 ? " @" + std::to_string(static_cast<int>(rate_hz)) + " Hz" : " flat out") +
+                           (g_security_dir.empty() ? "" : ", secured");
   return summarize(name, std::move(us), lost);
 }
 
@@ -272,6 +287,7 @@ int main(int argc, char** argv) {
   app.add_option("--udp-address", g_udp_address, "address of the UDP floor's answering side")->capture_default_str();
   app.add_option("--echo", echo_vendor, "internal: run the answering side");
   app.add_option("--udp-echo", udp_port, "internal: run the UDP floor's answering side");
+  app.add_option("--security", g_security_dir, "DDS Security folder (hil security init): both sides secured");
   CLI11_PARSE(app, argc, argv);
   std::istringstream words(wrapper);
   for (std::string w; words >> w;) g_echo_wrapper.push_back(w);

@@ -14,6 +14,9 @@
 #  3. Real time, clean and with the same loss: the clean run completes and reports its misses;
 #     the lossy one completes or brakes to a safe stop; either way every step is accounted for:
 #     applied in time, counted late, or held while braked.
+#  4. Secured (DDS Security, every process on Cyclone DDS): the bench makes the security folder,
+#     the target gets a copy without the CAs' keys, and the run across hosts gives the numbers of
+#     the unsecured one-host run of step 1, bit for bit.
 #
 #   two_hosts_run.sh SUBNET DOMAIN RENDER LAUNCH SCENARIO_DIR
 set -euo pipefail
@@ -63,6 +66,8 @@ two_hosts() {  # SCENARIO OUT -> launcher's exit status in $status
   [ -n "$line" ] || { sed 's/^/  | /' "$out.launcher.log" >&2; fail "the launcher printed no command for ctl-target"; }
   # What a user copies to the target's shell: `hil node controller ...`, `hil` being ./hil.
   cmd=${line#external ctl-target: hil }
+  # A secured run's line names the bench's security folder; the target has its own copy.
+  if [ -n "${TARGET_SECURITY_FROM:-}" ]; then cmd=${cmd//"$TARGET_SECURITY_FROM"/"$TARGET_SECURITY_TO"}; fi
   eval "set -- $cmd"
   start_on target "$out.controller.log" "$LAUNCH" "$@"
   status=0
@@ -172,4 +177,20 @@ same_numbers "lockstep, 10 % loss ($lost_lockstep packets dropped)" "$work/one-c
 # 3. Real time over the lossy link: completes or brakes, every step accounted for.
 two_hosts "$scenarios/two-hosts-realtime.yaml" "$work/realtime-lossy"
 check_realtime "real time, 10 % loss ($(($(dropped) - lost_lockstep)) packets dropped)" "$work/realtime-lossy" "$status"
+"$TWO_HOSTS" loss 0 --name "$name"
+
+# 4. Secured across hosts: one vendor (a secured run refuses a mix), the target with the folder
+# minus ca/ (deploy/security/README.md).
+"$LAUNCH" security init "$work/security" >/dev/null || fail "hil security init failed"
+cp -r "$work/security" "$work/target-security" && rm -rf "$work/target-security/ca"
+scenario=$work/two-hosts-secured.yaml
+sed -e "s#^program: \.\./#program: $scenarios/../#" -e 's/dds: fastdds/dds: cyclonedds/' \
+  -e 's/{planner: fastdds, supervisor: fastdds}/{planner: cyclonedds, supervisor: cyclonedds}/' \
+  "$scenarios/two-hosts-cyclone-controller.yaml" >"$scenario"
+printf 'security: true\nsecurity_folder: %s\n' "$work/security" >>"$scenario"
+TARGET_SECURITY_FROM=$work/security TARGET_SECURITY_TO=$work/target-security two_hosts "$scenario" "$work/secured"
+[ "$status" -eq 0 ] || { sed 's/^/  | /' "$work/secured.launcher.log" >&2; fail "the secured run across hosts failed"; }
+grep -q "ctl-target on cyclonedds .*secured as controller" "$work/secured.controller.log" ||
+  { sed 's/^/  | /' "$work/secured.controller.log" >&2; fail "the target's controller did not run secured"; }
+same_numbers "lockstep, secured across hosts, all on Cyclone DDS" "$work/one-cyclone" "$work/secured"
 echo "two_hosts_run: ok"

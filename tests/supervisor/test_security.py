@@ -12,6 +12,8 @@ Asserted:
   - the planner intruder's writer is refused by its own access control, naming the topic;
   - the run's numbers equal those of the same scenario run in one process (hil-batch, no DDS), bit
     for bit, so security changes nothing that is measured;
+  - the user's tools act on a secured run as its "tool" identity: `hil stop` ends a second run;
+  - a secured run that mixes vendors is refused before it starts, naming the pairing;
   - `hil security init` refuses to replace a folder's CA without --force.
 What the vendors report about the intruders (the processes' logs) is printed."""
 
@@ -223,6 +225,34 @@ def main():
                 fail("%s: secured DDS run %r, in one process %r" % (key, a, b))
         if summary["samples"] != batch["samples"]:
             fail("samples: secured DDS run %r, in one process %r" % (summary["samples"], batch["samples"]))
+
+        # The tools join a secured run with the folder the run's description names.
+        out2 = os.path.join(tmp, "stopped")
+        argv2 = [args.launch, "run", args.scenario, "--out", out2]
+        for s in sets:
+            argv2 += ["--set", s]
+        second = subprocess.Popen(argv2, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        procs.append(second)
+        while True:
+            line = second.stdout.readline()
+            if not line or line.startswith("progress"):
+                break
+        stop = subprocess.run([args.launch, "stop", "--run", out2], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                              text=True, timeout=60)
+        second.communicate(timeout=120)
+        if stop.returncode != 0 or second.returncode != 5:
+            fail("hil stop on the secured run: %s (exit %d), the run exited %s (5 expected: interrupted)"
+                 % (stop.stdout.strip(), stop.returncode, second.returncode))
+        print(stop.stdout.strip())
+
+        other = "cyclonedds" if v == "fastdds" else "fastdds"
+        mixed = subprocess.run([args.launch, "run", args.scenario, "--out", os.path.join(tmp, "mixed")]
+                               + sum((["--set", s] for s in sets + ["controllers.0.dds=" + other]), []),
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=60)
+        if mixed.returncode != 2 or "one DDS vendor" not in mixed.stdout or "ctl-main on " + other not in mixed.stdout:
+            fail("a secured run across vendors was not refused (exit %d): %s" % (mixed.returncode, mixed.stdout[-800:]))
+        said = [l for l in mixed.stdout.splitlines() if "one DDS vendor" in l][0]
+        print("refused as it should be: " + said[:200] + " ...")
         print("PASS: %s, secured: %d steps all by ctl-main, RMSE %.6g um equal to the run in one process"
               % (v, steps, summary["rmse_cartesian_m"] * 1e6))
     finally:

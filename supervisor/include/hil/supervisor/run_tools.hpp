@@ -17,6 +17,7 @@ struct ToolTarget {
   int domain = -1;
   std::string description;
   std::string security;  // the run's security folder: the tool joins as its "tool" identity
+  std::string vendor;    // the run's supervisor's; empty when only a domain is known
 };
 // The participant a tool makes to act on `target`.
 [[nodiscard]] dds::ParticipantOptions tool_participant(const ToolTarget& target, const std::string& name = "hil-tool");
