@@ -170,7 +170,18 @@ ControllerNode::ControllerNode(const dds::NodeOptions& node_options, const Contr
   node_.publish_status(true);
 
   auto& p = node_.participant();
-  joint_states_ = p.create_reader(dds::topics::joint_state, dds::profiles::joint_state(timing_));
+  // Middleware thread; rare events only. A plant whose joint states cannot be read (its offered
+  // deadline is longer than this reader asks: in lockstep the deadline is twice --step-timeout)
+  // would leave this controller deaf however long it runs.
+  joint_states_ = p.create_reader(dds::topics::joint_state, dds::profiles::joint_state(timing_),
+                                  [timing = options.timing, step_timeout = options.step_timeout_s](const dds::Event& e) {
+                                    if (e.kind != dds::EventKind::requested_incompatible_qos) return;
+                                    spdlog::error("joint state reader: incompatible QoS with a plant ({} total): this "
+                                                  "controller hears none of its joint states; it runs {} timing "
+                                                  "with --step-timeout {} s: give the plant's timing and step "
+                                                  "timeout, or join the run with `hil node --run NAME controller`",
+                                                  e.total, timing, step_timeout);
+                                  });
   trajectory_ = p.create_reader(dds::topics::trajectory, dds::profiles::trajectory());
   commands_ = p.create_writer(dds::topics::torque_command, dds::profiles::torque_command(timing_),
                               [](const dds::Event& e) {

@@ -44,10 +44,19 @@ bool CommandArbiter::offer(const wire::TorqueCommand& command, std::int64_t arri
 
 const CommandArbiter::Slot* CommandArbiter::strongest(std::int64_t now, const Slot* except,
                                                       std::uint64_t answering) const {
+  // Once anyone has answered a step of the run, only a controller that answers steps may own the
+  // plant: a stronger one that is only present (not yet tracking, or deaf to the joint states,
+  // as one whose reader's QoS does not match) would make every step wait for an answer that never
+  // comes. Before the first answer, presence is all there is.
+  const bool tracking_only = answering == wire::kAnswersNothing &&
+                             std::any_of(slots_.begin(), slots_.end(), [&](const Slot& s) {
+                               return &s != except && s.has_answer && live(s, now);
+                             });
   const Slot* best = nullptr;
   for (const Slot& s : slots_) {
     if (&s == except || !live(s, now)) continue;
     if (answering != wire::kAnswersNothing && !(s.has_answer && s.answer.answers_sequence == answering)) continue;
+    if (tracking_only && !s.has_answer) continue;
     if (best == nullptr || s.latest.strength > best->latest.strength ||
         (s.latest.strength == best->latest.strength && s.latest.controller_id < best->latest.controller_id)) {
       best = &s;

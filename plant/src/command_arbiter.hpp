@@ -6,7 +6,9 @@
 // sees the hot standby's answers while the owner lives. The rules:
 //   - A controller is live while it was heard from (an answer or an idle command) within the
 //     lease. The owner is the strongest live controller by the strength its samples carry; equal
-//     strengths go to the lexicographically smaller name. So the owner changes only when a
+//     strengths go to the lexicographically smaller name. Once a controller has answered a step
+//     of the run, only those that have may own the plant: a stronger one that is only present
+//     (not tracking yet, or deaf to the joint states) is not handed a plant it cannot answer. So the owner changes only when a
 //     strength changes (a swap), a controller goes quiet for a lease (retired, killed, stopped)
 //     or a stronger one appears, never because an answer was late.
 //   - The owner's answer to the step is applied when it is there.

@@ -155,6 +155,25 @@ TEST_F(Arbiter, IdleCommandsKeepAControllerLiveAndDecideTheFirstOwner) {
   EXPECT_EQ(arbiter.live_controllers(now), 0U);
 }
 
+// Found with a hand-started controller whose joint-state reader did not match the plant's writer
+// (its --step-timeout asked a shorter deadline than the run's offer): its idle commands at
+// strength 1000 made it the owner, and every lockstep step then waited out the step timeout.
+TEST_F(Arbiter, AStrongerControllerThatAnswersNoStepCannotTakeTheRunningPlant) {
+  for (std::uint64_t k = 0; k < 5; ++k) ASSERT_EQ(step(k, true).pick, Pick::owner);
+  for (std::uint64_t k = 5; k < 10; ++k) {
+    arbiter.offer(answer("deaf", 1000, wire::kAnswersNothing), now, now, k);
+    const Decision d = step(k, true);
+    ASSERT_EQ(d.pick, Pick::owner) << "step " << k;
+    EXPECT_EQ(d.command->controller_id, "owner");
+  }
+  EXPECT_EQ(arbiter.owner(now), "owner");
+  // Once it answers the steps (it tracks), its strength counts.
+  arbiter.offer(answer("deaf", 1000, 10, 3.0), now, now, 10);
+  const Decision d = step(10, true);
+  ASSERT_EQ(d.pick, Pick::owner);
+  EXPECT_EQ(d.command->controller_id, "deaf");
+}
+
 TEST_F(Arbiter, TheLockstepTimeoutFailsOverAtOnce) {
   ASSERT_EQ(step(0, true).pick, Pick::owner);
   arbiter.offer(answer("standby", 10, 1, 2.0), now, now, 1);

@@ -135,8 +135,11 @@ def main():
         logs = {}
         for name, extra in intruders.items():
             logs[name] = os.path.join(tmp, name + ".log")
+            # The run's timing and step timeout, as `hil node --run` would give: with another step
+            # timeout its joint-state reader would not match, and it would be harmless anyway.
             p = subprocess.Popen([args.controller, "--robot", "spider4", "--law", "pid_ff", "--name", name,
-                                  "--strength", "1000", "--dds", v, "--domain", domain, "--log-level", "debug"] + extra,
+                                  "--strength", "1000", "--timing", "lockstep", "--step-timeout", "2",
+                                  "--dds", v, "--domain", domain, "--log-level", "debug"] + extra,
                                  stdout=subprocess.DEVNULL, stderr=open(logs[name], "w"))
             procs.append(p)
             intruders[name] = p
