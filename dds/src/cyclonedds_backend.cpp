@@ -23,21 +23,40 @@ bool user_supplied_configuration() {
   return env != nullptr && *env != '\0';
 }
 
-// A domain is created once per process with the loopback configuration, unless the user
-// points CYCLONEDDS_URI at their own (then Cyclone reads it when the participant is made).
-void ensure_domain(int domain_id) {
-  static std::mutex mutex;
-  static std::set<int> created;
-  std::lock_guard<std::mutex> lock(mutex);
-  if (created.count(domain_id) != 0) return;
+// A domain is created with the loopback configuration while a participant of this process uses
+// it, unless the user points CYCLONEDDS_URI at their own (then Cyclone reads it when the
+// participant is made, and deletes that implicit domain with its last participant). An explicit
+// domain outlives its participants until it is deleted: its threads would then still run at
+// exit, after OpenSSL's atexit clean-up, and a secured one's crypto plugin crashed there
+// (CRYPTO_THREAD_read_lock on a freed lock, in a controller and in `hil stop` as a run ended).
+struct DomainUse {
+  dds_entity_t handle = 0;
+  int participants = 0;
+};
+std::mutex g_domains_mutex;
+std::map<int, DomainUse> g_domains;
+
+void acquire_domain(int domain_id) {
+  std::lock_guard<std::mutex> lock(g_domains_mutex);
+  DomainUse& use = g_domains[domain_id];
+  if (use.participants++ > 0) return;
   const dds_entity_t domain =
       dds_create_domain(static_cast<dds_domainid_t>(domain_id), detail::cyclonedds_loopback_config_xml().c_str());
   if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) {
+    g_domains.erase(domain_id);
     throw std::runtime_error("cyclonedds: could not create domain " + std::to_string(domain_id) +
                              " with the loopback configuration (deploy/cyclonedds-loopback.xml): " +
                              describe(domain));
   }
-  created.insert(domain_id);
+  use.handle = domain > 0 ? domain : 0;
+}
+
+void release_domain(int domain_id) {
+  std::lock_guard<std::mutex> lock(g_domains_mutex);
+  const auto it = g_domains.find(domain_id);
+  if (it == g_domains.end() || --it->second.participants > 0) return;
+  if (it->second.handle > 0) dds_delete(it->second.handle);
+  g_domains.erase(it);
 }
 
 struct QosHandle {
@@ -103,12 +122,14 @@ class Context {
     if (user_supplied_configuration()) {
       source_ = ConfigSource::user_environment;
     } else {
-      ensure_domain(options.domain_id);
+      acquire_domain(options.domain_id);
+      owns_domain_use_ = true;
     }
     QosHandle qos;
     if (options.security) add_security(*options.security, qos.qos);
     participant_ = dds_create_participant(static_cast<dds_domainid_t>(options.domain_id), qos.qos, nullptr);
     if (participant_ < 0) {
+      if (owns_domain_use_) release_domain(options.domain_id);
       throw std::runtime_error("cyclonedds: could not create a participant on domain " +
                                std::to_string(options.domain_id) + ": " + describe(participant_) +
                                (options.security ? " (with security: the plugins' messages are above, or in the "
@@ -117,7 +138,10 @@ class Context {
                                                  : ""));
     }
   }
-  ~Context() { dds_delete(participant_); }
+  ~Context() {
+    dds_delete(participant_);
+    if (owns_domain_use_) release_domain(domain_id_);
+  }
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
 
@@ -139,6 +163,7 @@ class Context {
  private:
   int domain_id_;
   bool secured_ = false;
+  bool owns_domain_use_ = false;
   ConfigSource source_ = ConfigSource::loopback_default;
   dds_entity_t participant_ = 0;
   std::mutex mutex_;

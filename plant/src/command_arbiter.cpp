@@ -8,12 +8,18 @@ namespace hil::plant {
 
 CommandArbiter::CommandArbiter(ArbiterConfig config) : config_(config) { slots_.reserve(kMaxControllers); }
 
-CommandArbiter::Slot& CommandArbiter::slot_for(const std::string& id) {
+bool CommandArbiter::deaf(const Slot& s) const noexcept {
+  const auto grace = static_cast<std::uint64_t>(std::max(config_.failover_after_missing, 1));
+  return !s.has_answer && latest_step_ > s.first_heard_step + grace;
+}
+
+CommandArbiter::Slot& CommandArbiter::slot_for(const std::string& id, std::uint64_t step) {
   for (Slot& s : slots_) {
     if (s.latest.controller_id == id) return s;
   }
   if (slots_.size() < kMaxControllers) {
     slots_.emplace_back();
+    slots_.back().first_heard_step = step;
     return slots_.back();
   }
   // Full: the newcomer takes the place of the longest-silent controller (a stranger cycling
@@ -21,13 +27,15 @@ CommandArbiter::Slot& CommandArbiter::slot_for(const std::string& id) {
   auto quietest = std::min_element(slots_.begin(), slots_.end(),
                                    [](const Slot& a, const Slot& b) { return a.heard_ns < b.heard_ns; });
   *quietest = Slot{};
+  quietest->first_heard_step = step;
   return *quietest;
 }
 
 bool CommandArbiter::offer(const wire::TorqueCommand& command, std::int64_t arrival_ns, std::int64_t source_ns,
                            std::uint64_t step) {
+  latest_step_ = std::max(latest_step_, step);
   const bool was_owner = owner(arrival_ns) == command.controller_id;
-  Slot& s = slot_for(command.controller_id);
+  Slot& s = slot_for(command.controller_id, step);
   s.latest = command;  // copy-assignment reuses the slot's capacity: no allocation once warm
   s.heard_ns = arrival_ns;
   s.heard_step = step;
@@ -44,19 +52,11 @@ bool CommandArbiter::offer(const wire::TorqueCommand& command, std::int64_t arri
 
 const CommandArbiter::Slot* CommandArbiter::strongest(std::int64_t now, const Slot* except,
                                                       std::uint64_t answering) const {
-  // Once anyone has answered a step of the run, only a controller that answers steps may own the
-  // plant: a stronger one that is only present (not yet tracking, or deaf to the joint states,
-  // as one whose reader's QoS does not match) would make every step wait for an answer that never
-  // comes. Before the first answer, presence is all there is.
-  const bool tracking_only = answering == wire::kAnswersNothing &&
-                             std::any_of(slots_.begin(), slots_.end(), [&](const Slot& s) {
-                               return &s != except && s.has_answer && live(s, now);
-                             });
   const Slot* best = nullptr;
   for (const Slot& s : slots_) {
     if (&s == except || !live(s, now)) continue;
     if (answering != wire::kAnswersNothing && !(s.has_answer && s.answer.answers_sequence == answering)) continue;
-    if (tracking_only && !s.has_answer) continue;
+    if (deaf(s)) continue;
     if (best == nullptr || s.latest.strength > best->latest.strength ||
         (s.latest.strength == best->latest.strength && s.latest.controller_id < best->latest.controller_id)) {
       best = &s;
@@ -76,6 +76,7 @@ bool CommandArbiter::owner_answered(std::uint64_t k, std::int64_t now) const {
 }
 
 Decision CommandArbiter::decide(std::uint64_t k, std::int64_t now, bool allow_failover_now) {
+  latest_step_ = std::max(latest_step_, k);
   Decision d;
   const Slot* owner = strongest(now, nullptr, wire::kAnswersNothing);
   if (owner == nullptr) {
@@ -114,7 +115,11 @@ std::size_t CommandArbiter::live_controllers(std::int64_t now) const {
 void CommandArbiter::reset_run() {
   missing_run_ = 0;
   failover_steps_ = 0;
-  for (Slot& s : slots_) s.has_answer = false;
+  latest_step_ = 0;
+  for (Slot& s : slots_) {
+    s.has_answer = false;
+    s.first_heard_step = 0;
+  }
 }
 
 }  // namespace hil::plant

@@ -6,9 +6,11 @@
 // sees the hot standby's answers while the owner lives. The rules:
 //   - A controller is live while it was heard from (an answer or an idle command) within the
 //     lease. The owner is the strongest live controller by the strength its samples carry; equal
-//     strengths go to the lexicographically smaller name. Once a controller has answered a step
-//     of the run, only those that have may own the plant: a stronger one that is only present
-//     (not tracking yet, or deaf to the joint states) is not handed a plant it cannot answer. So the owner changes only when a
+//     strengths go to the lexicographically smaller name. A controller heard from for more than
+//     failover_after_missing steps of the run (at least 1) without answering one is deaf and may
+//     not own the plant: a stronger one that is only present (its joint-state reader unmatched,
+//     say) would make every lockstep step wait out the step timeout for an answer that never
+//     comes. The grace lets the owner's first answer come after a standby's at the start. So the owner changes only when a
 //     strength changes (a swap), a controller goes quiet for a lease (retired, killed, stopped)
 //     or a stronger one appears, never because an answer was late.
 //   - The owner's answer to the step is applied when it is there.
@@ -77,16 +79,19 @@ class CommandArbiter {
     std::uint64_t heard_step = 0;  // the plant's step when it was last heard from
     std::int64_t answer_arrival_ns = 0;
     std::int64_t answer_source_ns = 0;
+    std::uint64_t first_heard_step = 0;  // the plant's step when it was first heard from this run
   };
   [[nodiscard]] bool live(const Slot& s, std::int64_t now) const noexcept {
     return now - s.heard_ns <= config_.lease_ns;
   }
   [[nodiscard]] const Slot* strongest(std::int64_t now, const Slot* except, std::uint64_t answering) const;
-  Slot& slot_for(const std::string& id);
+  Slot& slot_for(const std::string& id, std::uint64_t step);
+  [[nodiscard]] bool deaf(const Slot& s) const noexcept;
 
   ArbiterConfig config_;
   std::vector<Slot> slots_;
   int missing_run_ = 0;
+  std::uint64_t latest_step_ = 0;  // the newest step offered or decided
   std::uint64_t failover_steps_ = 0;
   static inline const std::string kNobody;
 };

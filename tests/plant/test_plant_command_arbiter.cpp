@@ -160,16 +160,22 @@ TEST_F(Arbiter, IdleCommandsKeepAControllerLiveAndDecideTheFirstOwner) {
 // strength 1000 made it the owner, and every lockstep step then waited out the step timeout.
 TEST_F(Arbiter, AStrongerControllerThatAnswersNoStepCannotTakeTheRunningPlant) {
   for (std::uint64_t k = 0; k < 5; ++k) ASSERT_EQ(step(k, true).pick, Pick::owner);
-  for (std::uint64_t k = 5; k < 10; ++k) {
+  // For failover_after_missing steps it is the owner and is waited for (held, then the old
+  // owner's answer stands in); then it is deaf, and the controller that answers owns again.
+  for (std::uint64_t k = 5; k < 20; ++k) {
     arbiter.offer(answer("deaf", 1000, wire::kAnswersNothing), now, now, k);
     const Decision d = step(k, true);
+    if (k <= 7) {
+      EXPECT_NE(d.pick, Pick::owner) << "step " << k;
+      continue;
+    }
     ASSERT_EQ(d.pick, Pick::owner) << "step " << k;
     EXPECT_EQ(d.command->controller_id, "owner");
   }
   EXPECT_EQ(arbiter.owner(now), "owner");
   // Once it answers the steps (it tracks), its strength counts.
-  arbiter.offer(answer("deaf", 1000, 10, 3.0), now, now, 10);
-  const Decision d = step(10, true);
+  arbiter.offer(answer("deaf", 1000, 20, 3.0), now, now, 20);
+  const Decision d = step(20, true);
   ASSERT_EQ(d.pick, Pick::owner);
   EXPECT_EQ(d.command->controller_id, "deaf");
 }

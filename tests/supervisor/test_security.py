@@ -103,12 +103,17 @@ def main():
 
         sets = ["security=true", "security_folder=" + sec, "plant.dds=" + v, "controllers.0.dds=" + v,
                 "vendors.planner=" + v, "vendors.supervisor=" + v]
+
+        def hil_run(out, more_sets=()):
+            argv = [args.launch, "run", args.scenario, "--out", out]
+            for s in sets + list(more_sets):
+                argv += ["--set", s]
+            p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            procs.append(p)
+            return p
+
         out = os.path.join(tmp, "run")
-        argv = [args.launch, "run", args.scenario, "--out", out]
-        for s in sets:
-            argv += ["--set", s]
-        run = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        procs.append(run)
+        run = hil_run(out)
         domain = None
         transcript = []
         deadline = time.monotonic() + 120
@@ -231,11 +236,7 @@ def main():
 
         # The tools join a secured run with the folder the run's description names.
         out2 = os.path.join(tmp, "stopped")
-        argv2 = [args.launch, "run", args.scenario, "--out", out2]
-        for s in sets:
-            argv2 += ["--set", s]
-        second = subprocess.Popen(argv2, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        procs.append(second)
+        second = hil_run(out2)
         while True:
             line = second.stdout.readline()
             if not line or line.startswith("progress"):
@@ -249,12 +250,11 @@ def main():
         print(stop.stdout.strip())
 
         other = "cyclonedds" if v == "fastdds" else "fastdds"
-        mixed = subprocess.run([args.launch, "run", args.scenario, "--out", os.path.join(tmp, "mixed")]
-                               + sum((["--set", s] for s in sets + ["controllers.0.dds=" + other]), []),
-                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=60)
-        if mixed.returncode != 2 or "one DDS vendor" not in mixed.stdout or "ctl-main on " + other not in mixed.stdout:
-            fail("a secured run across vendors was not refused (exit %d): %s" % (mixed.returncode, mixed.stdout[-800:]))
-        said = [l for l in mixed.stdout.splitlines() if "one DDS vendor" in l][0]
+        mixed = hil_run(os.path.join(tmp, "mixed"), ["controllers.0.dds=" + other])
+        mixed_said, _ = mixed.communicate(timeout=60)
+        if mixed.returncode != 2 or "one DDS vendor" not in mixed_said or "ctl-main on " + other not in mixed_said:
+            fail("a secured run across vendors was not refused (exit %d): %s" % (mixed.returncode, mixed_said[-800:]))
+        said = [l for l in mixed_said.splitlines() if "one DDS vendor" in l][0]
         print("refused as it should be: " + said[:200] + " ...")
         print("PASS: %s, secured: %d steps all by ctl-main, RMSE %.6g um equal to the run in one process"
               % (v, steps, summary["rmse_cartesian_m"] * 1e6))
