@@ -177,10 +177,12 @@ Scheduling plan_scheduling(const supervisor::Scenario& s) {
   return out;
 }
 
+// `security`: the run's security folder (RunInfo::security), empty when unsecured.
 std::vector<NodeCommand> node_commands(const supervisor::Scenario& s, int domain, const std::string& run_id,
+                                       const std::string& security,
                                        const std::string& log_level, const Scheduling& sched) {
   const auto common = [&](const std::string& vendor, const std::string& name) {
-    return node_options(vendor, domain, name, log_level, run_id, s.security ? s.security_folder : std::string());
+    return node_options(vendor, domain, name, log_level, run_id, security);
   };
   std::vector<NodeCommand> commands;
   {
@@ -250,7 +252,7 @@ supervisor::DomainLease lease_domain(const supervisor::Scenario& s, const std::s
   info.out = fs::absolute(out).string();
   info.started = local_time("%Y-%m-%dT%H:%M:%S");
   info.supervisor_dds = s.supervisor_dds;
-  if (s.security) info.security = fs::absolute(s.security_folder).string();
+  if (s.security) info.security = s.security_folder;  // absolute (load_scenario)
   if (!pinned_domain && s.domain) pinned_domain = s.domain;
   return pinned_domain ? supervisor::DomainLease::pinned(*pinned_domain, info)
                        : supervisor::DomainLease::first_free(info);
@@ -346,7 +348,7 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
   const int domain = lease->info().domain;
   const std::string& run_id = lease->info().run_id;
   const Scheduling sched = plan_scheduling(s);
-  const std::vector<NodeCommand> commands = node_commands(s, domain, run_id, log_level, sched);
+  const std::vector<NodeCommand> commands = node_commands(s, domain, run_id, lease->info().security, log_level, sched);
   for (const auto& name : external) {
     const bool known = std::any_of(commands.begin(), commands.end(), [&](const NodeCommand& c) { return c.name == name; });
     if (!known) {

@@ -332,7 +332,7 @@ Scenario read_scenario(const std::string& path, const std::vector<ScenarioOverri
     s.security_folder = fs::absolute(base / s.security_folder).lexically_normal().string();
     v.require(s.security, "needs `security: true`");
   }
-  if (s.security && s.security_folder.empty()) s.security_folder = default_security_folder();
+  if (s.security && s.security_folder.empty()) s.security_folder = fs::absolute(default_security_folder()).string();
   if (const Value sched = m["realtime_scheduling"]) {
     Map r = sched.map();
     auto& rs = s.realtime_scheduling;
