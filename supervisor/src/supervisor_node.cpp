@@ -78,20 +78,24 @@ class Supervisor final : public dds::RunComponent {
  private:
   // The plant's final status carries its whole-run figures (tick lateness, counts frozen at
   // the last step); it comes just after the last truth.
-  // The controllers' answers to the last steps are still coming: the record takes them too.
+  // The controllers' answers to the last steps are still coming: the record takes them too,
+  // until none has come for kAnswersQuiet (a loaded standby was seen 22 steps behind the plant's
+  // last record; in lockstep the owner is never behind).
   void await_plant_done() {
+    constexpr auto kAnswersQuiet = 250ms;
     const auto end = Clock::now() + 3s;
+    auto last_answer = Clock::now();
+    bool plant_done = false;
     while (Clock::now() < end) {
       poll_status();
-      poll_commands();
+      if (poll_commands() > 0) last_answer = Clock::now();
       const auto plant = nodes_.find("plant");
-      if (plant != nodes_.end() && (plant->second.last.state == wire::NodeState::done ||
-                                     plant->second.last.state == wire::NodeState::failed)) {
-        return;
-      }
+      plant_done = plant_done || (plant != nodes_.end() && (plant->second.last.state == wire::NodeState::done ||
+                                                            plant->second.last.state == wire::NodeState::failed));
+      if (plant_done && Clock::now() - last_answer >= kAnswersQuiet) return;
       std::this_thread::sleep_for(10ms);
     }
-    spdlog::warn("the plant's final status did not come within 3 s; its last one is recorded");
+    if (!plant_done) spdlog::warn("the plant's final status did not come within 3 s; its last one is recorded");
   }
 
   // ---------------------------------------------------------------- discovery
@@ -543,8 +547,10 @@ class Supervisor final : public dds::RunComponent {
     }
   }
 
-  void poll_commands() {
+  // Returns the answers taken (idle commands not counted).
+  std::size_t poll_commands() {
     wire::TorqueCommand c;
+    std::size_t answers = 0;
     while (command_reader_->take(c)) {
       recorder_.record_command(c);
       if (c.answers_sequence == wire::kAnswersNothing) {
@@ -552,7 +558,9 @@ class Supervisor final : public dds::RunComponent {
         continue;
       }
       laws_[c.controller_id] = c.law;
+      ++answers;
     }
+    return answers;
   }
 
   // hil swap / hil inject from another terminal.
