@@ -4,6 +4,7 @@ add_library(hil_dds
   src/qos.cpp
   src/node.cpp
   src/run_protocol.cpp
+  src/run_dispatcher.cpp
   src/fastdds_backend.cpp
   src/cyclonedds_backend.cpp
   src/security.cpp)

@@ -19,7 +19,7 @@ target_compile_definitions(hil_supervisor_core PRIVATE HIL_PROJECT_ROOT="${CMAKE
 # The record of a run, its contact wrenches and its figures beside the papers', transport-free:
 # hil-supervisor feeds them from DDS, the batch runner from the plant loop in the same process.
 add_library(hil_run_core src/run_recorder.cpp src/plan_matcher.cpp src/topic_record.cpp src/disturbance_feed.cpp src/run_plan.cpp
-            src/paper_comparison.cpp)
+            src/paper_comparison.cpp src/run_recovery.cpp)
 target_include_directories(hil_run_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hil_run_core PUBLIC hil_supervisor_core hil_milling hil_wire hil_robots hil_planner hil_plant_loop
                       nlohmann_json::nlohmann_json PRIVATE hil_control_laws spdlog::spdlog SQLite::SQLite3)

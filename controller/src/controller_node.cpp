@@ -215,8 +215,16 @@ ControllerNode::~ControllerNode() = default;
 
 std::size_t ControllerNode::intake_trajectory() noexcept {
   std::size_t chunks = 0;
-  while (trajectory_->take(chunk_)) {
+  dds::SampleInfo info;
+  while (trajectory_->take(chunk_, &info)) {
     ++chunks;
+    if (const auto v = plan_intake_.check(chunk_, info.writer); v != dds::PlanIntake::Verdict::accepted) {
+      if (plan_intake_.refused() == 1) {
+        spdlog::warn("trajectory chunk {} (samples from {}) refused: {}; never tracked", chunk_.index,
+                     chunk_.first_sample, dds::PlanIntake::name(v));
+      }
+      continue;
+    }
     const int n = nominal_->info().actuators;
     const bool fits = std::all_of(chunk_.samples.begin(), chunk_.samples.end(), [&](const wire::TrajectorySample& s) {
       return s.q.size() == n && s.qd.size() == n && s.qdd.size() == n && s.pose.size() == nominal_->info().dof &&
@@ -365,8 +373,9 @@ void ControllerNode::update_status() {
         << " tracked " << tracked_ << " withheld " << withheld_ << " skipped " << skipped_ << " gaps " << reference_gaps_ << " unanswered "
         << unanswered_;
     if (!options_.answer_delays.empty()) msg << " delayed " << delayed_;
-    if (references_.overflowed() > 0 || bad_chunks_ > 0) {
-      msg << " trajectory overflow " << references_.overflowed() << " bad chunks " << bad_chunks_;
+    if (references_.overflowed() > 0 || bad_chunks_ > 0 || plan_intake_.refused() > 0) {
+      msg << " trajectory overflow " << references_.overflowed() << " bad chunks " << bad_chunks_ << " refused chunks "
+          << plan_intake_.refused();
     }
     msg << " diag";
     const auto& d = loop_->command().diagnostics;

@@ -54,6 +54,7 @@
 #include "realtime.hpp"
 
 #include "hil/controller/law.hpp"
+#include "hil/dds/plan_intake.hpp"
 #include "hil/dds/node.hpp"
 #include "hil/dds/participant.hpp"
 #include "hil/dds/run_protocol.hpp"
@@ -154,6 +155,7 @@ class ControllerNode final : public dds::RunComponent {
   std::unique_ptr<dds::Reader<wire::TrajectoryChunk>> trajectory_;
   std::unique_ptr<dds::Writer<wire::TorqueCommand>> commands_;
   ReferenceBuffer references_;
+  dds::PlanIntake plan_intake_;  // only the planner's chunks, in order
 
   // Per-sample scratch, allocated once.
   wire::JointState joint_state_;

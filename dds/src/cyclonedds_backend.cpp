@@ -296,7 +296,10 @@ class CycloneReader final : public Reader<T> {
       if (n <= 0) return false;
       if (infos[0].valid_data) {
         from_vendor(sample_, out);
-        if (info != nullptr) info->source_timestamp_ns = infos[0].source_timestamp;
+        if (info != nullptr) {
+          info->source_timestamp_ns = infos[0].source_timestamp;
+          info->writer = infos[0].publication_handle != 0 ? infos[0].publication_handle : 1;
+        }
         return true;
       }
     }

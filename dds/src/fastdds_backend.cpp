@@ -274,6 +274,11 @@ class FastReader final : public Reader<T>, private fdds::DataReaderListener {
       if (info != nullptr) {
         info->source_timestamp_ns = static_cast<std::int64_t>(fast_info.source_timestamp.seconds()) * 1'000'000'000 +
                                     fast_info.source_timestamp.nanosec();
+        // The writer's GUID (prefix and entity id), FNV-1a folded.
+        std::uint64_t h = 1469598103934665603ULL;
+        const auto& guid = fast_info.publication_handle.value;
+        for (std::size_t i = 0; i < 16; ++i) h = (h ^ guid[i]) * 1099511628211ULL;
+        info->writer = h != 0 ? h : 1;
       }
       return true;
     }

@@ -1,4 +1,5 @@
 #include "hil/dds/node.hpp"
+#include "hil/dds/run_dispatcher.hpp"
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -97,7 +98,7 @@ void Node::publish_status(bool force) {
 
 bool Node::next_command(wire::RunControl& out) {
   while (control_reader_->take(out)) {
-    if (out.target.empty() || out.target == status_.node) return true;
+    if (addressed_to(out, status_.node)) return true;
   }
   return false;
 }

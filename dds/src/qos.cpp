@@ -29,6 +29,7 @@ LoopTiming loop_timing(std::string_view timing, double period_s, double step_tim
     // Every vendor gets the same value: an offer longer than a request does not match.
     t.deadline_slack = std::max(t.period, kMinRealtimeDeadline - t.period);
     t.liveliness_lease = std::chrono::milliseconds(50);
+    t.ownership_lease = t.liveliness_lease;
   } else if (timing == "lockstep") {
     if (!std::isfinite(step_timeout_s) || step_timeout_s <= 0.0) {
       throw std::invalid_argument("loop timing: --step-timeout " + std::to_string(step_timeout_s) +
@@ -37,6 +38,9 @@ LoopTiming loop_timing(std::string_view timing, double period_s, double step_tim
     t.period = seconds_to_duration(step_timeout_s);
     t.deadline_slack = t.period;
     t.liveliness_lease = std::chrono::milliseconds(200);
+    // Measured before: with the 200 ms liveliness lease deciding, a controller SIGSTOPped for
+    // 1 s of an 8 s run made the plant hold 4 steps and changed the RMSE in the 8th digit.
+    t.ownership_lease = t.period;
     t.lockstep = true;
   } else {
     throw std::invalid_argument("loop timing: --timing '" + std::string(timing) +

@@ -31,15 +31,58 @@ CommandArbiter::Slot& CommandArbiter::slot_for(const std::string& id, std::uint6
   return *quietest;
 }
 
-bool CommandArbiter::offer(const wire::TorqueCommand& command, std::int64_t arrival_ns, std::int64_t source_ns,
-                           std::uint64_t step) {
+const char* intake_name(Intake i) noexcept {
+  switch (i) {
+    case Intake::accepted: return "accepted";
+    case Intake::stale: return "stale";
+    case Intake::malformed: return "malformed";
+    case Intake::future: return "an answer to a step not yet published";
+    case Intake::duplicate: return "a duplicated answer";
+    case Intake::forged: return "a controller_id another live writer speaks as";
+  }
+  return "?";
+}
+
+bool CommandArbiter::forces_fit(const wire::TorqueCommand& c) const noexcept {
+  return (config_.actuators == 0 || c.forces.size() == config_.actuators) && c.forces.allFinite();
+}
+
+Intake CommandArbiter::check(const wire::TorqueCommand& command, std::int64_t arrival_ns, std::uint64_t step,
+                             std::uint64_t writer) const noexcept {
+  if (command.controller_id.empty()) return Intake::malformed;
+  const bool answer = command.answers_sequence != wire::kAnswersNothing;
+  if (answer && command.answers_sequence > step) return Intake::future;
+  bool known = false;  // a live controller, heard from this writer
+  for (const Slot& s : slots_) {
+    if (s.latest.controller_id != command.controller_id) continue;
+    if (writer != 0 && s.writer != 0 && s.writer != writer && live(s, arrival_ns)) return Intake::forged;
+    if (answer && s.has_answer && s.answer.answers_sequence == command.answers_sequence && (writer == 0 || s.writer == writer)) {
+      return Intake::duplicate;
+    }
+    known = live(s, arrival_ns);
+    break;
+  }
+  // Bad forces from a controller the plant knows are its answer all the same: the plant rejects it
+  // when it applies it (the step is held and flagged, not waited for). From a sender it does not
+  // know, they are refused here: they never bring a controller in.
+  if (answer && !known && !forces_fit(command)) return Intake::malformed;
+  return Intake::accepted;
+}
+
+Intake CommandArbiter::offer(const wire::TorqueCommand& command, std::int64_t arrival_ns, std::int64_t source_ns,
+                             std::uint64_t step, std::uint64_t writer) {
   latest_step_ = std::max(latest_step_, step);
+  if (const Intake refused = check(command, arrival_ns, step, writer); refused != Intake::accepted) return refused;
   const bool was_owner = owner(arrival_ns) == command.controller_id;
   Slot& s = slot_for(command.controller_id, step);
-  s.latest = command;  // copy-assignment reuses the slot's capacity: no allocation once warm
+  // A known controller's bad answer does not change its strength: only good samples do.
+  if (forces_fit(command) || command.answers_sequence == wire::kAnswersNothing) {
+    s.latest = command;  // copy-assignment reuses the slot's capacity: no allocation once warm
+  }
   s.heard_ns = arrival_ns;
   s.heard_step = step;
-  if (command.answers_sequence == wire::kAnswersNothing) return true;
+  s.writer = writer;
+  if (command.answers_sequence == wire::kAnswersNothing) return Intake::accepted;
   // Answers arrive in order per writer; an older one never replaces a newer one.
   if (!s.has_answer || command.answers_sequence >= s.answer.answers_sequence) {
     s.answer = command;
@@ -47,7 +90,7 @@ bool CommandArbiter::offer(const wire::TorqueCommand& command, std::int64_t arri
     s.answer_arrival_ns = arrival_ns;
     s.answer_source_ns = source_ns;
   }
-  return !(was_owner && command.answers_sequence < step);
+  return was_owner && command.answers_sequence < step ? Intake::stale : Intake::accepted;
 }
 
 const CommandArbiter::Slot* CommandArbiter::strongest(std::int64_t now, const Slot* except,

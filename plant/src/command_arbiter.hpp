@@ -35,9 +35,25 @@ namespace hil::plant {
 struct ArbiterConfig {
   std::int64_t lease_ns = 50'000'000;  // silent this long: not live
   int failover_after_missing = 2;      // 0: never fail over (hold until the lease)
+  int actuators = 0;                   // an answer's forces must have this many (0: not checked)
 };
 
 enum class Pick { owner, failover, none };
+
+// What became of an offered sample. Only `accepted` and `stale` reach the slots: a refused sample
+// neither makes its sender live nor can it become the owner's answer, so a stranger on the topic
+// (no security) can neither hold the plant nor stall a lockstep step with it.
+enum class Intake {
+  accepted,
+  stale,      // the owner's answer to a step before the plant's current one
+  malformed,  // no controller_id, or from a sender not live yet an answer whose forces are not
+              // `actuators` finite values (a live controller's bad answer is its answer, rejected
+              // when applied)
+  future,     // an answer to a step the plant has not published
+  duplicate,  // the same writer's second answer to the same step
+  forged,     // another writer already speaks as this controller_id, and is live
+};
+[[nodiscard]] const char* intake_name(Intake i) noexcept;
 
 struct Decision {
   Pick pick = Pick::none;
@@ -53,9 +69,12 @@ class CommandArbiter {
 
   explicit CommandArbiter(ArbiterConfig config);
 
-  // Every sample taken from the wire, answers and idle commands alike. Returns false for an
-  // answer of the current owner to a step before `step` (a stale answer, for the plant to count).
-  bool offer(const wire::TorqueCommand& command, std::int64_t arrival_ns, std::int64_t source_ns, std::uint64_t step);
+  // Every sample taken from the wire, answers and idle commands alike; `step` is the plant's
+  // newest published step. `writer` is the middleware's identity of the sample's writer
+  // (dds::SampleInfo::writer; 0: unknown, no forgery check): a controller_id belongs to the first
+  // writer heard using it until that writer goes quiet for a lease (a restarted controller).
+  Intake offer(const wire::TorqueCommand& command, std::int64_t arrival_ns, std::int64_t source_ns, std::uint64_t step,
+               std::uint64_t writer = 0);
 
   // The owner at `now` (empty when nobody is live).
   [[nodiscard]] const std::string& owner(std::int64_t now) const;
@@ -80,7 +99,11 @@ class CommandArbiter {
     std::int64_t answer_arrival_ns = 0;
     std::int64_t answer_source_ns = 0;
     std::uint64_t first_heard_step = 0;  // the plant's step when it was first heard from this run
+    std::uint64_t writer = 0;            // whose controller_id this is (0: unknown)
   };
+  [[nodiscard]] bool forces_fit(const wire::TorqueCommand& c) const noexcept;
+  [[nodiscard]] Intake check(const wire::TorqueCommand& command, std::int64_t arrival_ns, std::uint64_t step,
+                             std::uint64_t writer) const noexcept;
   [[nodiscard]] bool live(const Slot& s, std::int64_t now) const noexcept {
     return now - s.heard_ns <= config_.lease_ns;
   }

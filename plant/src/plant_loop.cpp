@@ -137,6 +137,10 @@ WrenchSchedule::WrenchSchedule() : horizon_(-std::numeric_limits<double>::infini
 bool WrenchSchedule::add(std::uint64_t id, double apply_time, double duration, const Wrench& wrench,
                          std::string_view source, double now_s) {
   if (!wrench.allFinite() || !std::isfinite(apply_time) || !std::isfinite(duration) || duration < 0.0) return false;
+  if (duration > robots::kMaxContactDurationS || wrench.head<3>().norm() > robots::kMaxContactForceN ||
+      wrench.tail<3>().norm() > robots::kMaxContactTorqueNm) {
+    return false;
+  }
   Segment s;
   s.id = id;
   s.start = apply_time < 0.0 ? now_s : apply_time;
@@ -231,7 +235,7 @@ PlantLoop::PlantLoop(const PlantOptions& options, std::int64_t lease_ns)
     : options_(options),
       sim_(build_simulator(options)),
       state_(build_initial_state(sim_)),
-      arbiter_(ArbiterConfig{lease_ns, options.machine.failover_after_missing}) {
+      arbiter_(ArbiterConfig{lease_ns, options.machine.failover_after_missing, sim_.info().actuators}) {
   joint_msg_.positions.setZero(sim_.info().actuators);
 }
 
@@ -287,8 +291,21 @@ void PlantLoop::fill_records(std::uint64_t k, bool lockstep) {
 }
 
 void PlantLoop::offer(const wire::TorqueCommand& command, std::int64_t arrival_ns, std::int64_t source_ns,
-                      std::uint64_t step) {
-  if (!arbiter_.offer(command, arrival_ns, source_ns, step)) ++stale_;
+                      std::uint64_t step, std::uint64_t writer) {
+  const Intake i = arbiter_.offer(command, arrival_ns, source_ns, step, writer);
+  if (i == Intake::accepted) return;
+  if (i == Intake::stale) {
+    ++stale_;
+    return;
+  }
+  ++refused_;
+  ++refused_by_[static_cast<std::size_t>(i)];
+  std::uint64_t earlier = 0;
+  if (may_log(refuse_log_.last_ns, refuse_log_.suppressed, earlier)) {
+    spdlog::warn("refused a command from '{}' answering {}: {}; never applied{}", command.controller_id,
+                 command.answers_sequence, intake_name(i),
+                 earlier ? fmt::format(" ({} more since the last report)", earlier) : std::string());
+  }
 }
 
 void PlantLoop::apply(const Decision& decision, double latency_us, std::int64_t now) {
@@ -385,9 +402,14 @@ bool PlantLoop::step() {
 std::string PlantLoop::counters_text() const {
   const auto& c = state_.counters;
   // The longest silence is what a watchdog must ride through (periods without a fresh command).
-  return fmt::format("late {}, failover {}, rejected {}, saturated {}, stale {}, safe stops {}, longest silence {} "
+  // The status message is bounded: the intake's breakdown only when something was refused there.
+  const std::string intake =
+      refused_ == 0 ? std::string()
+                    : fmt::format(" (at intake: malformed {}, future {}, duplicate {}, forged {})", refused(Intake::malformed),
+                                  refused(Intake::future), refused(Intake::duplicate), refused(Intake::forged));
+  return fmt::format("late {}, failover {}, rejected {}{}, saturated {}, stale {}, safe stops {}, longest silence {} "
                      "periods",
-                     late_, failover_, rejected(), c.commands_saturated, stale_, c.safe_stops, c.longest_silence);
+                     late_, failover_, rejected(), intake, c.commands_saturated, stale_, c.safe_stops, c.longest_silence);
 }
 
 std::string PlantLoop::safe_stop_text() const {

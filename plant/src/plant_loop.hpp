@@ -55,7 +55,8 @@ class WrenchSchedule {
   static constexpr std::size_t kSourceLength = 32;
 
   WrenchSchedule();
-  // False (and nothing stored) for a non-finite segment or a negative duration.
+  // False (and nothing stored) for a non-finite segment, a negative duration, or one beyond the
+  // bounds of robots::kMaxContact* (force, torque, duration).
   bool add(std::uint64_t id, double apply_time, double duration, const hil::robots::Wrench& wrench,
            std::string_view source, double now_s);
   // A contact-wrench message as it comes off the wire: a segment, or a "horizon".
@@ -114,8 +115,11 @@ class PlantLoop {
   [[nodiscard]] const wire::PlantTruth& truth() const noexcept { return truth_msg_; }
 
   // ---- whose answer
-  // Every command that came; an answer of the owner to a step before `step` is counted stale.
-  void offer(const wire::TorqueCommand& command, std::int64_t arrival_ns, std::int64_t source_ns, std::uint64_t step);
+  // Every command that came (`step`: the newest step published; `writer`: the middleware's id of
+  // its writer, 0 unknown). An answer of the owner to a step before `step` is counted stale; what
+  // the arbiter refuses (Intake) is counted, logged (rate-limited) and never applied.
+  void offer(const wire::TorqueCommand& command, std::int64_t arrival_ns, std::int64_t source_ns, std::uint64_t step,
+             std::uint64_t writer = 0);
   [[nodiscard]] const CommandArbiter& arbiter() const noexcept { return arbiter_; }
   [[nodiscard]] bool owner_answered(std::uint64_t k, std::int64_t now_ns) const { return arbiter_.owner_answered(k, now_ns); }
   [[nodiscard]] Decision decide(std::uint64_t k, std::int64_t now_ns, bool allow_failover_now = false) {
@@ -137,9 +141,11 @@ class PlantLoop {
   [[nodiscard]] std::uint64_t late() const noexcept { return late_; }
   [[nodiscard]] std::uint64_t failover() const noexcept { return failover_; }
   [[nodiscard]] std::uint64_t stale() const noexcept { return stale_; }
+  // Refused at intake (malformed, future, duplicate, forged) or at application (not finite, sizes).
   [[nodiscard]] std::uint64_t rejected() const noexcept {
-    return state_.counters.commands_rejected_non_finite + state_.counters.commands_rejected_size;
+    return refused_ + state_.counters.commands_rejected_non_finite + state_.counters.commands_rejected_size;
   }
+  [[nodiscard]] std::uint64_t refused(Intake why) const noexcept { return refused_by_[static_cast<std::size_t>(why)]; }
   [[nodiscard]] std::uint64_t saturated() const noexcept { return state_.counters.commands_saturated; }
   // The counters as the plant's log and final status say them.
   [[nodiscard]] std::string counters_text() const;
@@ -171,6 +177,8 @@ class PlantLoop {
   std::uint64_t late_ = 0;      // steps the owner's answer missed (held, or a failover step)
   std::uint64_t failover_ = 0;  // of those, steps a standby's answer was applied
   std::uint64_t stale_ = 0;
+  std::uint64_t refused_ = 0;
+  std::array<std::uint64_t, 6> refused_by_{};  // by Intake
   std::uint64_t steps_done_ = 0;
 
   // Rate limiting of per-command warnings: the first at once, then one summary per second.
@@ -179,6 +187,7 @@ class PlantLoop {
     std::uint64_t suppressed = 0;
   };
   RateLimit reject_log_;
+  RateLimit refuse_log_;
   RateLimit saturate_log_;
   RateLimit late_log_;
 };

@@ -178,7 +178,7 @@ JitterSummary summarize_jitter(std::vector<double> v) {
 PlantNode::PlantNode(const PlantOptions& options, const dds::NodeOptions& node_options)
     : options_(options),
       timing_(lease_timing(options)),
-      loop_(options, static_cast<std::int64_t>(timing_.liveliness_lease.count())),
+      loop_(options, static_cast<std::int64_t>(timing_.ownership_lease.count())),
       lockstep_(options.timing == "lockstep"),
       node_(node_options, wire::NodeRole::plant) {
   auto& p = node_.participant();
@@ -241,7 +241,12 @@ void PlantNode::on_wrench_data() {
     any = true;
     const bool horizon = w.source == "horizon";
     if (!loop_.wrenches().add(w, now_sim_s_.load(std::memory_order_relaxed))) {
-      spdlog::warn("contact wrench {} from '{}' refused: non-finite values or negative duration", w.id, w.source);
+      if (refused_wrenches_.fetch_add(1, std::memory_order_relaxed) < 20) {
+        spdlog::warn("contact wrench {} from '{}' refused: non-finite, a negative duration, or beyond {} N, {} N·m or "
+                     "{} s; never applied",
+                     w.id, w.source, robots::kMaxContactForceN, robots::kMaxContactTorqueNm,
+                     robots::kMaxContactDurationS);
+      }
     } else if (!horizon) {
       spdlog::debug("contact wrench {} from '{}': t {} s for {} s", w.id, w.source, w.apply_time, w.duration);
     }
@@ -263,7 +268,7 @@ int PlantNode::run() {
       }
       // Nothing is stepping: keep the queue empty so a new run starts from fresh answers, and
       // the arbiter up to date on who is live and how strong.
-      take_commands(0);
+      take_commands(last_published_);  // between runs: the last run's late answers are not future ones
       publish_idle_state();
       on_wrench_data();
       update_status();
@@ -292,6 +297,7 @@ void PlantNode::run_steps(std::uint64_t steps) {
                options_.timing);
   update_status(true);
   loop_.reset_run();
+  last_published_ = 0;
   if (lockstep_) {
     run_lockstep(steps);
   } else {
@@ -393,7 +399,7 @@ void PlantNode::take_commands(std::uint64_t step) {
   while (command_reader_->take(command_msg_, &info)) {
     const std::int64_t now = now_ns();
     batch_newest_source_ns_ = std::max(batch_newest_source_ns_, info.source_timestamp_ns);
-    loop_.offer(command_msg_, now, info.source_timestamp_ns, step);
+    loop_.offer(command_msg_, now, info.source_timestamp_ns, step, info.writer);
   }
 }
 
@@ -406,6 +412,7 @@ std::int64_t PlantNode::arrival_of(const Decision& d) const {
 }
 
 void PlantNode::publish_step(std::uint64_t k) {
+  last_published_ = k;
   loop_.fill_records(k, lockstep_);
   // Truth first: the controller's answer to the joint state may not overtake the record of it.
   // KEEP_ALL reliable: a write refused because the supervisor's reader is full is lost, so in
@@ -438,18 +445,22 @@ PlantNode::Answer PlantNode::wait_for_answer(std::uint64_t k, std::int64_t publi
       return a;
     }
     const dds::ReaderStatus rs = command_reader_->status();
-    if (rs.alive_writers > 0) seen_alive_writer_ = true;
+    if (rs.alive_writers > 0) writers_gone_ = false;
     if (rs.matched_writers == 0) return a;  // nobody can answer
-    // Every controller has lost its liveliness: wait one lease, not the whole step timeout. Not
-    // zero: a standby is reported alive again only once its next sample is delivered (Cyclone
-    // DDS readers), so it needs a step to show up; rushing past would trip the watchdog during a
-    // hand-over.
+    // Every controller has lost its liveliness, and a step already waited out the whole timeout
+    // so: they are taken for gone, and each later step waits one lease, not the whole timeout,
+    // until a writer is alive again. The first such step waits the whole timeout, because a
+    // stalled process (SIGSTOP, a loaded machine) loses its liveliness as a dead one does, and a
+    // stall shorter than the timeout must change nothing in lockstep. Not zero: a standby is
+    // reported alive again only once its next sample is delivered (Cyclone DDS readers), so it
+    // needs a step to show up; rushing past would trip the watchdog during a hand-over.
     std::int64_t until = deadline;
-    if (rs.alive_writers == 0 && seen_alive_writer_) {
+    if (rs.alive_writers == 0 && writers_gone_) {
       until = std::min(deadline, published_ns + static_cast<std::int64_t>(timing_.liveliness_lease.count()));
     }
     const std::int64_t now = now_ns();
     if (now >= until) {
+      if (rs.alive_writers == 0) writers_gone_ = true;
       if (until < deadline) {
         spdlog::debug("step {}: no live command writer ({} matched): waited one lease", k, rs.matched_writers);
       }
@@ -614,7 +625,10 @@ void PlantNode::update_status(bool force) {
 
 std::string PlantNode::counters_text() {
   const auto& s = node_.status();
-  return fmt::format("{}, deadline missed offered {} requested {}", loop_.counters_text(), s.offered_deadline_missed,
+  const std::uint64_t refused_wrenches = refused_wrenches_.load(std::memory_order_relaxed);
+  return fmt::format("{}{}, deadline missed offered {} requested {}", loop_.counters_text(),
+                     refused_wrenches > 0 ? fmt::format(", refused wrenches {}", refused_wrenches) : std::string(),
+                     s.offered_deadline_missed,
                      s.requested_deadline_missed);
 }
 

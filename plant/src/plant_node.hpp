@@ -138,7 +138,9 @@ class PlantNode final : public dds::RunComponent {
 
   wire::TorqueCommand command_msg_;  // filled in place (no allocation in the loop once sized)
   std::int64_t batch_newest_source_ns_ = 0;  // of the commands taken since the last decision
-  bool seen_alive_writer_ = false;
+  std::uint64_t last_published_ = 0;
+  std::atomic<std::uint64_t> refused_wrenches_{0};  // contact wrenches WrenchSchedule refused
+  bool writers_gone_ = false;  // lockstep: a step timed out with no live command writer
 
   // Counters of the run (the step's own are the loop's).
   std::uint64_t overruns_ = 0;

@@ -74,7 +74,7 @@ int run_in_process(const Scenario& s, const std::string& out, const std::functio
   const std::unique_ptr<planner::TrajectoryStream> stream = batch_plan(s);
   const plant::PlantOptions plant_options = supervisor::plant_options(s);
   const dds::LoopTiming timing = dds::loop_timing(s.timing, stream->step(), s.step_timeout_s);
-  plant::PlantLoop plant(plant_options, static_cast<std::int64_t>(timing.liveliness_lease.count()));
+  plant::PlantLoop plant(plant_options, static_cast<std::int64_t>(timing.ownership_lease.count()));
   std::vector<std::unique_ptr<Controller>> controllers;
   for (const auto& spec : s.controllers) controllers.push_back(std::make_unique<Controller>(s, spec));
   RunRecorder recorder(s, out, record);

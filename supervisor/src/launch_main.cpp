@@ -23,6 +23,7 @@
 #include "hil/supervisor/run_registry.hpp"
 #include "hil/supervisor/replay.hpp"
 #include "hil/supervisor/run_outcome.hpp"
+#include "hil/supervisor/run_recovery.hpp"
 #include "hil/supervisor/topic_record.hpp"
 #include "hil/supervisor/run_tools.hpp"
 #include "hil/supervisor/scenario.hpp"
@@ -426,8 +427,10 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
   auto sup = std::make_unique<supervisor::Subprocess>(sup_argv, so);
 
   // Relay the supervisor's progress and summary; notice processes that die on their own.
+  const auto processes_started = Clock::now();
   std::optional<int> sup_status;
   std::vector<std::string> died;
+  std::vector<supervisor::ProcessExit> exits;  // the deaths during the run, for summary.json
   std::optional<Clock::time_point> first_death;
   std::optional<Clock::time_point> results_written;
   std::string first_dead;
@@ -447,6 +450,12 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
     if (!sup->running()) {
       while (auto line = sup->read_line(50ms)) std::printf("%s\n", line->c_str());
       sup_status = sup->wait(0ms);
+      // Killed, or died of a fault before it could finish (its own failures exit 1 after writing
+      // summary.json): a death of the run's recorder.
+      if (sup_status.value_or(-1) > 128 && !interrupted) {
+        exits.push_back({"supervisor", "supervisor", *sup_status,
+                         std::chrono::duration<double>(Clock::now() - processes_started).count(), false});
+      }
       break;
     }
     for (auto& c : children) {
@@ -462,6 +471,10 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
             c.role == "controller" && std::any_of(children.begin(), children.end(), [&](Child& other) {
               return other.role == "controller" && other.name != c.name && other.process->running();
             });
+        if (code != 0 && !interrupted) {
+          exits.push_back({c.name, c.role, code, std::chrono::duration<double>(Clock::now() - processes_started).count(),
+                           standby_left});
+        }
         if (code != 0 && standby_left) {
           std::fprintf(stderr, "hil run: controller %s died; the run goes on with the others\n", c.name.c_str());
         } else if (code != 0 && !first_death) {
@@ -502,27 +515,28 @@ int run(const std::string& scenario_path, const std::vector<std::string>& sets, 
   const std::string report_cmd = "/usr/bin/python3 '" + supervisor::project_root() + "/supervisor/report.py' '" + out + "'";
   // A run without its report is not a finished run: the status says so, the records stay.
   if (!fs::exists(fs::path(out) / "summary.json")) {
-    // The recorder died with the supervisor (a kill): nothing to plot, and nothing to claim.
-    const fs::path csv = fs::path(out) / "signals.csv";
-    std::string kept = "no signals.csv";
-    if (fs::exists(csv)) {
-      kept = std::string("signals.csv holds the ").append(std::to_string(fs::file_size(csv))).append(" bytes written before then");
+    // The recorder died with the supervisor (a kill). The record commits as it goes, so the
+    // figures up to its last commit can still be made from it.
+    const std::string why = supervisor::death_text("supervisor", sup_status.value_or(-1));
+    std::string kept;
+    try {
+      kept = supervisor::recover_results(s, out, why);
+    } catch (const std::exception& e) {
+      kept = std::string("nothing to recover: ").append(e.what());
     }
-    // The record commits as it goes: what it committed is readable (hil replay, sqlite3).
-    const fs::path record = fs::path(out) / supervisor::kRecordFile;
-    if (fs::exists(record)) {
-      try {
-        const supervisor::RecordReader reader(record.string());
-        kept += "; record.sqlite holds " + std::to_string(reader.count("truth")) + " plant steps";
-      } catch (const supervisor::RecordError& e) {
-        kept += std::string("; record.sqlite cannot be read: ").append(e.what());
-      }
+    std::fprintf(stderr, "hil run: %s, before writing summary.json; %s\n", why.c_str(), kept.c_str());
+    if (!fs::exists(fs::path(out) / "summary.json")) {
+      view.linger();
+      return supervisor::exit_status(stopped_by_user ? supervisor::RunOutcome::interrupted
+                                                     : supervisor::RunOutcome::process_fault);
     }
-    std::fprintf(stderr, "hil run: the supervisor exited with status %d before writing summary.json; %s\n",
-                 sup_status.value_or(-1), kept.c_str());
-    view.linger();
-    return supervisor::exit_status(stopped_by_user ? supervisor::RunOutcome::interrupted
-                                                   : supervisor::RunOutcome::process_fault);
+  }
+  if (!exits.empty()) {
+    try {
+      supervisor::record_process_exits(out, exits);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "hil run: cannot add the processes' exits to %s/summary.json: %s\n", out.c_str(), e.what());
+    }
   }
   const bool report_made = std::system(report_cmd.c_str()) == 0;
   if (!report_made) {

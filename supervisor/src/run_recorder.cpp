@@ -29,7 +29,7 @@ constexpr double kSwapWindowS = 0.5;  // the transient after a swap is measured 
 
 // ---------------------------------------------------------------- the run
 
-RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out, bool record_topics)
+RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out, bool record_topics, bool signals_csv)
     : scenario_(scenario),
       out_(out),
       metrics_(error_definition_for(scenario.robot)),
@@ -48,8 +48,10 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out, bool 
     }
   }
   fs::create_directories(out_);
-  csv_.open(fs::path(out_) / "signals.csv");
-  if (!csv_) throw std::runtime_error("cannot write " + (fs::path(out_) / "signals.csv").string());
+  if (signals_csv) {
+    csv_.open(fs::path(out_) / "signals.csv");
+    if (!csv_) throw std::runtime_error("cannot write " + (fs::path(out_) / "signals.csv").string());
+  }
   if (!record_topics || !scenario_.record.topics) return;
   json controllers = json::array();
   for (const auto& c : scenario_.controllers) {
@@ -272,6 +274,7 @@ void RunRecorder::add_encoder_errors(const wire::PlantTruth& t, const wire::Traj
 
 
 void RunRecorder::write_csv(const wire::PlantTruth& t, const wire::TrajectorySample& d) {
+  if (!csv_.is_open()) return;
   // At most 1 kHz in the file unless the scenario asks for every step; metrics use every sample.
   const auto every = scenario_.record.every_step
                          ? std::uint64_t{1}
@@ -410,6 +413,7 @@ int RunRecorder::finish(bool completed, const std::string& failure_, const RunFa
   summary["joined_controllers"] = facts.joined_controllers;
   summary["scheduling"] = facts.scheduling;
   summary["security"] = facts.security;
+  summary["refused_chunks"] = facts.refused_chunks;
   summary["wall_clock_keys"] = json::array();
   for (const auto k : kWallClockSummaryKeys) summary["wall_clock_keys"].push_back(std::string(k));
   summary["wall_clock_csv_columns"] = json::array();

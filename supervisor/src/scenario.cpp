@@ -1,6 +1,7 @@
 #include "hil/supervisor/scenario.hpp"
 
 #include "hil/controller/law.hpp"
+#include "hil/robots/robot.hpp"
 
 #include "hil/yaml/strict.hpp"
 
@@ -8,6 +9,8 @@
 
 #include <algorithm>
 #include <climits>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -117,6 +120,12 @@ void read_controllers(Map& m, Scenario& s) {
   }
 }
 
+std::string number_text(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", x);
+  return text;
+}
+
 void read_disturbances(Map& m, Scenario& s) {
   const Value node = m["disturbances"];
   if (!node) return;
@@ -151,8 +160,21 @@ void read_disturbances(Map& m, Scenario& s) {
       if (const auto v = w["at_s"]) e.at_s = v.non_negative("s");
       const Value duration = w["duration_s"];
       e.duration_s = duration.positive("s");
-      if (const auto v = w["force_n"]) read_vec3(v, e.force_n);
-      if (const auto v = w["torque_nm"]) read_vec3(v, e.torque_nm);
+      duration.require(e.duration_s <= robots::kMaxContactDurationS,
+                       "expected at most " + number_text(robots::kMaxContactDurationS) + " s (a plant refuses longer segments)");
+      if (const auto v = w["force_n"]) {
+        read_vec3(v, e.force_n);
+        const double norm = std::hypot(e.force_n[0], e.force_n[1], e.force_n[2]);
+        v.require(norm <= robots::kMaxContactForceN, "expected a force of at most " + number_text(robots::kMaxContactForceN) +
+                                                         " N (a plant refuses more), got " + number_text(norm) + " N");
+      }
+      if (const auto v = w["torque_nm"]) {
+        read_vec3(v, e.torque_nm);
+        const double norm = std::hypot(e.torque_nm[0], e.torque_nm[1], e.torque_nm[2]);
+        v.require(norm <= robots::kMaxContactTorqueNm, "expected a torque of at most " +
+                                                           number_text(robots::kMaxContactTorqueNm) +
+                                                           " N·m (a plant refuses more), got " + number_text(norm) + " N·m");
+      }
       const Value frequency = w["frequency_hz"];
       if (e.kind == WrenchKind::sine) e.frequency_hz = frequency.positive("Hz");
       else if (frequency) e.frequency_hz = frequency.number("Hz");

@@ -4,6 +4,7 @@
 
 #include "supervisor_node.hpp"
 
+#include "hil/dds/plan_intake.hpp"
 #include "hil/dds/node.hpp"
 #include "hil/dds/run_protocol.hpp"
 #include "hil/supervisor/disturbance_feed.hpp"
@@ -541,7 +542,14 @@ class Supervisor final : public dds::RunComponent {
 
   void poll_trajectory() {
     wire::TrajectoryChunk c;
-    while (trajectory_reader_->take(c)) {
+    dds::SampleInfo info;
+    while (trajectory_reader_->take(c, &info)) {
+      if (const auto v = plan_intake_.check(c, info.writer); v != dds::PlanIntake::Verdict::accepted) {
+        spdlog::warn("trajectory chunk {} (samples from {}, plan '{}') refused: {}", c.index, c.first_sample, c.plan_id,
+                     dds::PlanIntake::name(v));
+        recorder_.observe(fmt::format("trajectory chunk {} refused: {}", c.index, dds::PlanIntake::name(v)));
+        continue;
+      }
       recorder_.add_chunk(c);
       feed_.add_chunk(c);
     }
@@ -637,12 +645,18 @@ class Supervisor final : public dds::RunComponent {
                         {"plugins", "PKI-DH, Access-Permissions, AES-GCM-GMAC"}};
     }
     if (!options_.scheduling.empty()) facts.scheduling = json::parse(options_.scheduling, nullptr, false);
+    // Null when none was refused, as in a batch run (the record of a clean run is the same both ways).
+    for (const auto v : {dds::PlanIntake::Verdict::foreign_writer, dds::PlanIntake::Verdict::other_plan,
+                         dds::PlanIntake::Verdict::hole, dds::PlanIntake::Verdict::backwards}) {
+      if (plan_intake_.refused() > 0) facts.refused_chunks[dds::PlanIntake::name(v)] = plan_intake_.count(v);
+    }
     recorder_.set_milling_segments(feed_.milling_segments());
     return recorder_.finish(completed, failure_, facts);
   }
 
   Options options_;
   supervisor::Scenario scenario_;
+  dds::PlanIntake plan_intake_;  // only the planner's chunks, in order
   dds::Node node_;
   dds::RunProtocol protocol_{node_, *this};
   supervisor::RunRecorder recorder_;

@@ -72,7 +72,9 @@ class Ownership : public ::testing::TestWithParam<Trio> {
         const auto now = Clock::now();
         if (w.count[c.controller_id]++ == 0) w.first[c.controller_id] = now;
         w.last[c.controller_id] = now;
-        arbiter_.offer(c, ns_of(now), info.source_timestamp_ns, 0);
+        // The plant's step: the newest answered (the probes number their answers 1, 2, ...).
+        if (c.answers_sequence != wire::kAnswersNothing) step_ = std::max(step_, c.answers_sequence);
+        arbiter_.offer(c, ns_of(now), info.source_timestamp_ns, step_, info.writer);
       }
       const auto now = Clock::now();
       const std::string owner = arbiter_.owner(ns_of(now));
@@ -96,6 +98,7 @@ class Ownership : public ::testing::TestWithParam<Trio> {
   }
 
   plant::CommandArbiter arbiter_{plant::ArbiterConfig{kLeaseMs * 1'000'000LL, 2}};
+  std::uint64_t step_ = 0;
   int domain_ = 0;
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Reader<wire::TorqueCommand>> reader_;

@@ -98,3 +98,23 @@ else()
   add_test(NAME fuzz_plant_input COMMAND ${fuzz_plant_input_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/seeds)
 endif()
 set_tests_properties(fuzz_plant_input PROPERTIES LABELS "fuzz" TIMEOUT 120)
+
+# Run control as any participant may send it (tests/fuzz/fuzz_run_control.cpp): the run protocol's
+# checks (dds/src/run_dispatcher.cpp) must hand each verb only what its contract allows. Inputs up
+# to 64 KB, so that the memory of commands seen (4,096) is passed and its bound checked.
+hil_fuzz_target(fuzz_run_control
+                SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_run_control.cpp ${CMAKE_SOURCE_DIR}/dds/src/run_dispatcher.cpp
+                INCLUDES ${CMAKE_SOURCE_DIR}/dds/include
+                LIBS spdlog::spdlog LINK -lfmt)
+set(HIL_FUZZ_RUN_CONTROL_CORPUS ${CMAKE_CURRENT_BINARY_DIR}/fuzz_run_control_corpus)
+file(MAKE_DIRECTORY ${HIL_FUZZ_RUN_CONTROL_CORPUS})
+if(fuzz_run_control_LIBFUZZER)
+  set(HIL_FUZZ_RUN_CONTROL_ARGS -max_len=65536 -timeout=30 -rss_limit_mb=2048 -print_final_stats=1
+                                ${HIL_FUZZ_RUN_CONTROL_CORPUS})
+  add_test(NAME fuzz_run_control COMMAND ${fuzz_run_control_EXE} -max_total_time=10 ${HIL_FUZZ_RUN_CONTROL_ARGS})
+  add_test(NAME fuzz_run_control_long COMMAND ${fuzz_run_control_EXE} -max_total_time=600 ${HIL_FUZZ_RUN_CONTROL_ARGS})
+  set_tests_properties(fuzz_run_control_long PROPERTIES LABELS "fuzz_long" TIMEOUT 900)
+else()
+  add_test(NAME fuzz_run_control COMMAND ${fuzz_run_control_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/seeds)
+endif()
+set_tests_properties(fuzz_run_control PROPERTIES LABELS "fuzz" TIMEOUT 120)

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <string>
 
 namespace hil::plant {
@@ -200,8 +202,77 @@ TEST_F(Arbiter, FailoverCanBeTurnedOff) {
 
 TEST_F(Arbiter, StaleAnswersOfTheOwnerAreReported) {
   ASSERT_EQ(step(0, true).pick, Pick::owner);
-  EXPECT_FALSE(arbiter.offer(answer("owner", 20, 0), now, now, 1)) << "the owner's answer to a past step";
-  EXPECT_TRUE(arbiter.offer(answer("standby", 10, 0), now, now, 1)) << "a standby's lag is not the plant's concern";
+  // Step 1 goes unanswered; both answers to it arrive while the plant is at step 2.
+  EXPECT_EQ(arbiter.offer(answer("owner", 20, 1), now, now, 2), Intake::stale) << "the owner's answer to a past step";
+  EXPECT_EQ(arbiter.offer(answer("standby", 10, 1), now, now, 2), Intake::accepted)
+      << "a standby's lag is not the plant's concern";
+}
+
+// A stranger on the topic (an unsecured run) at a strength far above the owner's, sending what
+// no controller may: none of it is taken, so it neither owns the plant nor holds a step.
+TEST_F(Arbiter, MalformedAnswersAreRefusedAndNeverMakeTheirSenderTheOwner) {
+  CommandArbiter sized{ArbiterConfig{kLease, 2, 6}};
+  sized.offer(answer("owner", 20, 0, 1.0), now, now, 0, 7);
+  wire::TorqueCommand nan = answer("stranger", 1000, 0, 2.0);
+  nan.forces[3] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(sized.offer(nan, now, now, 0, 9), Intake::malformed);
+  wire::TorqueCommand inf = answer("stranger", 1000, 0, 2.0);
+  inf.forces[0] = -std::numeric_limits<double>::infinity();
+  EXPECT_EQ(sized.offer(inf, now, now, 0, 9), Intake::malformed);
+  wire::TorqueCommand short_one = answer("stranger", 1000, 0, 2.0);
+  short_one.forces.setConstant(5, 2.0);
+  EXPECT_EQ(sized.offer(short_one, now, now, 0, 9), Intake::malformed);
+  EXPECT_EQ(sized.offer(answer("", 1000, 0, 2.0), now, now, 0, 9), Intake::malformed);
+  EXPECT_EQ(sized.owner(now), "owner");
+  const Decision d = sized.decide(0, now);
+  ASSERT_EQ(d.pick, Pick::owner);
+  EXPECT_EQ(d.command->forces[0], 1.0);
+}
+
+// The run's own controller sending a bad answer: it is its answer to the step (the plant rejects
+// it when applying it: held and flagged, PlantProcess.BadCommandsAreRejected...), not a reason
+// to wait out the step, and its strength stays.
+TEST_F(Arbiter, AKnownControllersBadAnswerIsItsAnswerAndLeavesItsStrength) {
+  CommandArbiter sized{ArbiterConfig{kLease, 2, 6}};
+  sized.offer(answer("owner", 20, 0, 1.0), now, now, 0, 7);
+  sized.offer(answer("standby", 10, 0, 1.0), now, now, 0, 8);
+  wire::TorqueCommand nan = answer("owner", 1, 1, 2.0);
+  nan.forces[2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(sized.offer(nan, now, now, 1, 7), Intake::accepted);
+  EXPECT_TRUE(sized.owner_answered(1, now));
+  EXPECT_EQ(sized.owner(now), "owner") << "the bad answer's strength 1 was not taken";
+  const Decision d = sized.decide(1, now);
+  ASSERT_EQ(d.pick, Pick::owner);
+  EXPECT_TRUE(std::isnan(d.command->forces[2]));
+}
+
+TEST_F(Arbiter, AnswersToStepsNotYetPublishedAreRefused) {
+  arbiter.offer(answer("owner", 20, 0), now, now, 0, 7);
+  // Were it taken, the stranger would own the plant and never answer the step it is at.
+  EXPECT_EQ(arbiter.offer(answer("stranger", 1000, 5, 2.0), now, now, 0, 9), Intake::future);
+  EXPECT_EQ(arbiter.owner(now), "owner");
+  EXPECT_TRUE(arbiter.owner_answered(0, now));
+}
+
+TEST_F(Arbiter, ASecondAnswerToTheSameStepIsADuplicate) {
+  EXPECT_EQ(arbiter.offer(answer("owner", 20, 0, 1.0), now, now, 0, 7), Intake::accepted);
+  EXPECT_EQ(arbiter.offer(answer("owner", 20, 0, 5.0), now, now, 0, 7), Intake::duplicate);
+  EXPECT_EQ(arbiter.decide(0, now).command->forces[0], 1.0) << "the first answer stands";
+}
+
+// What a sample says of its sender can be forged; the middleware's writer identity cannot.
+TEST_F(Arbiter, AForgedControllerIdIsRefusedWhileItsWriterLivesAndFreeOnceItIsGone) {
+  EXPECT_EQ(arbiter.offer(answer("owner", 20, 0, 1.0), now, now, 0, 7), Intake::accepted);
+  EXPECT_EQ(arbiter.offer(answer("owner", 1000, 0, 9.0), now, now, 0, 9), Intake::forged);
+  EXPECT_EQ(arbiter.offer(answer("owner", 20, 1, 9.0), now, now, 1, 9), Intake::forged)
+      << "an answer the real one has not given yet";
+  const Decision d = arbiter.decide(0, now);
+  ASSERT_EQ(d.pick, Pick::owner);
+  EXPECT_EQ(d.command->forces[0], 1.0);
+  // The writer of "owner" silent for longer than a lease: a restarted controller of that name may speak.
+  now += kLease + kMs;
+  EXPECT_EQ(arbiter.offer(answer("owner", 20, 2, 3.0), now, now, 2, 9), Intake::accepted);
+  EXPECT_EQ(arbiter.decide(2, now).command->forces[0], 3.0);
 }
 
 TEST_F(Arbiter, AStrangerCyclingNamesCannotPushOutTheLiveOwner) {

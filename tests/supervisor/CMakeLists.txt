@@ -35,6 +35,21 @@ if(HIL_WITH_DDS)
 endif()
 
 if(HIL_WITH_DDS)
+  # The fault matrix: SIGKILL and SIGSTOP of every process of a run, in lockstep and in real time,
+  # and a stranger writing what no process may on the run's topics.
+  add_executable(hil_test_stranger stranger.cpp)
+  target_link_libraries(hil_test_stranger PRIVATE hil_dds hil_robots CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_compile_options(hil_test_stranger PRIVATE ${HIL_WARNINGS})
+  hil_add_gtest(test_fault_matrix SOURCES test_fault_matrix.cpp LIBS hil_subprocess nlohmann_json::nlohmann_json
+                LABELS "supervisor;integration")
+  target_compile_definitions(test_fault_matrix PRIVATE HIL_LAUNCH="$<TARGET_FILE:hil-launch>"
+                             HIL_BATCH="$<TARGET_FILE:hil-batch>" HIL_STRANGER="$<TARGET_FILE:hil_test_stranger>"
+                             HIL_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  add_dependencies(test_fault_matrix hil-launch hil-batch hil-supervisor hil-plant hil-controller hil-planner
+                   hil_test_stranger)
+endif()
+
+if(HIL_WITH_DDS)
   # `hil batch` / hil-batch against `hil run` of the same scenarios (real processes, real DDS).
   hil_add_gtest(test_batch SOURCES test_batch.cpp LIBS hil_subprocess hil_run_core nlohmann_json::nlohmann_json
                 LABELS "supervisor;integration")

@@ -90,6 +90,10 @@ struct ReaderStatus {
 
 struct SampleInfo {
   std::int64_t source_timestamp_ns = 0;  // writer's clock (same host: comparable with ours)
+  // Which writer sent it: the same value for every sample of one writer on this reader, another
+  // for another writer (Fast DDS: its GUID folded to 64 bits; Cyclone DDS: the publication
+  // handle). Never 0. What a sample says of its sender (a controller_id) can be forged; this not.
+  std::uint64_t writer = 0;
 };
 
 template <class T>

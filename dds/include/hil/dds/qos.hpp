@@ -38,7 +38,11 @@ struct QosProfile {
 struct LoopTiming {
   Duration period{200'000};                    // ARROW 0.2 ms, SPIDER4 0.4 ms
   Duration deadline_slack{200'000};            // stated slack on top of one period
-  Duration liveliness_lease{50'000'000};       // a silent controller loses ownership after this
+  Duration liveliness_lease{50'000'000};       // the loop topics' LIVELINESS lease
+  // The plant's arbiter: a controller silent this long is not live and cannot own the plant.
+  // Real time: the liveliness lease. Lockstep: the step timeout, so that a process stalled for
+  // less than that (a loaded machine stalls one for hundreds of ms) changes no number of the run.
+  Duration ownership_lease{50'000'000};
   bool lockstep = false;                        // the plant waits for each answer (see loop_timing)
 };
 
@@ -50,8 +54,8 @@ inline constexpr Duration kMinRealtimeDeadline{1'500'000};
 //   "realtime": period = the robot's period, deadline = period + slack, the slack at least one
 //               period and the deadline at least kMinRealtimeDeadline; lease 50 ms.
 //   "lockstep": wall-clock deadlines mean nothing, so period = step timeout (deadline = twice the
-//               step timeout) and lease 200 ms; a waiting controller asserts liveliness at least
-//               every 50 ms, so its ownership never lapses while it is alive.
+//               step timeout), liveliness lease 200 ms (a waiting controller asserts liveliness
+//               at least every 50 ms) and ownership lease = the step timeout.
 // Throws std::invalid_argument naming the bad value (timing not realtime/lockstep, or a period
 // or step timeout that is not a positive finite number of seconds).
 LoopTiming loop_timing(std::string_view timing, double period_s, double step_timeout_s);

@@ -23,11 +23,7 @@
 // alone concerns another role.
 
 #include "hil/dds/node.hpp"
-
-#include <cstdint>
-#include <set>
-#include <string>
-#include <tuple>
+#include "hil/dds/run_dispatcher.hpp"
 
 namespace hil::dds {
 
@@ -39,50 +35,19 @@ enum ExitCode : int {
   exit_realtime_refused = 3,  // --rt-insist, and a real-time setting was not granted
 };
 
-class RunComponent {
- public:
-  virtual ~RunComponent() = default;
-  // RUN_START: the run's duration in simulated seconds (finite, > 0).
-  virtual void start(double duration_s) { (void)duration_s; }
-  virtual void stop() {}
-  virtual void rearm() {}
-  // RUN_SWAP (swap = true) or RUN_SET_STRENGTH addressed to this node: its new ownership strength.
-  virtual void set_strength(std::uint32_t strength, bool swap) {
-    (void)strength;
-    (void)swap;
-  }
-  // A timed swap, to every node: at the step at or after `at_s` (> 0, finite), controller `to`
-  // raises its strength to `strength` and the others withhold their answer to that step.
-  virtual void timed_swap(const std::string& to, std::uint32_t strength, double at_s) {
-    (void)to;
-    (void)strength;
-    (void)at_s;
-  }
-  // A tool's request to the supervisor: the whole command (argument = the controller; a swap's
-  // at_time_s: 0, or the simulated time of a timed swap).
-  virtual void swap_request(const wire::RunControl& command) { (void)command; }
-  virtual void retire_request(const wire::RunControl& command) { (void)command; }
-  // RUN_SHUTDOWN: after it, poll() is false and no verb is called again.
-  virtual void shutdown() {}
-};
-
 class RunProtocol {
  public:
-  RunProtocol(Node& node, RunComponent& component) : node_(node), component_(component) {}
+  RunProtocol(Node& node, RunComponent& component)
+      : node_(node), dispatcher_(node.name(), node.status().role, component) {}
 
   // Hands every command waiting to the component. False once the node was told to shut down
   // or a stop signal came: the process should then leave.
   bool poll();
-  [[nodiscard]] bool shutdown_requested() const { return shutdown_; }
+  [[nodiscard]] bool shutdown_requested() const { return dispatcher_.shutdown_requested(); }
 
  private:
-  void dispatch(const wire::RunControl& command);
-
   Node& node_;
-  RunComponent& component_;
-  bool shutdown_ = false;
-  // The commands acted on: a repeat is the same command, id, target, argument and value.
-  std::set<std::tuple<std::uint64_t, int, std::string, std::string, double, double>> seen_;
+  RunDispatcher dispatcher_;
 };
 
 }  // namespace hil::dds

@@ -28,6 +28,13 @@ using OperationalMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 
 using ActuatorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxActuators, kMaxActuators>;
 // Force (N) then torque (N·m) at the tool centre point, in the base frame.
 using Wrench = Eigen::Matrix<double, 6, 1>;
+// The largest contact wrench a plant takes (Euclidean norms of force and torque) and the longest
+// segment: far beyond what these machines can hold while cutting (the papers' milling forces are
+// tens of N; a test pushes with 800 N), so anything above is a broken or hostile sender. The plant
+// refuses such a message; a scenario that asks for one is refused at load.
+inline constexpr double kMaxContactForceN = 2.0e4;
+inline constexpr double kMaxContactTorqueNm = 2.0e3;
+inline constexpr double kMaxContactDurationS = 86'400.0;
 
 // Bounds of one coordinate, in SI units (m, rad).
 struct Interval {

@@ -44,6 +44,7 @@ struct RunFacts {
   nlohmann::json joined_controllers = nlohmann::json::array();
   nlohmann::json scheduling = nullptr;
   nlohmann::json security = nullptr;  // the DDS Security folder of a secured run
+  nlohmann::json refused_chunks = nullptr;  // trajectory chunks the supervisor refused, by reason (PlanIntake)
   double wall_time_s = 0.0;
   // A run that did not complete was stopped on purpose (Ctrl-C, a signal, a shutdown request),
   // not by a fault: summary.json's outcome (run_outcome.hpp).
@@ -52,9 +53,9 @@ struct RunFacts {
 
 class RunRecorder {
  public:
-  // Opens OUT/signals.csv (throws std::runtime_error naming it) and, with `record_topics`,
-  // OUT/record.sqlite (RecordError).
-  RunRecorder(const Scenario& scenario, const std::string& out, bool record_topics = true);
+  // Opens OUT/signals.csv (throws std::runtime_error naming it) unless `signals_csv` is false,
+  // and, with `record_topics`, OUT/record.sqlite (RecordError).
+  RunRecorder(const Scenario& scenario, const std::string& out, bool record_topics = true, bool signals_csv = true);
   ~RunRecorder();
 
   // Every topic of the run (OUT/record.sqlite, unless the scenario or the batch runner turned it
