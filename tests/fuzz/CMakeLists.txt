@@ -72,6 +72,23 @@ else()
 endif()
 set_tests_properties(fuzz_yaml PROPERTIES LABELS "fuzz" TIMEOUT 120)
 
+# The suite's 10 s run of a target without a seed corpus of its own (label fuzz) and a 600 s one
+# (label fuzz_long), over a corpus in the build tree; extra libFuzzer flags after `replay_dir`,
+# the files the replay driver (no clang) runs instead.
+function(hil_fuzz_tests name replay_dir)
+  set(corpus ${CMAKE_CURRENT_BINARY_DIR}/${name}_corpus)
+  file(MAKE_DIRECTORY ${corpus})
+  if(${name}_LIBFUZZER)
+    set(args ${ARGN} -timeout=30 -rss_limit_mb=2048 -print_final_stats=1 ${corpus})
+    add_test(NAME ${name} COMMAND ${${name}_EXE} -max_total_time=10 ${args})
+    add_test(NAME ${name}_long COMMAND ${${name}_EXE} -max_total_time=600 ${args})
+    set_tests_properties(${name}_long PROPERTIES LABELS "fuzz_long" TIMEOUT 900)
+  else()
+    add_test(NAME ${name} COMMAND ${${name}_EXE} ${replay_dir})
+  endif()
+  set_tests_properties(${name} PROPERTIES LABELS "fuzz" TIMEOUT 120)
+endfunction()
+
 # What reaches the plant from DDS (tests/fuzz/fuzz_plant_input.cpp): commands and wrenches of any
 # length and any doubles, safe stops and re-arms, between steps, on both robots. No seed corpus:
 # the input is a byte stream of operations, which libFuzzer explores from nothing.
@@ -79,42 +96,19 @@ hil_fuzz_target(fuzz_plant_input
                 SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_plant_input.cpp ${CMAKE_SOURCE_DIR}/plant/src/plant.cpp
                         ${CMAKE_SOURCE_DIR}/plant/src/integrator.cpp ${CMAKE_SOURCE_DIR}/plant/src/encoder.cpp
                         ${CMAKE_SOURCE_DIR}/plant/src/config.cpp ${HIL_ROBOTS_FUZZ_SOURCES}
-                INCLUDES ${CMAKE_SOURCE_DIR}/plant/include ${HIL_ROBOTS_FUZZ_INCLUDES}
+                INCLUDES ${CMAKE_SOURCE_DIR}/plant/include ${CMAKE_SOURCE_DIR}/tests/support ${HIL_ROBOTS_FUZZ_INCLUDES}
                 DEFINES HIL_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/robots"
                 LIBS yaml-cpp spdlog::spdlog LINK -lyaml-cpp -lfmt)
-set(HIL_FUZZ_PLANT_CORPUS ${CMAKE_CURRENT_BINARY_DIR}/fuzz_plant_input_corpus)
-file(MAKE_DIRECTORY ${HIL_FUZZ_PLANT_CORPUS})
-if(fuzz_plant_input_LIBFUZZER)
-  # Up to 512 bytes from the start (about 100 periods of operations): the default length control
-  # kept inputs at 17 bytes after 2 min, a few periods each.
-  set(HIL_FUZZ_PLANT_ARGS -max_len=512 -len_control=0 -timeout=30 -rss_limit_mb=2048 -print_final_stats=1
-                          ${HIL_FUZZ_PLANT_CORPUS})
-  add_test(NAME fuzz_plant_input COMMAND ${fuzz_plant_input_EXE} -max_total_time=10 ${HIL_FUZZ_PLANT_ARGS})
-  add_test(NAME fuzz_plant_input_long COMMAND ${fuzz_plant_input_EXE} -max_total_time=600 ${HIL_FUZZ_PLANT_ARGS})
-  set_tests_properties(fuzz_plant_input_long PROPERTIES LABELS "fuzz_long" TIMEOUT 900)
-else()
-  # The replay driver has no corpus of its own: any bytes are operations, so it replays the
-  # plant-config seeds (short files) as such.
-  add_test(NAME fuzz_plant_input COMMAND ${fuzz_plant_input_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/seeds)
-endif()
-set_tests_properties(fuzz_plant_input PROPERTIES LABELS "fuzz" TIMEOUT 120)
+# Up to 512 bytes from the start (about 100 periods of operations): the default length control
+# kept inputs at 17 bytes after 2 min, a few periods each. The replay driver has no corpus of its
+# own: any bytes are operations, so it replays the plant-config seeds (short files) as such.
+hil_fuzz_tests(fuzz_plant_input ${CMAKE_CURRENT_SOURCE_DIR}/seeds -max_len=512 -len_control=0)
 
 # Run control as any participant may send it (tests/fuzz/fuzz_run_control.cpp): the run protocol's
 # checks (dds/src/run_dispatcher.cpp) must hand each verb only what its contract allows. Inputs up
 # to 64 KB, so that the memory of commands seen (4,096) is passed and its bound checked.
 hil_fuzz_target(fuzz_run_control
                 SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_run_control.cpp ${CMAKE_SOURCE_DIR}/dds/src/run_dispatcher.cpp
-                INCLUDES ${CMAKE_SOURCE_DIR}/dds/include
+                INCLUDES ${CMAKE_SOURCE_DIR}/dds/include ${CMAKE_SOURCE_DIR}/tests/support
                 LIBS spdlog::spdlog LINK -lfmt)
-set(HIL_FUZZ_RUN_CONTROL_CORPUS ${CMAKE_CURRENT_BINARY_DIR}/fuzz_run_control_corpus)
-file(MAKE_DIRECTORY ${HIL_FUZZ_RUN_CONTROL_CORPUS})
-if(fuzz_run_control_LIBFUZZER)
-  set(HIL_FUZZ_RUN_CONTROL_ARGS -max_len=65536 -timeout=30 -rss_limit_mb=2048 -print_final_stats=1
-                                ${HIL_FUZZ_RUN_CONTROL_CORPUS})
-  add_test(NAME fuzz_run_control COMMAND ${fuzz_run_control_EXE} -max_total_time=10 ${HIL_FUZZ_RUN_CONTROL_ARGS})
-  add_test(NAME fuzz_run_control_long COMMAND ${fuzz_run_control_EXE} -max_total_time=600 ${HIL_FUZZ_RUN_CONTROL_ARGS})
-  set_tests_properties(fuzz_run_control_long PROPERTIES LABELS "fuzz_long" TIMEOUT 900)
-else()
-  add_test(NAME fuzz_run_control COMMAND ${fuzz_run_control_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/seeds)
-endif()
-set_tests_properties(fuzz_run_control PROPERTIES LABELS "fuzz" TIMEOUT 120)
+hil_fuzz_tests(fuzz_run_control ${CMAKE_CURRENT_SOURCE_DIR}/seeds -max_len=65536)

@@ -5,6 +5,7 @@
 // stays finite (a numerical failure is undone and latched), and the encoders read finite values.
 // Built with libFuzzer (tests/support/libfuzzer.cmake) or as a replay driver over files.
 #include "hil/plant/plant.hpp"
+#include "fuzz_input.hpp"
 
 #include <cmath>
 #include <cstddef>
@@ -15,25 +16,7 @@
 
 namespace {
 
-class Input {
- public:
-  Input(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {}
-  [[nodiscard]] bool empty() const { return at_ >= size_; }
-  std::uint8_t byte() { return at_ < size_ ? data_[at_++] : 0; }
-  // Any bit pattern: the wire carries doubles as they are.
-  double number() {
-    std::uint64_t bits = 0;
-    for (int i = 0; i < 8; ++i) bits |= static_cast<std::uint64_t>(byte()) << (8 * i);
-    double v;
-    std::memcpy(&v, &bits, sizeof v);
-    return v;
-  }
-
- private:
-  const std::uint8_t* data_;
-  std::size_t size_;
-  std::size_t at_ = 0;
-};
+using Input = hil::test::FuzzInput;
 
 const hil::plant::PlantSimulator& plant(bool arrow) {
   static const auto make = [](const char* robot) {

@@ -6,6 +6,7 @@
 // another node reaches no verb, nothing after RUN_SHUTDOWN, and the memory of commands seen stays
 // bounded. Built with libFuzzer (tests/support/libfuzzer.cmake) or as a replay driver over files.
 #include "hil/dds/run_dispatcher.hpp"
+#include "fuzz_input.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -23,29 +24,7 @@ using hil::wire::NodeRole;
 using hil::wire::RunCommandKind;
 using hil::wire::RunControl;
 
-class Input {
- public:
-  Input(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {}
-  [[nodiscard]] bool empty() const { return at_ >= size_; }
-  std::uint8_t byte() { return at_ < size_ ? data_[at_++] : 0; }
-  double number() {
-    std::uint64_t bits = 0;
-    for (int i = 0; i < 8; ++i) bits |= static_cast<std::uint64_t>(byte()) << (8 * i);
-    double v;
-    std::memcpy(&v, &bits, sizeof v);
-    return v;
-  }
-  std::string text() {
-    std::string s;
-    for (std::uint8_t n = byte() % 12; n > 0; --n) s.push_back(static_cast<char>(byte()));
-    return s;
-  }
-
- private:
-  const std::uint8_t* data_;
-  std::size_t size_;
-  std::size_t at_ = 0;
-};
+using Input = hil::test::FuzzInput;
 
 [[noreturn]] void broken(const char* what) {
   std::fprintf(stderr, "run control invariant broken: %s\n", what);

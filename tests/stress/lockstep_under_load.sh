@@ -1,7 +1,7 @@
 #!/bin/bash
 # Lockstep numbers must not depend on load (issue 13, item 3): the same short scenario on every
 # vendor pairing of plant and controller, ROUNDS times, beside two busy loops that keep both cores
-# of these machines full. Every run must record the same figures and the same signals.csv (its
+# of these machines full and stalls of the run's processes. Every run must record the same figures and the same signals.csv (its
 # wall-clock columns aside, which summary.json names) as the first, to the last bit.
 #   lockstep_under_load.sh HIL_LAUNCH SCENARIO [ROUNDS]
 # Label `stress`: not in ./hil test; run it with `ctest --test-dir build -L stress`.
@@ -18,6 +18,15 @@ for _ in 1 2; do
   bash -c 'while :; do :; done' &
   busy+=($!)
 done
+# And stalls: every 0.7 s one process of a run here (plant, controller, planner or supervisor, by
+# turns) is SIGSTOPped for 0.3 s, longer than the 200 ms liveliness lease that used to decide
+# ownership in lockstep (a 1 s stop then changed the RMSE in the 8th digit), shorter than the
+# 2 s step timeout. "[h]il" keeps pgrep from matching this shell.
+bash -c 'i=0; roles=(plant controller planner supervisor); while :; do
+  sleep 0.7; role=${roles[$((i++ % 4))]}
+  for p in $(pgrep -f "[h]il-$role .*--run-id [0-9]+-"); do kill -STOP "$p" 2>/dev/null; sleep 0.3; kill -CONT "$p" 2>/dev/null; done
+done' &
+busy+=($!)
 
 # The figures a lockstep run must repeat, and a digest of signals.csv without its wall-clock columns.
 fingerprint() {  # RUN_DIR
