@@ -566,10 +566,16 @@ void PlantNode::run_realtime(std::uint64_t steps) {
   publish_step(0);
   std::int64_t published = now_ns();
   std::int64_t tick = published + period_ns;
+  // What a re-anchoring gave up on: the next tick's lateness against the schedule it left, so that
+  // a stall (SIGSTOP, the machine) shows in the lateness figures wherever in the step it fell.
+  std::int64_t abandoned_ns = 0;
   for (std::uint64_t k = 0;;) {
     sleep_until_ns(tick);
     const std::int64_t woke = now_ns();
-    if (lateness_us_.size() < lateness_us_.capacity()) lateness_us_.push_back(static_cast<double>(woke - tick) * 1e-3);
+    if (lateness_us_.size() < lateness_us_.capacity()) {
+      lateness_us_.push_back(static_cast<double>(woke - tick + abandoned_ns) * 1e-3);
+    }
+    abandoned_ns = 0;
 
     take_commands(k);  // the owner's answers to older states, arrived after their tick, are stale
     const Decision d = loop_.decide(k, woke);
@@ -596,6 +602,7 @@ void PlantNode::run_realtime(std::uint64_t steps) {
       ++overruns_;
       if (now - tick > max_backlog_ns) {
         spdlog::warn("realtime loop {:.1f} ms behind at step {}: re-anchoring the ticks", (now - tick) * 1e-6, k);
+        abandoned_ns = now - tick;
         tick = now;
       }
     }
