@@ -101,6 +101,7 @@ inline bool to_vendor(const wire::PlantTruth& in, hil_msg_PlantTruth& out, Scrat
   out.command_latency_us = in.command_latency_us;
   out.flags = in.flags;
   out.applied_answer = in.applied_answer;
+  out.tick_lateness_us = in.tick_lateness_us;
   put(out.applied_diagnostics, in.applied_diagnostics);
   return put(out.applied_owner, in.applied_owner);
 }
@@ -119,6 +120,7 @@ inline void from_vendor(const hil_msg_PlantTruth& in, wire::PlantTruth& out) {
   get(out.applied_owner, in.applied_owner);
   out.flags = in.flags;
   out.applied_answer = in.applied_answer;
+  out.tick_lateness_us = in.tick_lateness_us;
   get(out.applied_diagnostics, in.applied_diagnostics);
 }
 

@@ -279,6 +279,7 @@ void PlantLoop::fill_records(std::uint64_t k, bool lockstep) {
   truth_msg_.applied_command = state_.applied_force;
   truth_msg_.contact_wrench = state_.wrench;
   truth_msg_.command_latency_us = applied_latency_us_;
+  truth_msg_.tick_lateness_us = tick_lateness_us_;
   truth_msg_.applied_owner = applied_owner_;
   truth_msg_.applied_answer = applied_answer_;
   truth_msg_.flags = flags;

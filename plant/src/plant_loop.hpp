@@ -136,6 +136,9 @@ class PlantLoop {
   void ignore(const Decision& decision);
   // Integrates one period. True when a safe stop latched in it.
   bool step();
+  // Real time: how late the loop woke for the step being taken (PlantTruth.tick_lateness_us of the
+  // state it makes). Lockstep never sets it.
+  void note_tick_lateness(double us) noexcept { tick_lateness_us_ = us; }
 
   // ---- counters of the run
   [[nodiscard]] std::uint64_t late() const noexcept { return late_; }
@@ -170,6 +173,7 @@ class PlantLoop {
   std::string applied_owner_;
   wire::DiagnosticValues applied_diagnostics_;  // the applied command's, held with it
   double applied_latency_us_ = 0.0;
+  double tick_lateness_us_ = 0.0;
   bool last_step_held_ = false;
   bool last_step_failover_ = false;  // a standby's answer stood in for the owner's
   bool was_failing_over_ = false;

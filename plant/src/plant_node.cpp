@@ -563,6 +563,7 @@ void PlantNode::run_realtime(std::uint64_t steps) {
   const std::int64_t max_backlog_ns = std::max<std::int64_t>(20 * period_ns, 5'000'000);
   Control control = Control::proceed;
   if (!prepare_wrench(0, control)) return;
+  loop_.note_tick_lateness(0.0);
   publish_step(0);
   std::int64_t published = now_ns();
   std::int64_t tick = published + period_ns;
@@ -572,9 +573,9 @@ void PlantNode::run_realtime(std::uint64_t steps) {
   for (std::uint64_t k = 0;;) {
     sleep_until_ns(tick);
     const std::int64_t woke = now_ns();
-    if (lateness_us_.size() < lateness_us_.capacity()) {
-      lateness_us_.push_back(static_cast<double>(woke - tick + abandoned_ns) * 1e-3);
-    }
+    const double lateness_us = static_cast<double>(woke - tick + abandoned_ns) * 1e-3;
+    if (lateness_us_.size() < lateness_us_.capacity()) lateness_us_.push_back(lateness_us);
+    loop_.note_tick_lateness(lateness_us);
     abandoned_ns = 0;
 
     take_commands(k);  // the owner's answers to older states, arrived after their tick, are stale

@@ -187,6 +187,13 @@ void RunRecorder::process(const wire::PlantTruth& t, const wire::TrajectorySampl
     }
   }
   if (t.command_latency_us > 0) latency_us_.add(t.command_latency_us);
+  if (!(t.flags & wire::kFlagLockstep)) {
+    if (t.tick_lateness_us > worst_tick_lateness_us_) {
+      worst_tick_lateness_us_ = t.tick_lateness_us;
+      worst_tick_lateness_at_s_ = t.sim_time;
+    }
+    tick_lateness_us_.add(t.tick_lateness_us);
+  }
   if (t.flags & wire::kFlagSaturated) ++saturation_count_;
   if ((t.flags & wire::kFlagSafeStop) && !in_safe_stop_) {
     in_safe_stop_ = true;
@@ -287,7 +294,7 @@ void RunRecorder::write_csv(const wire::PlantTruth& t, const wire::TrajectorySam
     for (Eigen::Index i = 0; i < d.q.size(); ++i) csv_ << ",q" << i << "_des,q" << i << "_act";
     for (Eigen::Index i = 0; i < t.encoder_positions.size(); ++i) csv_ << ",q" << i << "_enc";
     for (Eigen::Index i = 0; i < t.applied_command.size(); ++i) csv_ << ",u" << i;
-    csv_ << ",fx,fy,fz,mx,my,mz,latency_us,flags";
+    csv_ << ",fx,fy,fz,mx,my,mz,latency_us,tick_late_us,flags";
     for (int i = 0; i < wire::kMaxDiagnostics; ++i) csv_ << ",diag" << i;
     csv_ << "\n";
     csv_.precision(scenario_.record.every_step ? std::numeric_limits<double>::max_digits10 : 10);
@@ -298,7 +305,7 @@ void RunRecorder::write_csv(const wire::PlantTruth& t, const wire::TrajectorySam
   for (Eigen::Index i = 0; i < t.encoder_positions.size(); ++i) csv_ << "," << t.encoder_positions[i];
   for (Eigen::Index i = 0; i < t.applied_command.size(); ++i) csv_ << "," << t.applied_command[i];
   for (int i = 0; i < 6; ++i) csv_ << "," << t.contact_wrench[i];
-  csv_ << "," << t.command_latency_us << "," << t.flags;
+  csv_ << "," << t.command_latency_us << "," << t.tick_lateness_us << "," << t.flags;
   // The internals of the law whose command this step applied (the plant says which).
   for (int i = 0; i < wire::kMaxDiagnostics; ++i) {
     csv_ << ",";
@@ -441,6 +448,14 @@ int RunRecorder::finish(bool completed, const std::string& failure_, const RunFa
                       " ownership change(s) no swap or retirement asked for (" + list +
                       (unrequested_owner_changes_ > unrequested_changes_.size() ? "; ..." : "") + ")");
   }
+  const auto tick = tick_lateness_us_.percentiles();
+  if (tick.count > 0 && tick.max > 1e3 * v.max_plant_stall_ms) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "the plant's loop fell %.1f ms behind real time at t=%.3f s, over verdict.max_plant_stall_ms %.1f ms",
+                  tick.max * 1e-3, worst_tick_lateness_at_s_, v.max_plant_stall_ms);
+    reasons.push_back(text);
+  }
   if (plan_.lost() > v.max_lost_samples) {
     reasons.push_back(std::to_string(plan_.lost()) + " plant record(s) never reached the supervisor, over verdict.max_lost_samples " +
                       std::to_string(v.max_lost_samples));
@@ -473,10 +488,16 @@ int RunRecorder::finish(bool completed, const std::string& failure_, const RunFa
                          {"takeovers", takeover_list},
                          {"first", first_list}};
   summary["lost_samples"] = plan_.lost();
+  // Real time only (null in lockstep, where the plant keeps no schedule).
+  summary["plant_tick_lateness_us"] =
+      tick.count == 0 ? json(nullptr)
+                      : json{{"p50", tick.p50}, {"p99", tick.p99}, {"p999", tick.p999}, {"max", tick.max},
+                             {"worst_at_s", worst_tick_lateness_at_s_}, {"samples", tick.count}};
   summary["late_share"] = late_share;
   summary["verdict"] = {{"max_late_share", v.max_late_share},
                         {"allow_unrequested_owner_changes", v.allow_unrequested_owner_changes},
                         {"max_lost_samples", v.max_lost_samples},
+                        {"max_plant_stall_ms", v.max_plant_stall_ms},
                         {"reasons", reasons}};
   summary["ok"] = ok;
   summary["failure"] = failure_;

@@ -5,6 +5,7 @@
 #include "hil/supervisor/topic_record.hpp"
 
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <csignal>
@@ -141,6 +142,17 @@ std::string record_process_exits(const std::string& out, const std::vector<Proce
     }
   }
   std::ofstream(summary_path) << summary.dump(2) << "\n";
+  const fs::path record = fs::path(out) / kRecordFile;
+  if (!deaths.empty() && fs::exists(record)) {
+    try {
+      RecordReader amended(record.string());
+      amended.amend_meta("ok", "false");
+      amended.amend_meta("failure", summary.value("failure", deaths));
+      amended.amend_meta("process_exits", list.dump());
+    } catch (const RecordError& e) {
+      spdlog::warn("{}: the record keeps the supervisor's verdict ({})", record.string(), e.what());
+    }
+  }
   return summary.value("outcome", std::string(outcome_name(RunOutcome::process_fault)));
 }
 

@@ -339,6 +339,10 @@ Scenario read_scenario(const std::string& path, const std::vector<ScenarioOverri
     }
     if (const auto x = v["allow_unrequested_owner_changes"]) s.verdict.allow_unrequested_owner_changes = x.boolean();
     if (const auto x = v["max_lost_samples"]) s.verdict.max_lost_samples = static_cast<std::uint64_t>(x.integer(0, LLONG_MAX));
+    if (const auto x = v["max_plant_stall_ms"]) {
+      s.verdict.max_plant_stall_ms = x.number();
+      x.require(s.verdict.max_plant_stall_ms > 0.0, "expected a time in ms above 0");
+    }
     v.finish();
   }
   if (const Value record = m["record"]) {

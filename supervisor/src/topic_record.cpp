@@ -29,7 +29,7 @@ struct Column {
 std::vector<Column> truth_columns(const RecordLayout& l) {
   return {{"seq", "INTEGER PRIMARY KEY"}, {"t", "REAL"}, {"received_s", "REAL"},
           {"owner", "TEXT"},              {"flags", "INTEGER"}, {"applied_answer", "INTEGER"},
-          {"latency_us", "REAL"},         {"pose", "", l.pose}, {"pose_velocity", "", l.pose},
+          {"latency_us", "REAL"},         {"tick_late_us", "REAL"},     {"pose", "", l.pose}, {"pose_velocity", "", l.pose},
           {"pose_acceleration", "", l.pose}, {"joint_position", "", l.actuators}, {"encoder", "", l.actuators},
           {"joint_velocity", "", l.actuators}, {"command", "", l.actuators}, {"wrench", "", 6},
           {"diag", "", wire::kMaxDiagnostics}};
@@ -316,6 +316,7 @@ void TopicRecord::truth(const wire::PlantTruth& t) {
       .integer(t.flags)
       .integer(to_sql(t.applied_answer))
       .real(t.command_latency_us)
+      .real(t.tick_lateness_us)
       .group(t.pose, d)
       .group(t.pose_velocity, d)
       .group(t.pose_acceleration, d)
@@ -473,6 +474,11 @@ RecordReader::RecordReader(const std::string& path) : path_(path) {
 
 RecordReader::~RecordReader() { sqlite3_close(db_); }
 
+void RecordReader::amend_meta(const std::string& key, const std::string& value) {
+  const Statement s = prepare(db_, path_, "INSERT OR REPLACE INTO meta VALUES (?, ?)");
+  Binder(s.get()).text(key).text(value).step(db_, path_, "meta");
+}
+
 std::string RecordReader::meta(const std::string& key) const {
   std::string value;
   Statement s;
@@ -497,7 +503,7 @@ void RecordReader::each_truth(const std::function<void(const wire::PlantTruth&)>
   const int d = layout_.pose;
   wire::PlantTruth t;
   query(db_, path_,
-        "SELECT seq, t, owner, flags, applied_answer, latency_us, " + group_names("pose", d) + "," +
+        "SELECT seq, t, owner, flags, applied_answer, latency_us, tick_late_us, " + group_names("pose", d) + "," +
             group_names("pose_velocity", d) + "," + group_names("pose_acceleration", d) + "," +
             group_names("joint_position", n) + "," + group_names("encoder", n) + "," +
             group_names("joint_velocity", n) + "," + group_names("command", n) + "," + group_names("wrench", 6) + "," +
@@ -510,6 +516,7 @@ void RecordReader::each_truth(const std::function<void(const wire::PlantTruth&)>
           t.flags = static_cast<std::uint32_t>(r.integer());
           t.applied_answer = from_sql(r.integer());
           t.command_latency_us = r.real();
+          t.tick_lateness_us = r.real();
           r.group(t.pose, d);
           r.group(t.pose_velocity, d);
           r.group(t.pose_acceleration, d);

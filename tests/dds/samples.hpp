@@ -69,6 +69,7 @@ inline void make(wire::PlantTruth& s, std::uint64_t seed, int k) {
   s.flags = static_cast<std::uint32_t>(k);
   fill(s.applied_diagnostics, k == 0 ? wire::kMaxDiagnostics : 5, seed, k, 32);
   s.applied_answer = seed * 11 + static_cast<std::uint64_t>(k);
+  s.tick_lateness_us = value(seed, k, 34);
 }
 inline void make(wire::TorqueCommand& s, std::uint64_t seed, int k) {
   s.answers_sequence = seed * 7 + static_cast<std::uint64_t>(k);
@@ -184,7 +185,7 @@ inline std::string diff(const wire::PlantTruth& e, const wire::PlantTruth& g) {
       HIL_F(joint_positions) HIL_F(encoder_positions) HIL_F(joint_velocities) HIL_F(applied_command)
           HIL_F(contact_wrench)
           HIL_F(command_latency_us) HIL_F(applied_owner) HIL_F(flags) HIL_F(applied_diagnostics)
-          HIL_F(applied_answer).str();
+          HIL_F(applied_answer) HIL_F(tick_lateness_us).str();
 }
 inline std::string diff(const wire::TorqueCommand& e, const wire::TorqueCommand& g) {
   return Diff() HIL_F(answers_sequence) HIL_F(controller_id) HIL_F(law) HIL_F(strength) HIL_F(forces)

@@ -40,7 +40,7 @@ if(HIL_WITH_DDS)
   add_executable(hil_test_stranger stranger.cpp)
   target_link_libraries(hil_test_stranger PRIVATE hil_dds hil_robots CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_compile_options(hil_test_stranger PRIVATE ${HIL_WARNINGS})
-  hil_add_gtest(test_fault_matrix SOURCES test_fault_matrix.cpp LIBS hil_subprocess nlohmann_json::nlohmann_json
+  hil_add_gtest(test_fault_matrix SOURCES test_fault_matrix.cpp LIBS hil_subprocess hil_run_core nlohmann_json::nlohmann_json
                 LABELS "supervisor;integration")
   target_compile_definitions(test_fault_matrix PRIVATE HIL_LAUNCH="$<TARGET_FILE:hil-launch>"
                              HIL_BATCH="$<TARGET_FILE:hil-batch>" HIL_STRANGER="$<TARGET_FILE:hil_test_stranger>"

@@ -14,6 +14,7 @@
 // Both vendors are in every run (fault-lockstep.yaml, fault-realtime.yaml).
 
 #include "hil/supervisor/subprocess.hpp"
+#include "hil/supervisor/topic_record.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -201,6 +202,16 @@ TEST_P(FaultMatrix, TheRunEndsAsStatedWithItsRecordsWholeAndNoProcessLeft) {
     const std::string who = std::string(c.process) == "controller" ? "ctl-main" : c.process;
     EXPECT_NE(failure.find(who), std::string::npos) << failure;
     EXPECT_GT(o.summary["samples"].get<std::uint64_t>(), 0U);
+    // The record says what summary.json says.
+    const fs::path record = o.out / supervisor::kRecordFile;
+    if (fs::exists(record)) {
+      const supervisor::RecordReader r(record.string());
+      EXPECT_EQ(r.meta("ok"), "false");
+      EXPECT_EQ(r.meta("failure"), failure);
+      EXPECT_EQ(json::parse(r.meta("process_exits")), o.summary["process_exits"]);
+    } else {
+      ADD_FAILURE() << "no " << record;
+    }
     if (std::string(c.process) == "supervisor") {
       // Rebuilt from what record.sqlite committed, up to the last 250 ms or so before the kill.
       const json& r = o.summary["recovered"];
@@ -238,14 +249,25 @@ TEST_P(FaultMatrix, TheRunEndsAsStatedWithItsRecordsWholeAndNoProcessLeft) {
     EXPECT_GE(o.summary["safe_stops"].get<int>(), 1);
     return;
   }
-  EXPECT_TRUE(o.status == 0 || o.status == 1) << o.output;
   if (std::string(c.process) == "plant") {
-    // The plant's own account of its loop: the tick it woke for after the SIGCONT was a second late.
+    // The plant stood still for a second against the verdict's 25 ms: a degraded run, said where.
+    EXPECT_EQ(o.status, 1) << o.output;
+    const json& tick = o.summary["plant_tick_lateness_us"];
+    ASSERT_TRUE(tick.is_object()) << o.summary.dump(1);
+    EXPECT_GT(tick["max"].get<double>(), 0.5e6) << tick;
+    bool named = false;
+    for (const auto& r : o.summary["verdict"]["reasons"]) {
+      named = named || r.get<std::string>().find("the plant's loop fell") != std::string::npos;
+    }
+    EXPECT_TRUE(named) << o.summary["verdict"].dump(1);
+    // The plant's own account of its loop says the same.
     const std::string message = o.summary["nodes"]["plant"]["message"];
     std::smatch m;
     ASSERT_TRUE(std::regex_search(message, m, std::regex("max ([0-9.]+) us"))) << message;
-    EXPECT_GT(std::stod(m[1].str()), 0.5e6) << message;
+    EXPECT_NEAR(std::stod(m[1].str()), tick["max"].get<double>(), 0.05e6) << message;
+    return;
   }
+  EXPECT_TRUE(o.status == 0 || o.status == 1) << o.output;
 }
 
 // A stranger's writer on the command, trajectory and wrench topics of an unsecured lockstep run

@@ -128,5 +128,45 @@ TEST(RunRecorder, TheRecordDoesNotDependOnWhetherTheChunkOrThePlantsRecordComesF
   fs::remove_all(root);
 }
 
+// A real-time plant that fell behind its schedule longer than verdict.max_plant_stall_ms degrades
+// the run, with the time and size of the stall; the same stall under a wider threshold does not.
+TEST(RunRecorder, APlantStallLongerThanTheVerdictAllowsDegradesTheRun) {
+  Scenario scenario = load_scenario(std::string(HIL_SOURCE_DIR) + "/tests/supervisor/scenarios/tools-spider4-rise.yaml");
+  const auto robot = robots::make_robot("spider4");
+  const double step = robot->info().period_s;
+  Records r = make_records(*robot, step);
+  for (auto& t : r.truths) t.tick_lateness_us = 40.0 + static_cast<double>(t.sequence_number % 7);
+  r.truths[200].tick_lateness_us = 40'000.0;  // 40 ms behind: a stalled plant
+  const fs::path root = fs::temp_directory_path() / ("hil-run-recorder-stall-" + std::to_string(::getpid()));
+  fs::remove_all(root);
+
+  const json stalled = record_run(scenario, r, false, root / "stalled");
+  EXPECT_FALSE(stalled.at("ok").get<bool>());
+  EXPECT_EQ(stalled.at("outcome"), "degraded");
+  const json& tick = stalled.at("plant_tick_lateness_us");
+  EXPECT_EQ(tick.at("max"), 40'000.0);
+  EXPECT_EQ(tick.at("worst_at_s"), 200 * step);
+  EXPECT_EQ(tick.at("samples"), kSamples);
+  EXPECT_NEAR(tick.at("p50").get<double>(), 43.0, 0.1);
+  const json& reasons = stalled.at("verdict").at("reasons");
+  ASSERT_EQ(reasons.size(), 1U) << reasons;
+  EXPECT_NE(reasons[0].get<std::string>().find("the plant's loop fell 40.0 ms behind real time at t=0.080 s, over "
+                                                "verdict.max_plant_stall_ms 25.0 ms"),
+            std::string::npos)
+      << reasons;
+
+  scenario.verdict.max_plant_stall_ms = 50.0;
+  const json wider = record_run(scenario, r, false, root / "wider");
+  EXPECT_TRUE(wider.at("ok").get<bool>()) << wider.at("verdict");
+
+  // In lockstep the plant keeps no schedule: no figure, no reason.
+  for (auto& t : r.truths) t.flags |= wire::kFlagLockstep;
+  scenario.verdict.max_plant_stall_ms = 25.0;
+  const json lockstep = record_run(scenario, r, false, root / "lockstep");
+  EXPECT_TRUE(lockstep.at("plant_tick_lateness_us").is_null());
+  EXPECT_TRUE(lockstep.at("ok").get<bool>()) << lockstep.at("verdict");
+  fs::remove_all(root);
+}
+
 }  // namespace
 }  // namespace hil::supervisor

@@ -220,12 +220,19 @@ TEST(Scenario, VerdictThresholdsHaveStatedDefaultsAndAreChecked) {
   EXPECT_EQ(d.verdict.max_late_share, 0.01);
   EXPECT_FALSE(d.verdict.allow_unrequested_owner_changes);
   EXPECT_EQ(d.verdict.max_lost_samples, 0U);
+  EXPECT_EQ(d.verdict.max_plant_stall_ms, 25.0);
   const Scenario s = load_scenario(write_scenario(
       "verdict.yaml", std::string(kGood) +
-                          "verdict: {max_late_share: 0.25, allow_unrequested_owner_changes: true, max_lost_samples: 3}\n"));
+                          "verdict: {max_late_share: 0.25, allow_unrequested_owner_changes: true, max_lost_samples: 3,"
+                          " max_plant_stall_ms: 100}\n"));
   EXPECT_EQ(s.verdict.max_late_share, 0.25);
   EXPECT_TRUE(s.verdict.allow_unrequested_owner_changes);
   EXPECT_EQ(s.verdict.max_lost_samples, 3U);
+  EXPECT_EQ(s.verdict.max_plant_stall_ms, 100.0);
+  const std::string stall = error_of(std::string(kGood) + "verdict: {max_plant_stall_ms: 0}\n");
+  EXPECT_NE(stall.find("bad.yaml:9: field 'verdict.max_plant_stall_ms': expected a time in ms above 0"),
+            std::string::npos)
+      << stall;
   const std::string share = error_of(std::string(kGood) + "verdict: {max_late_share: 1.5}\n");
   EXPECT_NE(share.find("bad.yaml:9: field 'verdict.max_late_share': expected a share of the steps from 0 to 1"),
             std::string::npos)

@@ -22,19 +22,20 @@ inline nlohmann::json deterministic_part(nlohmann::json summary) {
   const std::set<std::string> wall_clock{"wall_time_s",     "latency_us",           "deadline_misses",
                                          "nodes",           "observed_events",      "foreign_participants",
                                          "joined_controllers", "run_id",            "domain",
-                                         "scheduling"};
+                                         "scheduling",      "plant_tick_lateness_us"};
   EXPECT_EQ(summary["wall_clock_keys"].get<std::set<std::string>>(), wall_clock);
   for (const auto& k : wall_clock) summary.erase(k);
   return summary;
 }
 
-// signals.csv of the run folder as lines, without the wall-clock columns (latency_us only, as
-// the summary says).
+// signals.csv of the run folder as lines, without the wall-clock columns (as the summary names
+// them, which must be exactly these).
 inline std::vector<std::string> deterministic_record(const std::filesystem::path& out, const nlohmann::json& summary) {
-  EXPECT_EQ(summary["wall_clock_csv_columns"], nlohmann::json::array({"latency_us"}));
+  const std::vector<std::string> wall_clock{"latency_us", "tick_late_us"};
+  EXPECT_EQ(summary["wall_clock_csv_columns"], nlohmann::json(wall_clock));
   std::ifstream in(out / "signals.csv");
   std::vector<std::string> lines;
-  std::size_t latency_column = std::string::npos;
+  std::set<std::size_t> dropped;
   for (std::string line; std::getline(in, line);) {
     std::vector<std::string> f;
     for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
@@ -42,14 +43,19 @@ inline std::vector<std::string> deterministic_record(const std::filesystem::path
       if (b == std::string::npos) b = line.size();
       f.push_back(line.substr(a, b - a));
     }
-    if (lines.empty()) latency_column = static_cast<std::size_t>(std::find(f.begin(), f.end(), "latency_us") - f.begin());
+    if (lines.empty()) {
+      for (const auto& c : wall_clock) {
+        const auto at = std::find(f.begin(), f.end(), c);
+        EXPECT_NE(at, f.end()) << "signals.csv has no column " << c;
+        dropped.insert(static_cast<std::size_t>(at - f.begin()));
+      }
+    }
     std::string kept;
     for (std::size_t i = 0; i < f.size(); ++i) {
-      if (i != latency_column) kept.append(f[i]).append(",");
+      if (!dropped.count(i)) kept.append(f[i]).append(",");
     }
     lines.push_back(kept);
   }
-  EXPECT_LT(latency_column, lines.empty() ? 0 : lines.size());
   return lines;
 }
 

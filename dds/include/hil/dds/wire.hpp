@@ -85,6 +85,9 @@ struct PlantTruth {
   // JointState.applied_answer of the same step: with encoder_positions, applied_command,
   // applied_owner and flags, the whole joint state, so a run's record can replay it.
   std::uint64_t applied_answer = 0;
+  // Real time: how late the plant woke for the step that made this state, with the backlog a
+  // re-anchoring gave up on (a stall); 0 in lockstep. The verdict's max_plant_stall_ms reads it.
+  double tick_lateness_us = 0.0;
 };
 
 struct TorqueCommand {

@@ -179,6 +179,9 @@ class RunRecorder {
   std::vector<EventRecord> events_;           // from the plant's record: the same on every lockstep run
   std::vector<EventRecord> observed_events_;  // as the wall clock brought them: node states, requests
   LatencyHistogram latency_us_;
+  LatencyHistogram tick_lateness_us_;  // the plant's, real time only
+  double worst_tick_lateness_us_ = -1.0;
+  double worst_tick_lateness_at_s_ = 0.0;
   std::deque<std::pair<double, double>> recent_errors_;  // (time, Cartesian error) of the last swap window
   wire::ActuatorValues previous_command_;
   std::ofstream csv_;

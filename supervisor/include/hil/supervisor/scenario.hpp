@@ -64,6 +64,11 @@ struct VerdictSpec {
   double max_late_share = 0.01;            // steps whose answer came late (held command), of all steps
   bool allow_unrequested_owner_changes = false;  // an owner change no swap or retirement asked for
   std::uint64_t max_lost_samples = 0;      // plant records the supervisor never received
+  // Real time: the longest the plant's loop may fall behind its schedule (one tick's lateness, a
+  // stall's backlog included). The default is the controllers' watchdog: a plant that stood still
+  // longer than a controller may stay silent did not simulate the machine in real time. Healthy runs
+  // on this 2-core VM peak at 0.3-8 ms (README, real-time benchmark).
+  double max_plant_stall_ms = 25.0;
 };
 
 // How the launcher schedules the processes of a real-time run (lockstep runs do not depend on

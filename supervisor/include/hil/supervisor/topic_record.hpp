@@ -31,7 +31,7 @@ class RecordError : public std::runtime_error {
 // The file's name in a results folder.
 inline constexpr const char* kRecordFile = "record.sqlite";
 // Raised when the schema changes so that an older reader would misread it.
-inline constexpr int kRecordFormat = 1;
+inline constexpr int kRecordFormat = 2;
 
 // How many values each per-robot column group has: a column per actuator and per pose
 // coordinate.
@@ -90,6 +90,9 @@ class RecordReader {
   [[nodiscard]] const RecordLayout& layout() const { return layout_; }
   // The meta table's value, or "" when the key is absent.
   [[nodiscard]] std::string meta(const std::string& key) const;
+  // Sets a meta value of a closed record: the launcher's account of what happened after the
+  // supervisor wrote it (a process's death), so the record and summary.json say the same.
+  void amend_meta(const std::string& key, const std::string& value);
   [[nodiscard]] std::uint64_t count(const std::string& table) const;
 
   // By sequence number, from step `from` on.
