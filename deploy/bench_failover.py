@@ -44,7 +44,7 @@ def fail(message):
     sys.exit(2)
 
 
-def scenario(path, pairing, duration):
+def scenario(path, pairing, duration, scheduling):
     plant, owner, standby = PAIRINGS[pairing]
     path.write_text(
         f"name: failover-{pairing}\n"
@@ -58,7 +58,8 @@ def scenario(path, pairing, duration):
         f"plant: {{dds: {plant}, watchdog_periods: 250}}\n"
         f"vendors: {{planner: {plant}, supervisor: {plant}}}\n"
         # Measured, not judged: a dead owner is an unrequested owner change by definition.
-        f"verdict: {{max_late_share: 1.0, allow_unrequested_owner_changes: true}}\n")
+        f"verdict: {{max_late_share: 1.0, allow_unrequested_owner_changes: true, max_plant_stall_ms: 1000}}\n"
+        + (f"realtime_scheduling: {scheduling}\n" if scheduling else ""))
 
 
 def owner_pids(launcher_pid):
@@ -119,6 +120,9 @@ def main():
     parser.add_argument("--out", default=None, help="results folder (default: results/bench-failover-<time>)")
     parser.add_argument("--domain", type=int, default=77)
     parser.add_argument("--seed", type=int, default=1, help="of the kill times")
+    parser.add_argument("--scheduling", default=None,
+                        help="the runs' realtime_scheduling, a YAML map (default: the scenario default, "
+                             "SCHED_FIFO 20 with memory locked), e.g. '{policy: fifo, lock_memory: false}'")
     a = parser.parse_args()
     if not LAUNCH.exists():
         fail(f"{LAUNCH} is not built (run ./hil run once)")
@@ -143,7 +147,7 @@ def main():
                 case_dir = out / f"{pairing}-{signal}-{i}"
                 case_dir.mkdir(parents=True, exist_ok=True)
                 scen = case_dir / "scenario.yaml"
-                scenario(scen, pairing, a.duration)
+                scenario(scen, pairing, a.duration, a.scheduling)
                 s = run_once(case_dir, scen, signal, a.domain, rng)
                 t = takeover(s)
                 samples.append({
@@ -152,6 +156,9 @@ def main():
                     "peak_error_um": t["peak_cartesian_error_m"] * 1e6 if t else None,
                     "safe_stops": s["safe_stops"],
                     "late_share": s["late_share"],
+                    # The plant's own loop: its worst tick of the run (a killed process's teardown
+                    # takes the CPU from it for a while).
+                    "plant_worst_tick_ms": (s.get("plant_tick_lateness_us") or {}).get("max", 0.0) * 1e-3,
                     "completed": s["samples"] == s["expected_samples"],
                 })
                 print(f"{pairing} {signal} {i + 1}/{a.kills}: {samples[-1]}", flush=True)
@@ -164,8 +171,9 @@ def main():
         return f"{statistics.median(v):.{digits}f} / {max(v):.{digits}f}"
 
     lines = ["| pairing (plant, owner, standby) | signal | runs | periods to standby, median / worst | "
-             "ms to new owner | peak error µm | safe stops | late share, median / worst | no takeover seen |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "ms to new owner | peak error µm | safe stops | late share, median / worst | "
+             "plant's worst tick ms, median / worst | no takeover seen |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         runs = r["runs"]
         lines.append(
@@ -173,6 +181,7 @@ def main():
             f"{stat([x['periods_to_standby'] for x in runs])} | {stat([x['ms_to_new_owner'] for x in runs], 1)} | "
             f"{stat([x['peak_error_um'] for x in runs], 1)} | {sum(x['safe_stops'] for x in runs)} | "
             f"{stat([100 * x['late_share'] for x in runs], 1)} % | "
+            f"{stat([x['plant_worst_tick_ms'] for x in runs], 1)} | "
             f"{sum(1 for x in runs if x['periods_to_standby'] is None)} |")
     table = "\n".join(lines)
     (out / "bench.json").write_text(json.dumps(rows, indent=1) + "\n")

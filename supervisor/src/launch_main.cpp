@@ -119,6 +119,12 @@ std::vector<std::string> node_options(const std::string& vendor, int domain, con
 // supervisor on normal scheduling, the supervisor lost the plant 0.41 s into the run ("plant
 // fell silent"); the whole run on SCHED_FIFO 20, beside two busy loops, tracked to 14.2 um.
 // The memory lock is asked of the plant and the controllers, which have the option.
+// One priority for all, not a ladder (`hil bench failover --kills 8 --signals kill --pairings
+// fastdds,mixed`, 2026-12-18): the plant 2 above the controllers and the observers braked the
+// plant in 15 of 16 runs (a fifth of the answers late from the start); the controllers 2 above, the
+// plant 1 above the observers, gave the same late shares (3-4 %) and takeovers (2 periods median)
+// as one priority, and a killed controller's teardown, now above the plant, stalled its loop
+// 8-27 ms (median of the runs' worst tick) against 0.9-1.6 ms.
 struct Scheduling {
   int fifo_priority = 0;     // granted SCHED_FIFO priority; 0: normal scheduling
   bool lock_memory = false;  // mlockall granted (and asked of the processes)
