@@ -6,6 +6,7 @@
 #include "../dds/samples.hpp"
 #include "hil/supervisor/subprocess.hpp"
 #include "hil/supervisor/topic_record.hpp"
+#include "run_harness.hpp"
 #include "run_records.hpp"
 
 #include <gtest/gtest.h>
@@ -41,12 +42,7 @@ fs::path fresh_dir(const std::string& tag) {
   return p;
 }
 
-json read_summary(const fs::path& out) {
-  std::ifstream in(out / "summary.json");
-  json s;
-  if (in) in >> s;
-  return s;
-}
+json read_summary(const fs::path& out) { return read_json(out / "summary.json"); }
 
 struct Finished {
   int status = -1;

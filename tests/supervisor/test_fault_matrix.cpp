@@ -15,6 +15,7 @@
 
 #include "hil/supervisor/subprocess.hpp"
 #include "hil/supervisor/topic_record.hpp"
+#include "run_harness.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -55,71 +56,6 @@ std::string cell_name(const Cell& c) {
 
 std::string binary_of(const std::string& process) { return "hil-" + process; }
 
-// The pids of the run's process `binary` (its command line carries --run-id RUN_ID.<pid>).
-std::vector<pid_t> pids_of(const std::string& binary, const std::string& run_name) {
-  // "[h]" keeps the pattern from matching the shell that runs pgrep.
-  const std::string cmd = "pgrep -f '[h]" + binary.substr(1) + " .*--run-id " + run_name + "[.]'";
-  std::vector<pid_t> pids;
-  if (FILE* p = ::popen(cmd.c_str(), "r")) {
-    long pid = 0;
-    while (std::fscanf(p, "%ld", &pid) == 1) pids.push_back(static_cast<pid_t>(pid));
-    ::pclose(p);
-  }
-  return pids;
-}
-
-bool any_process_of(const std::string& run_name) {
-  const std::string cmd = "pgrep -f '[h]il-.*--run-id " + run_name + "[.]' > /dev/null";
-  return std::system(cmd.c_str()) == 0;
-}
-
-json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  json j;
-  if (in) in >> j;
-  return j;
-}
-
-// Every row of signals.csv has the header's columns and ends with a newline. Returns the rows.
-std::size_t expect_whole_csv(const fs::path& csv) {
-  std::ifstream in(csv, std::ios::binary);
-  EXPECT_TRUE(in) << csv;
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_FALSE(text.empty()) << csv;
-  if (text.empty()) return 0;
-  EXPECT_EQ(text.back(), '\n') << csv << ": the last row is cut";
-  std::istringstream lines(text);
-  std::string line;
-  std::getline(lines, line);
-  const auto columns = std::count(line.begin(), line.end(), ',');
-  std::size_t rows = 0;
-  while (std::getline(lines, line)) {
-    ++rows;
-    if (std::count(line.begin(), line.end(), ',') != columns) {
-      ADD_FAILURE() << csv << ": row " << rows << " has " << std::count(line.begin(), line.end(), ',') + 1
-                    << " columns, the header " << columns + 1;
-      break;
-    }
-  }
-  return rows;
-}
-
-// Reads the launcher's lines until a progress line says the run is at `t_s` simulated or later.
-bool wait_for_sim_time(supervisor::Subprocess& launcher, double t_s) {
-  const auto end = std::chrono::steady_clock::now() + 120s;
-  const std::regex progress("^progress t=([0-9.]+)/");
-  while (std::chrono::steady_clock::now() < end) {
-    const auto line = launcher.read_line(1s);
-    if (!line) {
-      if (!launcher.running()) return false;
-      continue;
-    }
-    std::smatch m;
-    if (std::regex_search(*line, m, progress) && std::stod(m[1].str()) >= t_s) return true;
-  }
-  return false;
-}
-
 struct Outcome {
   int status = -1;
   std::string output;
@@ -137,7 +73,7 @@ Outcome run_cell(const Cell& c) {
   supervisor::Subprocess launcher({HIL_LAUNCH, "run", scenario.string(), "--out", o.out.string(), "--log-level", "warn"});
   // Every process runs and the plant has stepped half a second of the run.
   EXPECT_TRUE(wait_for_sim_time(launcher, 0.5)) << launcher.transcript();
-  const std::vector<pid_t> pids = pids_of(binary_of(c.process), name);
+  const std::vector<pid_t> pids = pids_of_run(binary_of(c.process), name);
   EXPECT_EQ(pids.size(), 1U) << "no single " << binary_of(c.process) << " of run " << name;
   for (const pid_t pid : pids) ::kill(pid, c.fault == Fault::kill ? SIGKILL : SIGSTOP);
   if (c.fault == Fault::stop) {
@@ -148,7 +84,7 @@ Outcome run_cell(const Cell& c) {
   o.status = launcher.wait(240s).value_or(-1);
   o.output = launcher.transcript();
   o.summary = read_json(o.out / "summary.json");
-  EXPECT_FALSE(any_process_of(name)) << "a process of run " << name << " is still there";
+  EXPECT_FALSE(any_process_of_run(name)) << "a process of run " << name << " is still there";
   return o;
 }
 
@@ -298,7 +234,7 @@ TEST_P(Stranger, EveryMalformedMessageIsRefusedCountedAndNeverApplied) {
   json summary = read_json(out / "summary.json");
   ASSERT_FALSE(summary.is_null()) << launcher.transcript();
   EXPECT_EQ(status, 0) << launcher.transcript();
-  EXPECT_FALSE(any_process_of(name));
+  EXPECT_FALSE(any_process_of_run(name));
   std::printf("sent %s\nplant: %s\n", sent.dump().c_str(), summary["nodes"]["plant"]["message"].get<std::string>().c_str());
 
   // Nothing of it was applied.

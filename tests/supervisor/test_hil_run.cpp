@@ -8,6 +8,7 @@
 #include "hil/robots/robot.hpp"
 #include "hil/supervisor/subprocess.hpp"
 #include "hil/supervisor/topic_record.hpp"
+#include "run_harness.hpp"
 #include "run_records.hpp"
 
 #include <gtest/gtest.h>
@@ -110,8 +111,7 @@ RunResult finish_run(StartedRun& s) {
   r.status = s.launcher->wait(300s).value_or(-1);
   r.output = s.launcher->transcript();
   r.out = s.out;
-  std::ifstream in(s.out / "summary.json");
-  if (in) in >> r.summary;
+  r.summary = read_json(s.out / "summary.json");
   return r;
 }
 
@@ -595,8 +595,7 @@ TEST(HilRun, AKilledPlannerEndsTheRunAndTheRecordNamesIt) {
   EXPECT_TRUE(noted) << r.summary["observed_events"].dump(1);
   EXPECT_GT(r.summary["samples"].get<int>(), 0);
   EXPECT_GT(record_columns(r.out)["t"].size(), 0U);
-  const std::string left = "pgrep -f '[h]il-.*--run-id " + name + "[.]' > /dev/null";
-  EXPECT_NE(std::system(left.c_str()), 0) << "a process of the run is still there";
+  EXPECT_FALSE(any_process_of_run(name)) << "a process of the run is still there";
 }
 
 // Lockstep failover: the owner is SIGKILLed with a hot standby running. The standby's commands
