@@ -30,6 +30,14 @@ def scheduling_text(sched):
         text += "; granted"
     return text
 
+def tick_text(tick):
+    """How late the real-time plant woke for its steps (none in lockstep)."""
+    if not tick:
+        return "none (lockstep: the plant keeps no schedule)"
+    return (f"{tick['p50']:.1f} / {tick['p99']:.1f} / {tick['p999']:.1f} / {tick['max']:.1f} µs, "
+            f"worst at t = {tick['worst_at_s']:.4f} s")
+
+
 def load_signals(path):
     """signals.csv as columns of numbers by header name (empty cells: NaN) and the owner column."""
     with open(path) as f:
@@ -262,6 +270,7 @@ def main(run_dir):
         f"| command round trip p50 / p99 / p99.9 / max | {lat.get('p50', 0):.1f} / {lat.get('p99', 0):.1f} / "
         f"{lat.get('p999', 0):.1f} / {lat.get('max', 0):.1f} µs |",
         f"| scheduling | {scheduling_text(s.get('scheduling'))} |",
+        f"| plant tick lateness p50 / p99 / p99.9 / max | {tick_text(s.get('plant_tick_lateness_us'))} |",
         f"| deadline misses (all nodes) | {s.get('deadline_misses')} |",
         f"| late commands | {s.get('late_commands')} |",
         f"| rejected commands | {s.get('rejected_commands')} |",
