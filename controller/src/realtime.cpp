@@ -61,17 +61,22 @@ constexpr std::size_t kStackPrefault = 256 * 1024;
   asm volatile("" : : "r"(stack) : "memory");
 }
 
+// MCL_ONFAULT: a page is locked once touched, not populated at once. Without it every mapping
+// became resident, each thread's whole stack and the middleware's reserved pools included: 73 MB
+// for a Fast DDS controller against 29 MB, and a SIGKILLed controller's teardown then held a core
+// for 5.0 ms instead of 2.4 ms (median of 6), which on these 2 cores made the hot standby's
+// answers late for as long (README, failover).
 RealtimeOutcome apply_memory_lock() {
   RealtimeOutcome out{"memory lock", false, {}};
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+  if (mlockall(MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT) != 0) {
     const int error = errno;
-    out.detail = "mlockall(MCL_CURRENT | MCL_FUTURE) refused: " + errno_text(error) + "; RLIMIT_MEMLOCK " +
+    out.detail = "mlockall(MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT) refused: " + errno_text(error) + "; RLIMIT_MEMLOCK " +
                  rlimit_text(RLIMIT_MEMLOCK) + " bytes (needs CAP_IPC_LOCK or a larger RLIMIT_MEMLOCK)";
     return out;
   }
   prefault_stack();
   out.granted = true;
-  out.detail = "mlockall(MCL_CURRENT | MCL_FUTURE) granted; 256 KiB of stack pre-faulted";
+  out.detail = "mlockall(MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT) granted; 256 KiB of stack pre-faulted";
   return out;
 }
 

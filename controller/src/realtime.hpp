@@ -7,7 +7,8 @@
 //
 // Scope: policy, priority and affinity apply to the calling thread (the control loop); the
 // middleware's own threads keep the settings they were created with. The memory lock is
-// process-wide (MCL_CURRENT | MCL_FUTURE), followed by pre-faulting the loop thread's stack.
+// process-wide (MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT: each page locked once touched), followed by
+// pre-faulting the loop thread's stack.
 
 #include <string>
 #include <vector>

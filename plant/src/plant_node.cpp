@@ -552,7 +552,8 @@ void PlantNode::run_realtime(std::uint64_t steps) {
     } else {
       spdlog::info("stepping thread on SCHED_FIFO priority {}", options_.rt_priority);
     }
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) spdlog::warn("mlockall refused ({})", std::strerror(errno));
+    // Each page locked once touched, as the controllers lock theirs (controller/src/realtime.cpp).
+    if (mlockall(MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT) != 0) spdlog::warn("mlockall refused ({})", std::strerror(errno));
   }
   lateness_us_.clear();
   lateness_us_.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(steps, 50'000'000)));

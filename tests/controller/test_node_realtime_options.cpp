@@ -34,7 +34,7 @@ std::string joined(const std::vector<std::string>& v) {
 
 bool mlockall_granted_in_child() {
   const pid_t pid = fork();
-  if (pid == 0) _exit(mlockall(MCL_CURRENT | MCL_FUTURE) == 0 ? 0 : 1);
+  if (pid == 0) _exit(mlockall(MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT) == 0 ? 0 : 1);
   int status = 0;
   waitpid(pid, &status, 0);
   return WIFEXITED(status) && WEXITSTATUS(status) == 0;
@@ -90,7 +90,7 @@ TEST(RealtimeOptions, ReportsWhatThisMachineGrantsAndCarriesOn) {
   EXPECT_NE(log.find(std::string("real-time scheduling: SCHED_FIFO priority 10 ") + (fifo ? "granted" : "refused")),
             std::string::npos)
       << log;
-  EXPECT_NE(log.find(std::string("real-time memory lock: mlockall(MCL_CURRENT | MCL_FUTURE) ") +
+  EXPECT_NE(log.find(std::string("real-time memory lock: mlockall(MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT) ") +
                      (lock ? "granted" : "refused")),
             std::string::npos)
       << log;
@@ -112,7 +112,7 @@ TEST(RealtimeOptions, RefusedSettingsAreReportedAndTheControllerCarriesOn) {
               std::string::npos)
         << log;
   }
-  EXPECT_NE(log.find("real-time memory lock: mlockall(MCL_CURRENT | MCL_FUTURE) refused"), std::string::npos) << log;
+  EXPECT_NE(log.find("real-time memory lock: mlockall(MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT) refused"), std::string::npos) << log;
   EXPECT_NE(log.find("pin the control thread to CPU 1000 refused"), std::string::npos) << log;
   EXPECT_NE(log.find("carrying on without it"), std::string::npos) << log;
   s.controller->process->signal(SIGINT);
@@ -128,7 +128,7 @@ TEST(RealtimeOptions, InsistRefusesToStartWhenRefused) {
     const auto code = s.controller->process->wait(20s);
     const std::string log = s.controller->log();
     EXPECT_EQ(code, std::optional<int>(3)) << log;
-    EXPECT_NE(log.find("--rt-insist: refusing to start: mlockall(MCL_CURRENT | MCL_FUTURE) refused"), std::string::npos)
+    EXPECT_NE(log.find("--rt-insist: refusing to start: mlockall(MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT) refused"), std::string::npos)
         << log;
     if (!fifo) {
       EXPECT_NE(log.find("SCHED_FIFO priority 10 refused"), std::string::npos) << log;
