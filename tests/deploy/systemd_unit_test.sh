@@ -100,7 +100,7 @@ rc=0
 wait "$pid" || rc=$?
 pid=""
 sed 's/^/  | /' "$log"
-grep -q "mlockall(MCL_CURRENT | MCL_FUTURE) granted" "$log" || fail "memory lock not granted"
+grep -q "mlockall(MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT) granted" "$log" || fail "memory lock not granted"
 grep -q "SCHED_FIFO priority $ctl_prio granted for the control thread" "$log" || fail "SCHED_FIFO $ctl_prio not granted"
 grep -q "pin the control thread to CPU $ctl_cpu granted" "$log" || fail "CPU $ctl_cpu not granted"
 [ "$rc" -eq 0 ] || fail "the controller exited $rc on SIGTERM (expected 0)"
