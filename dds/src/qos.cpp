@@ -73,7 +73,12 @@ QosProfile torque_command(const LoopTiming& timing) {
   QosProfile p;
   p.reliability = Reliability::reliable;
   p.history = History::keep_last;
-  p.depth = 8;
+  // The writer's history is all a reliable reader that lost packets can be repaired from. In
+  // lockstep the record must hold every answer (Batch/SameNumbers compares it with hil-batch's):
+  // with 8, a loaded machine's record lacked bursts of 8-134 answers, lost from the supervisor's
+  // socket. In real time the plant wants only the newest answers, and a deep history a slow reader
+  // has not acknowledged would make a Cyclone writer wait (it throttles past 30 kB unacknowledged).
+  p.depth = timing.lockstep ? 4096 : 8;
   p.deadline = timing.period + timing.deadline_slack;
   p.ownership = Ownership::shared;
   // The lease lets readers count live controllers (the plant stops waiting when none is).

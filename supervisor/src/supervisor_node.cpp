@@ -584,10 +584,16 @@ class Supervisor final : public dds::RunComponent {
     }
   }
 
+  // At most kTruthBatch records a call, so the loop takes the commands in between: a supervisor
+  // that fell behind holds up to 100,000 plant records (KEEP_ALL), and draining them all at once let
+  // the answers overflow the command recorder's 4,096 (a loaded CI run's record.sqlite lacked
+  // blocks of 8-11 answers; Batch/SameNumbers compares it with hil-batch's). 512 steps of answers
+  // from up to 8 controllers fit.
+  static constexpr int kTruthBatch = 512;
   bool poll_truth() {
     bool any = false;
     wire::PlantTruth t;
-    while (truth_reader_->take(t)) {
+    for (int n = 0; n < kTruthBatch && truth_reader_->take(t); ++n) {
       any = true;
       recorder_.record(t);
     }
