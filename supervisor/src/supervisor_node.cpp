@@ -585,10 +585,10 @@ class Supervisor final : public dds::RunComponent {
   }
 
   // At most kTruthBatch records a call, so the loop takes the commands in between: a supervisor
-  // that fell behind holds up to 100,000 plant records (KEEP_ALL), and draining them all at once let
-  // the answers overflow the command recorder's 4,096 (a loaded CI run's record.sqlite lacked
-  // blocks of 8-11 answers; Batch/SameNumbers compares it with hil-batch's). 512 steps of answers
-  // from up to 8 controllers fit.
+  // that fell behind holds up to 100,000 plant records (KEEP_ALL), and draining them all at once
+  // can overflow the command recorder's 4,096 answers. 512 steps of answers from up to 8
+  // controllers fit. (The record's lost answers seen on a loaded machine were mostly the writers'
+  // history: dds/src/qos.cpp, torque_command.)
   static constexpr int kTruthBatch = 512;
   bool poll_truth() {
     bool any = false;

@@ -97,6 +97,9 @@ std::string group_names(const std::string& name, int count) {
   return s;
 }
 
+// The writer's and the launcher's one way to set a meta value.
+constexpr const char* kSetMetaSql = "INSERT OR REPLACE INTO meta VALUES (?, ?)";
+
 [[noreturn]] void fail(sqlite3* db, const std::string& path, const std::string& what) {
   throw RecordError(path + ": " + what + ": " + (db != nullptr ? sqlite3_errmsg(db) : "out of memory"));
 }
@@ -259,7 +262,7 @@ TopicRecord::TopicRecord(const std::string& path, const RecordLayout& layout,
   s.wrench = prepare(db_, path_, insert_sql("wrenches", wrench_columns(), false));
   s.control = prepare(db_, path_, insert_sql("run_control", control_columns(), false));
   s.status = prepare(db_, path_, insert_sql("node_status", status_columns(), false));
-  s.meta = prepare(db_, path_, "INSERT OR REPLACE INTO meta VALUES (?, ?)");
+  s.meta = prepare(db_, path_, kSetMetaSql);
   s.begin = prepare(db_, path_, "BEGIN");
   s.commit = prepare(db_, path_, "COMMIT");
 
@@ -475,7 +478,7 @@ RecordReader::RecordReader(const std::string& path) : path_(path) {
 RecordReader::~RecordReader() { sqlite3_close(db_); }
 
 void RecordReader::amend_meta(const std::string& key, const std::string& value) {
-  const Statement s = prepare(db_, path_, "INSERT OR REPLACE INTO meta VALUES (?, ?)");
+  const Statement s = prepare(db_, path_, kSetMetaSql);
   Binder(s.get()).text(key).text(value).step(db_, path_, "meta");
 }
 
