@@ -47,7 +47,7 @@ if(HIL_WITH_DDS)
   target_link_libraries(hil_run_tools PUBLIC hil_dds PRIVATE hil_supervisor_core hil_subprocess)
   target_compile_options(hil_run_tools PRIVATE ${HIL_WARNINGS})
 
-  add_executable(hil-launch src/launch_main.cpp)
+  add_executable(hil-launch src/launch_main.cpp src/launcher.cpp src/paper_sets.cpp)
   target_link_libraries(hil-launch PRIVATE hil_run_tools hil_batch hil_run_core hil_plant_node hil_supervisor_core hil_subprocess hil_dds hil_planner
                         CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json hil_yaml)
   target_compile_options(hil-launch PRIVATE ${HIL_WARNINGS})
@@ -67,7 +67,7 @@ target_link_libraries(hil_live_view PUBLIC hil_run_core hil_supervisor_core hil_
                       PRIVATE PkgConfig::CPP_HTTPLIB hil_control_laws hil_robots spdlog::spdlog Threads::Threads)
 target_compile_options(hil_live_view PRIVATE ${HIL_WARNINGS})
 if(HIL_WITH_DDS)
-  add_executable(hil-view src/view_main.cpp)
+  add_executable(hil-view src/view_main.cpp src/view_session.cpp)
   target_link_libraries(hil-view PRIVATE hil_live_view hil_run_tools hil_run_core hil_supervisor_core hil_dds CLI11::CLI11
                         spdlog::spdlog nlohmann_json::nlohmann_json)
   target_compile_options(hil-view PRIVATE ${HIL_WARNINGS})

@@ -91,7 +91,7 @@ std::vector<std::string> split(const std::string& s, const std::string& sep) {
 // ---------------------------------------------------------------------------------------------
 // hil reproduce
 
-// SPIDER4's columns as `hil reproduce` prints them (launch_main.cpp, reproduce()).
+// SPIDER4's columns as `hil reproduce` prints them (paper_sets.cpp, reproduce()).
 std::string spider4_ours(const json& summary) {
   char b[128];
   std::snprintf(b, sizeof b, "J %.4f deg, C %.4f cm", summary.at("rmse_joint").get<double>() * 180.0 / kPi,
