@@ -133,10 +133,13 @@ PlantSimulator::PlantSimulator(std::shared_ptr<const Robot> true_robot, const Pl
   } else {
     substeps_ = std::max(1, static_cast<int>(std::ceil(period_s_ * stiffness_rate_ / config_.rk4_stiffness_target)));
   }
-  if (period_s_ / substeps_ * stiffness_rate_ > 2.5) {
-    spdlog::warn("plant {}: {} RK4 sub-steps give h·λ = {:.2f} for the fastest drive mode (λ = {:.0f}/s); "
-                 "RK4 becomes unstable near 2.78",
-                 info.name, substeps_, period_s_ / substeps_ * stiffness_rate_, stiffness_rate_);
+  // RK4 diverges on a decaying mode with h·λ beyond 2.78: a plant that would blow up is refused.
+  if (const double h_lambda = period_s_ / substeps_ * stiffness_rate_; h_lambda > 2.5) {
+    const int needed = static_cast<int>(std::ceil(period_s_ * stiffness_rate_ / 2.5));
+    throw std::invalid_argument(fmt::format(
+        "plant config: field 'integrator.substeps': {} RK4 sub-step(s) of {}'s {:g} ms period give h·λ = {:.2f} for its "
+        "fastest drive mode (λ = {:.0f}/s); RK4 is unstable beyond 2.78: give at least {}, or 0 (automatic)",
+        substeps_, info.name, period_s_ * 1e3, h_lambda, stiffness_rate_, needed));
   }
   if (config_.watchdog_periods < 2) {
     // LinuxCNC hostmot2: a timeout shorter than 1.5 write periods trips on one late sample.

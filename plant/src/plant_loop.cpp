@@ -48,6 +48,7 @@ std::string with_option_names(std::string message) {
       {"mismatch.geometry_offset_m", "--geometry-offset"},
       {"encoder.noise_counts", "--encoder-noise"},
       {"watchdog_periods", "--watchdog-periods"},
+      {"integrator.substeps", "plant.integrator_substeps (--substeps)"},
       {"start_pose", "--start-pose"},
       {"robot", "--robot"},
   };
@@ -55,15 +56,6 @@ std::string with_option_names(std::string message) {
     if (message.find(std::string("'") + field + "'") != std::string::npos) return std::string(option) + ": " + message;
   }
   return message;
-}
-
-PlantSimulator build_simulator(const PlantOptions& options) {
-  const PlantConfig config = make_plant_config(options);
-  try {
-    return PlantSimulator(config);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(with_option_names(e.what()));
-  }
 }
 
 PlantState build_initial_state(const PlantSimulator& sim) {
@@ -76,6 +68,15 @@ PlantState build_initial_state(const PlantSimulator& sim) {
 
 
 }  // namespace
+
+PlantSimulator build_simulator(const PlantOptions& options) {
+  const PlantConfig config = make_plant_config(options);
+  try {
+    return PlantSimulator(config);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(with_option_names(e.what()));
+  }
+}
 
 PlantConfig make_plant_config(const PlantOptions& o) {
   std::unique_ptr<hil::robots::Robot> nominal;
@@ -93,6 +94,7 @@ PlantConfig make_plant_config(const PlantOptions& o) {
   c.mismatch.geometry_offset_m = m.geometry_offset_m;
   c.mismatch.seed = static_cast<unsigned long>(o.seed);
   c.friction.enabled = m.friction;
+  c.substeps = m.integrator_substeps;
   c.encoder.noise_counts.assign(static_cast<std::size_t>(info.actuators), m.encoder_noise_counts);
   c.encoder.seed = o.seed;
   if (m.gearhead_backlash_arcmin > 0.0 && !(m.gearhead_stiffness_nm_per_arcmin > 0.0)) {

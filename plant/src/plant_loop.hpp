@@ -40,6 +40,9 @@ struct PlantOptions {
 // The simulator's configuration from the options: robot defaults, mismatch and encoder seeded by
 // --seed. Throws std::invalid_argument naming the option at fault.
 PlantConfig make_plant_config(const PlantOptions& options);
+// The simulated machine the plant steps, as hil-plant builds it; throws std::invalid_argument
+// naming the option (and the scenario key) at fault.
+PlantSimulator build_simulator(const PlantOptions& options);
 
 // Contact-wrench segments received from the supervisor (or a tool), and the horizon up to which
 // its schedule is complete. Segment semantics (SYSTEM contract):

@@ -328,6 +328,13 @@ int run(const RunRequest& request) {
     std::fprintf(stderr, "hil run: %s: 'program': %s\n", s.file.c_str(), e.what());
     return 2;
   }
+  try {
+    // The machine as the plant will build it: one the plant would refuse is refused here.
+    (void)plant::build_simulator(supervisor::plant_options(s));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil run: %s: 'plant': %s\n", s.file.c_str(), e.what());
+    return 2;
+  }
   if (s.security) {
     if (const std::string mixed = secured_vendor_mix(s); !mixed.empty()) {
       std::fprintf(stderr, "hil run: %s: 'security': %s\n", s.file.c_str(), mixed.c_str());

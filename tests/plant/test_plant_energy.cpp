@@ -198,7 +198,7 @@ TEST_P(PlantEnergy, FrictionDissipatesAndIsTheOnlyLossWithZeroCommand) {
 
 // The automatic sub-step count resolves the stiff drive terms (smoothed Coulomb friction): with
 // friction on, its trajectory matches one with 8× as many sub-steps to a small fraction of an
-// encoder count, through velocity reversals of every actuator.
+// encoder count, through velocity reversals of every actuator; one sub-step to half a count.
 TEST_P(PlantEnergy, AutomaticSubstepsMatchAFinerReferenceBelowOneEncoderCount) {
   PlantConfig c = config_for(GetParam(), /*friction=*/true);
   const PlantSimulator plant(c);
@@ -241,6 +241,9 @@ TEST_P(PlantEnergy, AutomaticSubstepsMatchAFinerReferenceBelowOneEncoderCount) {
   RecordProperty("auto_error_counts", std::to_string(auto_error));
   RecordProperty("single_substep_error_counts", std::to_string(single_error));
   EXPECT_LT(auto_error, 0.05) << plant.substeps() << " sub-steps; one sub-step gives " << single_error;
+  // One sub-step (plant.integrator_substeps: 1, the fast plant for sweeps) stays within half an
+  // encoder count of the reference: below what the controllers can see.
+  EXPECT_LT(single_error, 0.5) << "one sub-step";
   std::cout << "[ " << GetParam() << " ] auto sub-steps " << plant.substeps() << " (λ_max " << plant.stiffness_rate()
             << "/s): worst deviation from 8× finer " << auto_error << " counts; one sub-step: " << single_error
             << " counts\n";

@@ -28,7 +28,7 @@ std::string parse(const std::vector<std::string>& args, PlantOptions& out) {
 TEST(MachineOptions, TheLaunchersArgumentsParseBackIntoTheSameMachine) {
   PlantOptions given;
   given.robot = "spider4";
-  given.machine = MachineOptions{1.07, 0.93, 1.25e-4, 0.37, false, 17, 0, 220.0, 1.0, 0.07};
+  given.machine = MachineOptions{1.07, 0.93, 1.25e-4, 0.37, false, 17, 0, 220.0, 1.0, 0.07, 3};
   PlantOptions parsed;
   ASSERT_EQ(parse(plant_arguments(given), parsed), "");
   EXPECT_EQ(parsed.robot, "spider4");
@@ -103,6 +103,21 @@ TEST(MachineOptions, GearheadsInCatalogueUnitsReachTheGearedActuatorsInRadians) 
   loose.machine.gearhead_backlash_arcmin = 1.0;
   const std::string no_spring = refusal(loose);
   EXPECT_NE(no_spring.find("plant.gearhead_backlash_arcmin"), std::string::npos) << no_spring;
+}
+
+// plant.integrator_substeps (--substeps): the plant integrates with that many RK4 sub-steps, and
+// 0 leaves the count to the drive's stiffness (PlantSimulator's automatic choice).
+TEST(MachineOptions, TheSubstepsOptionReachesTheIntegrator) {
+  PlantOptions o;
+  o.robot = "spider4";
+  const PlantSimulator automatic(make_plant_config(o));
+  EXPECT_GT(automatic.substeps(), 1);  // SPIDER4's smoothed Coulomb friction is stiff
+  o.machine.integrator_substeps = 1;
+  EXPECT_EQ(PlantSimulator(make_plant_config(o)).substeps(), 1);
+  o.machine.integrator_substeps = 7;
+  PlantOptions parsed;
+  ASSERT_EQ(parse(plant_arguments(o), parsed), "");
+  EXPECT_EQ(PlantSimulator(make_plant_config(parsed)).substeps(), 7);
 }
 
 }  // namespace

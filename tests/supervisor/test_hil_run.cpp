@@ -1056,7 +1056,8 @@ TEST(HilRun, ALateFastDdsControllerJoinsTakesOverAndTheOldOneRetires) { late_joi
 
 // `hil run --set KEY=VALUE` changes the scenario for every process of the run: the supervisor
 // (which ends the run at the duration) as the launcher (which configures the plant), and
-// summary.json keeps the edits. A key the scenario does not have is refused before anything runs.
+// summary.json keeps the edits. A key the scenario does not have, or a machine the plant would
+// refuse, is refused before anything runs.
 TEST(HilRun, SetChangesTheScenarioForEveryProcessAndABadKeyIsRefused) {
   const fs::path out = fs::temp_directory_path() / ("hil-e2e-set-" + std::to_string(::getpid()));
   fs::remove_all(out);
@@ -1064,6 +1065,17 @@ TEST(HilRun, SetChangesTheScenarioForEveryProcessAndABadKeyIsRefused) {
                                                    " --set plant.stiffness=3 --out " + out.string() + " 2>&1"});
   EXPECT_EQ(bad.wait(60s).value_or(-1), 2) << bad.transcript();
   EXPECT_NE(bad.transcript().find("stiffness"), std::string::npos) << bad.transcript();
+  EXPECT_FALSE(fs::exists(out)) << "a refused run left a results folder";
+  // A machine the plant would refuse (an RK4 step its gearheads make unstable), too, naming the key.
+  supervisor::Subprocess unstable(
+      {"/bin/sh", "-c", std::string(HIL_LAUNCH) + " run " + (kScenarios / "spider4-short.yaml").string() +
+                            " --set plant.gearhead_stiffness_nm_per_arcmin=220 --set plant.integrator_substeps=1 --out " +
+                            out.string() + " 2>&1"});
+  EXPECT_EQ(unstable.wait(60s).value_or(-1), 2) << unstable.transcript();
+  EXPECT_NE(unstable.transcript().find("'plant': plant.integrator_substeps (--substeps)"), std::string::npos)
+      << unstable.transcript();
+  EXPECT_NE(unstable.transcript().find("RK4 is unstable beyond 2.78: give at least"), std::string::npos)
+      << unstable.transcript();
   EXPECT_FALSE(fs::exists(out)) << "a refused run left a results folder";
 
   supervisor::Subprocess run({HIL_LAUNCH, "run", (kScenarios / "spider4-short.yaml").string(), "--set", "duration_s=0.4",

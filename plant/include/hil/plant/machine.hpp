@@ -25,6 +25,9 @@ struct MachineOptions {
   double gearhead_stiffness_nm_per_arcmin = 0.0;
   double gearhead_backlash_arcmin = 0.0;
   double gearhead_damping_ratio = 0.05;
+  // RK4 sub-steps per control period; 0: as many as the fastest drive mode needs for accuracy
+  // (PlantSimulator::substeps, plant/README.md "Integration"). Fewer: a faster, coarser plant.
+  int integrator_substeps = 0;
 };
 
 enum class MachineRange {
@@ -47,7 +50,7 @@ struct MachineParameter {
   bool MachineOptions::*on = nullptr;
 };
 
-inline constexpr std::array<MachineParameter, 10> kMachineParameters{{
+inline constexpr std::array<MachineParameter, 11> kMachineParameters{{
     {"mass_scale", "--mass-scale", "true masses = nominal × this", "", MachineRange::positive, 0, 0,
      &MachineOptions::mass_scale},
     {"inertia_scale", "--inertia-scale", "true inertias = nominal × this", "", MachineRange::positive, 0, 0,
@@ -72,6 +75,9 @@ inline constexpr std::array<MachineParameter, 10> kMachineParameters{{
      "arcmin", MachineRange::non_negative, 0, 0, &MachineOptions::gearhead_backlash_arcmin},
     {"gearhead_damping_ratio", "--gear-damping", "damping ratio of the gearhead spring against the motor's rotor", "",
      MachineRange::non_negative, 0, 0, &MachineOptions::gearhead_damping_ratio},
+    {"integrator_substeps", "--substeps",
+     "RK4 sub-steps per period (0: automatic, what the fastest drive mode needs; fewer is faster and coarser)", "",
+     MachineRange::count, 0, 10'000, nullptr, &MachineOptions::integrator_substeps},
 }};
 
 // Why `value` is outside the parameter's range, as a reader says it ("expected a number > 0,
