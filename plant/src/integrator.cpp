@@ -68,11 +68,24 @@ double gear_spring_energy(const DriveModel& drive, int i, double twist) noexcept
 namespace {
 
 void evaluate_rigid(const Robot& robot, const DriveModel& drive, DriveSource source, const ActuatorVector& command,
-                    const Wrench& wrench, const PoseVector& x, const PoseVector& xd, Evaluation& out) noexcept {
-  InverseJacobian J;
-  OperationalDynamics dyn;
-  robot.inverse_jacobian(x, J);
-  robot.dynamics(x, xd, dyn);
+                    const Wrench& wrench, const PoseVector& x, const PoseVector& xd, Evaluation& out,
+                    ModelTerms* terms) noexcept {
+  InverseJacobian computed_J;
+  OperationalDynamics computed_dyn;
+  const bool known = terms != nullptr && terms->at(x, xd);
+  if (!known) {
+    robot.inverse_jacobian(x, computed_J);
+    robot.dynamics(x, xd, computed_dyn);
+    if (terms != nullptr) {
+      terms->x = x;
+      terms->xd = xd;
+      terms->J = computed_J;
+      terms->dynamics = computed_dyn;
+      terms->valid = true;
+    }
+  }
+  const InverseJacobian& J = known ? terms->J : computed_J;
+  const OperationalDynamics& dyn = known ? terms->dynamics : computed_dyn;
   robot.wrench_to_operational(x, wrench, out.tau_ext);
 
   out.qd.noalias() = J * xd;
@@ -152,11 +165,11 @@ void evaluate_compliant(const Robot& robot, const DriveModel& drive, DriveSource
 
 void evaluate_motion(const Robot& robot, const DriveModel& drive, DriveSource source, const ActuatorVector& command,
                      const Wrench& wrench, const PoseVector& x, const PoseVector& xd, const ActuatorVector& motor,
-                     const ActuatorVector& motor_d, Evaluation& out) noexcept {
+                     const ActuatorVector& motor_d, Evaluation& out, ModelTerms* terms) noexcept {
   if (drive.compliant) {
     evaluate_compliant(robot, drive, source, command, wrench, x, xd, motor, motor_d, out);
   } else {
-    evaluate_rigid(robot, drive, source, command, wrench, x, xd, out);
+    evaluate_rigid(robot, drive, source, command, wrench, x, xd, out, terms);
   }
 }
 
@@ -175,8 +188,9 @@ struct Derivative {
 
 void derivative(const Robot& robot, const DriveModel& drive, DriveSource source, const ActuatorVector& command,
                 const Wrench& wrench, const PoseVector& x, const PoseVector& xd, const ActuatorVector& motor,
-                const ActuatorVector& motor_d, Evaluation& scratch, Derivative& d) noexcept {
-  evaluate_motion(robot, drive, source, command, wrench, x, xd, motor, motor_d, scratch);
+                const ActuatorVector& motor_d, Evaluation& scratch, Derivative& d,
+                ModelTerms* terms = nullptr) noexcept {
+  evaluate_motion(robot, drive, source, command, wrench, x, xd, motor, motor_d, scratch, terms);
   d.xd = xd;
   d.xdd = scratch.xdd;
   d.actuator_power = scratch.actuator_power;
@@ -192,7 +206,7 @@ void derivative(const Robot& robot, const DriveModel& drive, DriveSource source,
 }  // namespace
 
 void advance_rk4(const Robot& robot, const DriveModel& drive, DriveSource source, const ActuatorVector& command,
-                 const Wrench& wrench, double dt, int substeps, MotionState& s) noexcept {
+                 const Wrench& wrench, double dt, int substeps, MotionState& s, ModelTerms* terms) noexcept {
   const double h = dt / substeps;
   Evaluation scratch;
   Derivative k1, k2, k3, k4;
@@ -207,7 +221,8 @@ void advance_rk4(const Robot& robot, const DriveModel& drive, DriveSource source
     }
   };
   for (int n = 0; n < substeps; ++n) {
-    derivative(robot, drive, source, command, wrench, s.x, s.xd, s.motor, s.motor_d, scratch, k1);
+    derivative(robot, drive, source, command, wrench, s.x, s.xd, s.motor, s.motor_d, scratch, k1,
+               n == 0 ? terms : nullptr);
     stage(0.5, k1);
     derivative(robot, drive, source, command, wrench, x_stage, xd_stage, m_stage, md_stage, scratch, k2);
     stage(0.5, k2);

@@ -358,7 +358,8 @@ void PlantSimulator::step(PlantState& state) const noexcept {
     m.gear_work = state.gear_work;
   }
   const DriveSource source = state.mode == PlantMode::Commanded ? DriveSource::Command : DriveSource::Brake;
-  advance_rk4(*robot_, drive_, source, state.commanded_force, state.wrench, period_s_, substeps_, m);
+  advance_rk4(*robot_, drive_, source, state.commanded_force, state.wrench, period_s_, substeps_, m,
+              &state.model_terms);
 
   if (!m.x.allFinite() || !m.xd.allFinite() || !std::isfinite(m.actuator_work) || !std::isfinite(m.friction_work) ||
       !std::isfinite(m.wrench_work) || !m.motor.allFinite() || !m.motor_d.allFinite() || !std::isfinite(m.gear_work)) {
@@ -395,7 +396,7 @@ void PlantSimulator::refresh_outputs(PlantState& state) const noexcept {
   Evaluation e;
   const DriveSource source = state.mode == PlantMode::Commanded ? DriveSource::Command : DriveSource::Brake;
   evaluate_motion(*robot_, drive_, source, state.commanded_force, state.wrench, state.pose, state.velocity,
-                  state.motor_position, state.motor_velocity, e);
+                  state.motor_position, state.motor_velocity, e, &state.model_terms);
   state.joint_velocity = e.qd;
   if (drive_.compliant) {
     for (int i = 0; i < n; ++i) {

@@ -249,6 +249,45 @@ TEST_P(PlantEnergy, AutomaticSubstepsMatchAFinerReferenceBelowOneEncoderCount) {
             << " counts\n";
 }
 
+// The first RK4 stage of a period takes the model's terms from the previous period's output
+// evaluation (ModelTerms): the trajectory is bit for bit the one computed without them, through
+// commands, a wrench, a velocity changed between two periods and a safe stop's brake law.
+TEST_P(PlantEnergy, ReusedModelTermsChangeNoBitOfTheTrajectory) {
+  const PlantSimulator plant(config_for(GetParam(), /*friction=*/true));
+  const auto ref = ReferenceMotion::around_home(plant.info());
+  const auto run = [&](bool reuse) {
+    PlantState s = plant.initial_state();
+    ActuatorVector force;
+    std::vector<PoseVector> poses;
+    const int steps = static_cast<int>(std::lround(0.4 / plant.period_s()));
+    for (int k = 0; k < steps; ++k) {
+      if (k == steps / 4) {
+        Wrench w = Wrench::Zero();
+        w.head<3>() << 15.0, -10.0, 25.0;
+        plant.set_wrench(s, w);
+      }
+      // The state changed from outside between two periods (as a test or a rearm may): the
+      // stored terms are not at this velocity any more and must not be taken.
+      if (k == steps / 2) s.velocity *= 1.01;
+      if (k == 3 * steps / 4) plant.request_safe_stop(s);
+      computed_torque(plant.robot(), ref, s.time_s, s.pose, s.velocity, s.wrench_operational, force);
+      plant.apply_command(s, force);
+      if (!reuse) s.model_terms.valid = false;
+      plant.step(s);
+      poses.push_back(s.pose);
+      poses.push_back(s.velocity);
+    }
+    EXPECT_TRUE(s.safe_stop());
+    return poses;
+  };
+  const auto reused = run(true);
+  const auto computed = run(false);
+  ASSERT_EQ(reused.size(), computed.size());
+  for (std::size_t k = 0; k < reused.size(); ++k) {
+    ASSERT_TRUE(reused[k] == computed[k]) << "sample " << k / 2 << (k % 2 ? " velocity" : " pose");
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(BothRobots, PlantEnergy, testing::Values("arrow", "spider4"), param_name);
 
 }  // namespace

@@ -76,6 +76,20 @@ struct Evaluation {
   double gear_power = 0.0;                     // −Σ c (θ̇ − q̇)² while the teeth touch
 };
 
+// The model's terms at one state (x, ẋ): the plant's output evaluation at the end of a period
+// and the first RK4 stage of the next one are at the same state, so the second takes them from
+// the first (rigid drives only). Used only where both x and ẋ equal the stored ones, bit for bit.
+struct ModelTerms {
+  hil::robots::PoseVector x;
+  hil::robots::PoseVector xd;
+  hil::robots::InverseJacobian J;
+  hil::robots::OperationalDynamics dynamics;
+  bool valid = false;
+  [[nodiscard]] bool at(const hil::robots::PoseVector& x_now, const hil::robots::PoseVector& xd_now) const noexcept {
+    return valid && x.size() == x_now.size() && x == x_now && xd == xd_now;
+  }
+};
+
 // The torque a gearhead passes on at twist θ − q and twist rate θ̇ − q̇:
 // k·dz(twist) + c·rate while the teeth touch (|twist| > b/2), else 0.
 [[nodiscard]] double gear_torque(const DriveModel& drive, int actuator, double twist, double rate) noexcept;
@@ -96,16 +110,18 @@ void brake_force(const hil::robots::Robot& robot, const DriveModel& drive, const
                  hil::robots::ActuatorVector& force) noexcept;
 
 // Right-hand side of the equations of motion at (x, ẋ) and, with compliant gearheads, (θ, θ̇).
+// With `terms`: the model's terms are taken from it when it holds this (x, ẋ), else computed and
+// kept in it.
 void evaluate_motion(const hil::robots::Robot& robot, const DriveModel& drive, DriveSource source,
                      const hil::robots::ActuatorVector& command, const hil::robots::Wrench& wrench,
                      const hil::robots::PoseVector& x, const hil::robots::PoseVector& xd,
                      const hil::robots::ActuatorVector& motor, const hil::robots::ActuatorVector& motor_d,
-                     Evaluation& out) noexcept;
+                     Evaluation& out, ModelTerms* terms = nullptr) noexcept;
 
 // Advances `state` by `substeps` classical RK4 steps of dt / substeps each, command and wrench
-// held over the interval.
+// held over the interval. `terms` (may be null): the model's terms at the start state, if known.
 void advance_rk4(const hil::robots::Robot& robot, const DriveModel& drive, DriveSource source,
                  const hil::robots::ActuatorVector& command, const hil::robots::Wrench& wrench, double dt,
-                 int substeps, MotionState& state) noexcept;
+                 int substeps, MotionState& state, ModelTerms* terms = nullptr) noexcept;
 
 }  // namespace hil::plant

@@ -114,6 +114,9 @@ struct PlantState {
   bool command_this_period = false;
   PlantCounters counters;
   robots::RandomSource noise;
+  // The model's terms at (pose, velocity), from the last output evaluation: the next period's first
+  // RK4 stage starts there (ModelTerms, integrator.hpp).
+  ModelTerms model_terms;
 
   [[nodiscard]] bool safe_stop() const noexcept { return mode == PlantMode::SafeStop; }
 };
