@@ -43,22 +43,19 @@ int main(int argc, char** argv) {
                  "DDS domain id: pins a run's domain (else it gets a free one); for the tools, the run's domain")
       ->check(CLI::Range(0, 232));
 
-  std::string scenario, out;
+  launch::RunRequest run_request;
   auto* run_cmd = app.add_subcommand("run", "run a scenario (default: " + supervisor::default_scenario_path() + ")");
-  run_cmd->add_option("scenario", scenario, "scenario YAML");
-  run_cmd->add_option("--out", out, "results folder (default: results/<scenario>-<time>)");
-  std::vector<std::string> run_sets;
-  run_cmd->add_option("--set", run_sets,
+  run_cmd->add_option("scenario", run_request.scenario, "scenario YAML");
+  run_cmd->add_option("--out", run_request.out, "results folder (default: results/<scenario>-<time>)");
+  run_cmd->add_option("--set", run_request.sets,
                       "KEY=VALUE: a scenario key changed for this run, e.g. plant.geometry_offset_m=0 (repeatable)");
   run_cmd->add_option("--log-level", log_level, "log level of every process")->capture_default_str();
 
-  std::vector<std::string> external;
-  double wait_external_s = 120.0;
-  run_cmd->add_option("--external", external,
+  run_cmd->add_option("--external", run_request.external,
                       "a process of the scenario (plant, planner or a controller's name) that is started elsewhere, "
                       "e.g. on a real-time target; its command is printed, and the run waits for it")
       ->take_all();
-  run_cmd->add_option("--wait-external", wait_external_s, "seconds to wait for the external processes")
+  run_cmd->add_option("--wait-external", run_request.wait_external_s, "seconds to wait for the external processes")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   bool run_view = false;
@@ -217,16 +214,11 @@ int main(int argc, char** argv) {
   if (app.get_option("--domain")->count() > 0) explicit_domain = domain;
   try {
     if (*run_cmd) {
-      launch::RunRequest request;
-      request.scenario = scenario.empty() ? supervisor::default_scenario_path() : scenario;
-      request.sets = run_sets;
-      request.out = out;
-      request.pinned_domain = pinned_domain;
-      request.log_level = log_level;
-      request.external = external;
-      request.wait_external_s = wait_external_s;
-      if (run_view || run_cmd->get_option("--view-port")->count() > 0) request.view_port = view_port;
-      return launch::run(request);
+      if (run_request.scenario.empty()) run_request.scenario = supervisor::default_scenario_path();
+      run_request.pinned_domain = pinned_domain;
+      run_request.log_level = log_level;
+      if (run_view || run_cmd->get_option("--view-port")->count() > 0) run_request.view_port = view_port;
+      return launch::run(run_request);
     }
     if (*view_cmd) {
       return launch::exec_program(launch::view_command_line(view_run, view_port, vendor, explicit_domain, log_level),
