@@ -74,8 +74,7 @@ void evaluate_rigid(const Robot& robot, const DriveModel& drive, DriveSource sou
   OperationalDynamics computed_dyn;
   const bool known = terms != nullptr && terms->at(x, xd);
   if (!known) {
-    robot.inverse_jacobian(x, computed_J);
-    robot.dynamics(x, xd, computed_dyn);
+    robot.jacobian_and_dynamics(x, xd, computed_J, computed_dyn);
     if (terms != nullptr) {
       terms->x = x;
       terms->xd = xd;

@@ -68,10 +68,10 @@ struct ArrowRobot::ChainScalars {
   double q = 0;
 };
 
-void ArrowRobot::chain_scalars(const PoseVector& x, int i, ChainScalars& s) const noexcept {
+void ArrowRobot::chain_scalars(const PoseVector& x, const PlatformTurn& turn, int i, ChainScalars& s) const noexcept {
   const ArrowChain& ch = params_.chains[static_cast<std::size_t>(i)];
-  const double c = std::cos(x[3]);
-  const double sn = std::sin(x[3]);
+  const double c = turn.c;
+  const double sn = turn.s;
   const Eigen::Vector3d& pd = ch.platform_point_m;
   s.ex = c * pd.x() - sn * pd.y();
   s.ey = sn * pd.x() + c * pd.y();
@@ -157,8 +157,9 @@ void ArrowRobot::compute_workspace() {
         x << 0.0, y0 - p.y_half_range_m + 2.0 * p.y_half_range_m * iy / (ny - 1),
             -p.z_half_range_m + 2.0 * p.z_half_range_m * iz / (nz - 1),
             -p.theta_z_limit_rad + 2.0 * p.theta_z_limit_rad * it / (nt - 1), 0.0;
+        const PlatformTurn turn(x[3]);
         for (int i = 0; i < kArrowChains; ++i) {
-          chain_scalars(x, i, s);
+          chain_scalars(x, turn, i, s);
           if (!std::isfinite(s.q) || !(s.w > 0.0) || !(s.u > 0.0)) {
             std::ostringstream os;
             os << "arrow: chain " << (i + 1) << " cannot reach y = " << x[1] << ", z = " << x[2]
@@ -189,10 +190,11 @@ void ArrowRobot::compute_workspace() {
 }
 
 void ArrowRobot::inverse_kinematics(const PoseVector& x, ActuatorVector& q) const noexcept {
+  const PlatformTurn turn(x[3]);  // θz, the same for every chain
   q.resize(kArrowActuators);
   ChainScalars s;
   for (int i = 0; i < kArrowChains; ++i) {
-    chain_scalars(x, i, s);
+    chain_scalars(x, turn, i, s);
     q[i] = s.q;  // eq. 7
   }
   q[6] = x[4];   // eq. 8
@@ -200,11 +202,12 @@ void ArrowRobot::inverse_kinematics(const PoseVector& x, ActuatorVector& q) cons
 }
 
 void ArrowRobot::parallel_module_jacobian(const PoseVector& x, ArrowJm& Jm) const noexcept {
+  const PlatformTurn turn(x[3]);  // θz, the same for every chain
   // Eq. 13 reduced with L_i = w u_i − h e_z, n_i = a u_i − h e_z, μ_i = u_i × e_z, for which
   // e_zᵀ(L_i×μ_i) = −w and e_zᵀ(n_i×μ_i) = −a; equivalently ∂q_i/∂X of eq. 7.
   ChainScalars s;
   for (int i = 0; i < kArrowChains; ++i) {
-    chain_scalars(x, i, s);
+    chain_scalars(x, turn, i, s);
     const double sign = params_.chains[static_cast<std::size_t>(i)].branch;
     const double k_y = sign * s.dy / s.u;              // m_y / m_x
     const double k_z = sign * s.a * s.h / (s.u * s.w);  // (n×μ)_z m_z / ((L×μ)_z m_x)
@@ -217,10 +220,11 @@ void ArrowRobot::parallel_module_jacobian(const PoseVector& x, ArrowJm& Jm) cons
 
 void ArrowRobot::parallel_module_jacobian_derivative(const PoseVector& x, const PoseVector& xd,
                                                      ArrowJm& Jm_dot) const noexcept {
+  const PlatformTurn turn(x[3]);  // θz, the same for every chain
   ChainScalars s;
   const double theta_dot = xd[3];
   for (int i = 0; i < kArrowChains; ++i) {
-    chain_scalars(x, i, s);
+    chain_scalars(x, turn, i, s);
     const ArrowChain& ch = params_.chains[static_cast<std::size_t>(i)];
     const double sign = ch.branch;
     // Time derivatives of the chain scalars along ẋ.
@@ -253,6 +257,10 @@ void ArrowRobot::parallel_module_jacobian_pinv(const PoseVector& x, ArrowJmPinv&
 void ArrowRobot::inverse_jacobian(const PoseVector& x, InverseJacobian& J) const noexcept {
   ArrowJm Jm;
   parallel_module_jacobian(x, Jm);
+  inverse_jacobian_of(Jm, J);
+}
+
+void ArrowRobot::inverse_jacobian_of(const ArrowJm& Jm, InverseJacobian& J) noexcept {
   J.setZero(kArrowActuators, kArrowDof);
   J.topLeftCorner<6, 4>() = Jm;
   J(6, 4) = 1.0;   // eq. 15
@@ -267,9 +275,10 @@ void ArrowRobot::inverse_jacobian_derivative(const PoseVector& x, const PoseVect
 }
 
 void ArrowRobot::chain_states(const PoseVector& x, ArrowChainStates& chains) const noexcept {
+  const PlatformTurn turn(x[3]);  // θz, the same for every chain
   ChainScalars s;
   for (int i = 0; i < kArrowChains; ++i) {
-    chain_scalars(x, i, s);
+    chain_scalars(x, turn, i, s);
     const ArrowChain& ch = params_.chains[static_cast<std::size_t>(i)];
     ArrowChainState& st = chains[static_cast<std::size_t>(i)];
     st.A = Eigen::Vector3d(s.q, ch.track_y_m, ch.track_z_m);
@@ -373,15 +382,28 @@ void ArrowRobot::dynamics(const PoseVector& x, const PoseVector& xd, Operational
   //   M = M_P + J_mᵀ M_a J_m,  h = J_mᵀ M_a J̇_m Ẋ + Λ_c Ẋ − m_P g,
   // and for the turntable (eq. 23-24) I_T θ̈x = Γ_T1 − Γ_T2. This is Lagrange's equation for
   // T = ½ q̇ᵀ M_a q̇ + ½ ẊᵀM_P Ẋ + ½ I_T θ̇x², V = m_P g z, so energy balances exactly.
+  ArrowJm Jm;
+  parallel_module_jacobian(x, Jm);
+  dynamics_with(x, xd, Jm, out);
+}
+
+void ArrowRobot::jacobian_and_dynamics(const PoseVector& x, const PoseVector& xd, InverseJacobian& J,
+                                       OperationalDynamics& out) const noexcept {
+  ArrowJm Jm;
+  parallel_module_jacobian(x, Jm);
+  inverse_jacobian_of(Jm, J);
+  dynamics_with(x, xd, Jm, out);
+}
+
+void ArrowRobot::dynamics_with(const PoseVector& x, const PoseVector& xd, const ArrowJm& Jm,
+                               OperationalDynamics& out) const noexcept {
   const double c = std::cos(x[3]);
   const double sn = std::sin(x[3]);
   const double theta_dot = xd[3];
   const double mP = platform_mass_;
   const double gx = c * com_.x() - sn * com_.y();
   const double gy = sn * com_.x() + c * com_.y();
-  ArrowJm Jm;
   ArrowJm Jm_dot;
-  parallel_module_jacobian(x, Jm);
   parallel_module_jacobian_derivative(x, xd, Jm_dot);
   const ArrowPmVector xd_pm = xd.head<4>();
   const ArrowJm MaJm = actuator_masses_.asDiagonal() * Jm;

@@ -28,6 +28,12 @@ std::string Robot::workspace_violation(const PoseVector& x) const {
 
 void Robot::rotor_inertia(ActuatorVector& rotor) const { rotor = ActuatorVector::Zero(info().actuators); }
 
+void Robot::jacobian_and_dynamics(const PoseVector& x, const PoseVector& xd, InverseJacobian& J,
+                                  OperationalDynamics& out) const {
+  inverse_jacobian(x, J);
+  dynamics(x, xd, out);
+}
+
 void forward_dynamics(const Robot& robot, const PoseVector& x, const PoseVector& xd, const ActuatorVector& force,
                       const PoseVector& tau_ext, PoseVector& xdd) {
   OperationalDynamics dyn;

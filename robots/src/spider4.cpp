@@ -250,8 +250,14 @@ void Spider4::inverse_kinematics(const PoseVector& x, ActuatorVector& q) const n
 }
 
 void Spider4::inverse_jacobian(const PoseVector& x, InverseJacobian& J) const noexcept {
+  std::array<ChainState, 4> chains;
+  chain_states(x.head<3>(), chains);
+  inverse_jacobian_of(chains, J);
+}
+
+void Spider4::inverse_jacobian_of(const std::array<ChainState, 4>& chains, InverseJacobian& J) const noexcept {
   Spider4ParallelJacobian Jp;
-  parallel_inverse_jacobian(x.head<3>(), Jp);
+  jacobian_of(chains, Jp);
   J.setZero(kActuators, kDof);
   J.topLeftCorner<4, 3>() = Jp;
   J(4, 3) = 1.0;
@@ -266,12 +272,23 @@ void Spider4::inverse_jacobian_derivative(const PoseVector& x, const PoseVector&
 }
 
 void Spider4::dynamics(const PoseVector& x, const PoseVector& xd, OperationalDynamics& out) const noexcept {
-  const Eigen::Vector3d plate = x.head<3>();
-  const Eigen::Vector3d plate_velocity = xd.head<3>();
   // One solution of eq. 1 serves the Jacobian, its derivative and the joint angles (the plant
   // evaluates this 20 times a period: the chain states were most of its step).
   std::array<ChainState, 4> chains;
-  chain_states(plate, chains);
+  chain_states(x.head<3>(), chains);
+  dynamics_of(chains, xd.head<3>(), out);
+}
+
+void Spider4::jacobian_and_dynamics(const PoseVector& x, const PoseVector& xd, InverseJacobian& J,
+                                    OperationalDynamics& out) const noexcept {
+  std::array<ChainState, 4> chains;
+  chain_states(x.head<3>(), chains);
+  inverse_jacobian_of(chains, J);
+  dynamics_of(chains, xd.head<3>(), out);
+}
+
+void Spider4::dynamics_of(const std::array<ChainState, 4>& chains, const Eigen::Vector3d& plate_velocity,
+                          OperationalDynamics& out) const noexcept {
   Spider4ParallelJacobian Jp, Jpd;
   jacobian_of(chains, Jp);
   jacobian_derivative_of(chains, plate_velocity, Jpd);

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -150,6 +151,9 @@ class ArrowRobot final : public Robot {
   void inverse_jacobian(const PoseVector& x, InverseJacobian& J) const noexcept override;
   void inverse_jacobian_derivative(const PoseVector& x, const PoseVector& xd, InverseJacobian& Jd) const noexcept override;
   void dynamics(const PoseVector& x, const PoseVector& xd, OperationalDynamics& out) const noexcept override;
+  // J_m once for both.
+  void jacobian_and_dynamics(const PoseVector& x, const PoseVector& xd, InverseJacobian& J,
+                             OperationalDynamics& out) const noexcept override;
   void wrench_to_operational(const PoseVector& x, const Wrench& w, PoseVector& tau_ext) const noexcept override;
   [[nodiscard]] Eigen::Vector3d tool_position(const PoseVector& x) const noexcept override;
   void pose_for_tool(const Eigen::Vector3d& p, const Eigen::Vector2d& angles, PoseVector& x) const noexcept override;
@@ -179,7 +183,14 @@ class ArrowRobot final : public Robot {
 
  private:
   struct ChainScalars;  // intermediate values of eq. 3-7 for one chain
-  void chain_scalars(const PoseVector& x, int i, ChainScalars& s) const noexcept;
+  // cos and sin of the platform's θz, computed once for all six chains of a pose.
+  struct PlatformTurn {
+    double c, s;
+    explicit PlatformTurn(double theta_z) noexcept : c(std::cos(theta_z)), s(std::sin(theta_z)) {}
+  };
+  void chain_scalars(const PoseVector& x, const PlatformTurn& turn, int i, ChainScalars& s) const noexcept;
+  static void inverse_jacobian_of(const ArrowJm& Jm, InverseJacobian& J) noexcept;
+  void dynamics_with(const PoseVector& x, const PoseVector& xd, const ArrowJm& Jm, OperationalDynamics& out) const noexcept;
   void compute_workspace();
 
   ArrowParameters params_;

@@ -79,6 +79,10 @@ class Robot {
   virtual void inverse_jacobian_derivative(const PoseVector& x, const PoseVector& xd,
                                            InverseJacobian& Jd) const = 0;
   virtual void dynamics(const PoseVector& x, const PoseVector& xd, OperationalDynamics& out) const = 0;
+  // inverse_jacobian and dynamics at one state, as the plant needs them at every evaluation: a
+  // robot overrides it to share their work (the same numbers, bit for bit, as the two calls).
+  virtual void jacobian_and_dynamics(const PoseVector& x, const PoseVector& xd, InverseJacobian& J,
+                                     OperationalDynamics& out) const;
   // Generalized operational force of a wrench applied at the tool.
   virtual void wrench_to_operational(const PoseVector& x, const Wrench& w, PoseVector& tau_ext) const = 0;
 

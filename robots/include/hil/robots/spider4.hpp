@@ -110,6 +110,9 @@ class Spider4 final : public Robot {
   void inverse_jacobian(const PoseVector& x, InverseJacobian& J) const noexcept override;
   void inverse_jacobian_derivative(const PoseVector& x, const PoseVector& xd, InverseJacobian& Jd) const noexcept override;
   void dynamics(const PoseVector& x, const PoseVector& xd, OperationalDynamics& out) const noexcept override;
+  // One solution of eq. 1 for both.
+  void jacobian_and_dynamics(const PoseVector& x, const PoseVector& xd, InverseJacobian& J,
+                             OperationalDynamics& out) const noexcept override;
   void wrench_to_operational(const PoseVector& x, const Wrench& w, PoseVector& tau_ext) const noexcept override;
   [[nodiscard]] Eigen::Vector3d tool_position(const PoseVector& x) const noexcept override;
   void pose_for_tool(const Eigen::Vector3d& p, const Eigen::Vector2d& angles, PoseVector& x) const noexcept override;
@@ -154,6 +157,9 @@ class Spider4 final : public Robot {
   void jacobian_derivative_of(const std::array<ChainState, 4>& chains, const Eigen::Vector3d& plate_velocity,
                               Spider4ParallelJacobian& Jpd) const noexcept;
   void rear_arm_gravity(const Spider4ChainVector& q, Spider4ChainVector& G) const noexcept;
+  void inverse_jacobian_of(const std::array<ChainState, 4>& chains, InverseJacobian& J) const noexcept;
+  void dynamics_of(const std::array<ChainState, 4>& chains, const Eigen::Vector3d& plate_velocity,
+                   OperationalDynamics& out) const noexcept;
 
   Spider4Parameters params_;
   RobotInfo info_;
