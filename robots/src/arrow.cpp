@@ -70,8 +70,8 @@ struct ArrowRobot::ChainScalars {
 
 void ArrowRobot::chain_scalars(const PoseVector& x, const PlatformTurn& turn, int i, ChainScalars& s) const noexcept {
   const ArrowChain& ch = params_.chains[static_cast<std::size_t>(i)];
-  const double c = turn.c;
-  const double sn = turn.s;
+  const double c = turn.cos_z;
+  const double sn = turn.sin_z;
   const Eigen::Vector3d& pd = ch.platform_point_m;
   s.ex = c * pd.x() - sn * pd.y();
   s.ey = sn * pd.x() + c * pd.y();
@@ -397,8 +397,9 @@ void ArrowRobot::jacobian_and_dynamics(const PoseVector& x, const PoseVector& xd
 
 void ArrowRobot::dynamics_with(const PoseVector& x, const PoseVector& xd, const ArrowJm& Jm,
                                OperationalDynamics& out) const noexcept {
-  const double c = std::cos(x[3]);
-  const double sn = std::sin(x[3]);
+  const PlatformTurn turn(x[3]);
+  const double c = turn.cos_z;
+  const double sn = turn.sin_z;
   const double theta_dot = xd[3];
   const double mP = platform_mass_;
   const double gx = c * com_.x() - sn * com_.y();

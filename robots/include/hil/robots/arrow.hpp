@@ -185,8 +185,8 @@ class ArrowRobot final : public Robot {
   struct ChainScalars;  // intermediate values of eq. 3-7 for one chain
   // cos and sin of the platform's θz, computed once for all six chains of a pose.
   struct PlatformTurn {
-    double c, s;
-    explicit PlatformTurn(double theta_z) noexcept : c(std::cos(theta_z)), s(std::sin(theta_z)) {}
+    double cos_z, sin_z;
+    explicit PlatformTurn(double theta_z) noexcept : cos_z(std::cos(theta_z)), sin_z(std::sin(theta_z)) {}
   };
   void chain_scalars(const PoseVector& x, const PlatformTurn& turn, int i, ChainScalars& s) const noexcept;
   static void inverse_jacobian_of(const ArrowJm& Jm, InverseJacobian& J) noexcept;
