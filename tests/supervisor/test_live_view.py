@@ -143,6 +143,7 @@ def main():
     driver = WebDriver(driver_port)
     transcript = []
     launcher = None
+    late = None
     master = None
     try:
         # The browser first: Chromium takes seconds to start, and the run does not wait for it.
@@ -336,6 +337,13 @@ def main():
                 launcher.wait(timeout=30)
             except subprocess.TimeoutExpired:
                 os.killpg(launcher.pid, signal.SIGKILL)
+        # A failed check leaves the late view serving: it is stopped here, not left running.
+        if late is not None and late.poll() is None:
+            os.killpg(late.pid, signal.SIGINT)
+            try:
+                late.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(late.pid, signal.SIGKILL)
         if master is not None:
             os.close(master)
         shutil.rmtree(profile, ignore_errors=True)
