@@ -150,7 +150,10 @@ class Context {
     const std::string key(name);
     if (auto it = topics_.find(key); it != topics_.end()) return it->second;
     const dds_entity_t t = dds_create_topic(participant_, Types<T>::descriptor(), key.c_str(), nullptr, nullptr);
-    if (t < 0) throw std::runtime_error("cyclonedds: could not create topic '" + key + "': " + describe(t));
+    if (t < 0) {
+      throw std::runtime_error("cyclonedds: could not create topic '" + key + "'" + detail::permission_hint(secured_) +
+                               ": " + describe(t));
+    }
     topics_.emplace(key, t);
     return t;
   }

@@ -159,7 +159,9 @@ class Context {
     type->auto_fill_type_object(false);
     if (participant_->find_type(type.get_type_name()).empty()) type.register_type(participant_);
     fdds::Topic* t = participant_->create_topic(key, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    if (t == nullptr) throw std::runtime_error("fastdds: could not create topic '" + key + "'");
+    if (t == nullptr) {
+      throw std::runtime_error("fastdds: could not create topic '" + key + "'" + detail::permission_hint(secured_));
+    }
     topics_.emplace(key, t);
     return t;
   }

@@ -4,6 +4,8 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <sched.h>
+
 #include <csignal>
 
 namespace hil::dds {
@@ -60,6 +62,24 @@ void install_stop_handlers() {
 
 bool stop_requested() { return g_stop.load(); }
 
+namespace {
+// "0-1", "1", "0,2-3": where the process may run (the launcher pins a lockstep run's plant and first owner).
+std::string allowed_cpus_text() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return "unknown";
+  std::string text;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (!CPU_ISSET(c, &set)) continue;
+    int last = c;
+    while (last + 1 < CPU_SETSIZE && CPU_ISSET(last + 1, &set)) ++last;
+    text += (text.empty() ? "" : ",") + std::to_string(c) + (last > c ? "-" + std::to_string(last) : "");
+    c = last;
+  }
+  return text;
+}
+}  // namespace
+
 Node::Node(const NodeOptions& options, wire::NodeRole role) {
   if (options.name.size() > wire::kNameLength) {
     throw std::invalid_argument("--name '" + options.name + "' is longer than " +
@@ -76,13 +96,13 @@ Node::Node(const NodeOptions& options, wire::NodeRole role) {
   status_.role = role;
   status_.vendor = std::string(to_string(participant_->vendor()));
   status_.run_id = options.run_id;
-  spdlog::info("{} on {} (domain {}, {} transport{}){}", options.name, status_.vendor, participant_->domain_id(),
+  spdlog::info("{} on {} (domain {}, {} transport{}){}; CPUs {}", options.name, status_.vendor, participant_->domain_id(),
                participant_->config_source() == ConfigSource::loopback_default ? "loopback" : "user-configured",
                options.security_dir.empty()
                    ? std::string()
                    : ", secured as " + (options.security_identity.empty() ? std::string(wire::role_name(role))
                                                                           : options.security_identity),
-               options.run_id.empty() ? std::string() : ", run " + options.run_id);
+               options.run_id.empty() ? std::string() : ", run " + options.run_id, allowed_cpus_text());
 }
 
 void Node::publish_status(bool force) {

@@ -63,7 +63,7 @@ const std::vector<SecurityIdentity>& security_identities() {
        {name(joint_state.name), name(trajectory.name), name(run_control.name)}},
       {"planner",
        {name(trajectory.name), name(node_status.name)},
-       {name(joint_state.name), name(run_control.name)}},
+       {name(node_status.name), name(run_control.name)}},
       {"supervisor",
        {name(run_control.name), name(contact_wrench.name), name(node_status.name)},
        {name(node_status.name), name(plant_truth.name), name(trajectory.name), name(torque_command.name),

@@ -71,21 +71,6 @@ Placement make_placement(const hil::robots::Robot& robot, const PlannerNodeOptio
   return p;
 }
 
-// The planner follows the plant's clock only; it is not part of the loop's timing contract, so it
-// asks for no deadline and no liveliness (either would only make it incompatible with a plant
-// running a different slack or lease), and best effort: the latest sim_time is all it needs and
-// it must not add acknowledgement traffic to the plant's 5 kHz writer.
-hil::dds::QosProfile joint_state_follower_qos(double period_s) {
-  hil::dds::LoopTiming timing;
-  timing.period = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(period_s * 1e9)));
-  hil::dds::QosProfile q = hil::dds::profiles::joint_state(timing);
-  q.reliability = hil::dds::Reliability::best_effort;
-  q.deadline.reset();
-  q.liveliness = hil::dds::Liveliness::automatic;
-  q.lease.reset();
-  return q;
-}
-
 // A planner answers only RUN_SHUTDOWN.
 struct PlannerVerbs final : hil::dds::RunComponent {
   void shutdown() override { spdlog::info("shutdown requested"); }
@@ -221,7 +206,11 @@ int run_planner_node(const hil::dds::NodeOptions& node_options, const PlannerNod
   node.status().message = summary.str();
 
   auto writer = node.participant().create_writer(hil::dds::topics::trajectory, hil::dds::profiles::trajectory());
-  auto plant = node.participant().create_reader(hil::dds::topics::joint_state, joint_state_follower_qos(period));
+  // The plant's clock comes from its status (about every 100 ms wall), not from its joint states:
+  // a joint-state reader here made the plant send every 5 kHz sample once more, a sixth of a
+  // lockstep step's datagrams, to a process that reads them every 2 ms. The 2 s horizon covers
+  // 100 ms of wall time up to 20x real time; beyond that a controller waits for its chunk.
+  auto statuses = node.participant().create_reader(hil::dds::topics::node_status, hil::dds::profiles::node_status());
 
   TrajectoryChunk core_chunk;
   wire::TrajectoryChunk wire_chunk;
@@ -250,12 +239,15 @@ int run_planner_node(const hil::dds::NodeOptions& node_options, const PlannerNod
   node.publish_status(true);
   spdlog::info("{}; {} published ({} s horizon)", summary.str(), published, options.horizon_s);
 
-  wire::JointState joint_state;
+  wire::NodeStatus status;
+  std::uint32_t plants_seen = 0;
   while (protocol.poll()) {
     bool advanced = false;
-    while (plant->take(joint_state)) {
-      if (joint_state.sim_time > plant_time) {
-        plant_time = joint_state.sim_time;
+    while (statuses->take(status)) {
+      if (status.role != wire::NodeRole::plant || status.run_id != node.status().run_id) continue;
+      plants_seen = 1;
+      if (status.sim_time > plant_time) {
+        plant_time = status.sim_time;
         plant_k = plant_sample_index(plant_time, period);
         advanced = true;
       }
@@ -274,7 +266,7 @@ int run_planner_node(const hil::dds::NodeOptions& node_options, const PlannerNod
       }
       node.status().state = next;
     }
-    node.status().matched_writers = static_cast<std::uint32_t>(std::max(plant->status().matched_writers, 0));
+    node.status().matched_writers = plants_seen;
     node.publish_status(false);
     std::this_thread::sleep_for(2ms);
   }

@@ -4,8 +4,8 @@
 // the plant's simulated time.
 //
 // Streaming rule, stated once. Chunk c holds samples [100 c, 100 c + 100) of the whole trajectory
-// (the last chunk fewer). With the plant at sample k = sim_time / period (the latest JointState
-// seen, 0 before any) and a horizon of H_s = ceil(horizon / period) samples, the planner has
+// (the last chunk fewer). With the plant at sample k = sim_time / period (the latest sim_time
+// of a NodeStatus of role plant and this node's run id, 0 before any) and a horizon of H_s = ceil(horizon / period) samples, the planner has
 // published exactly the whole chunks that cover samples [0, k + H_s):
 //   published samples = min(total, 100 · ceil((k + H_s) / 100)).
 // So at most H_s + 100 samples lie ahead of the plant, and never more than
@@ -21,7 +21,7 @@
 //   DONE      once the last chunk is published (the process stays for late joiners);
 //   FAILED    the program does not parse, cannot be planned or leaves the robot's limits; the
 //             message names file and line; the process exits with code 2 after a short linger.
-// samples = samples published so far; matched_writers = joint-state writers (plants) seen.
+// samples = samples published so far; matched_writers = 1 once a plant's status was seen.
 // The message always carries the plan summary (plan id, samples, duration).
 // The process ends on RUN_SHUTDOWN (by name or to all) or SIGINT/SIGTERM, with code 0.
 

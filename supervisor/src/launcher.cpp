@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sched.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -97,7 +98,7 @@ std::vector<std::string> node_options(const std::string& vendor, int domain, con
 
 // The scheduling a real-time run's processes get: what the scenario asks
 // (`realtime_scheduling`), cut down to what this launcher may grant. Lockstep runs ask for
-// nothing: their numbers do not depend on it.
+// no priority, since their numbers do not depend on it, only for a placement (below) for speed.
 // Every process the launcher starts gets SCHED_FIFO, not only the plant and the controllers:
 // the plant's records flow-control it through the supervisor's reliable reader, so a starved
 // supervisor stalls the plant. Measured here (SPIDER4 at 2.5 kHz, two controllers, Fast DDS;
@@ -119,16 +120,62 @@ struct Scheduling {
   int fifo_priority = 0;     // granted SCHED_FIFO priority; 0: normal scheduling
   bool lock_memory = false;  // mlockall granted (and asked of the processes)
   std::vector<int> cpus;     // granted placement; empty: the kernel's
+  std::vector<int> loop_cpus;  // lockstep: the plant's and its first owner's CPU; empty: the kernel's
   std::string report;        // what was asked, granted and refused, for the terminal
   nlohmann::json record;     // the same for summary.json
 };
 
+// The CPUs this launcher, and so every process it starts, may run on.
+std::vector<int> allowed_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  std::vector<int> cpus;
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &set)) cpus.push_back(c);
+  }
+  return cpus;
+}
+
+// Lockstep: the plant and its owner take turns (the plant waits for the answer, the controller
+// for the next joint state), so one CPU serves both, and every hand-over between them becomes a
+// wake-up on the same CPU. Measured on this 2-core VM (2026-12-22, every process on Cyclone DDS):
+// in the default run the round trip from the joint state out to the command in fell from 62-68 us
+// to 6.5 us at the median and the run from 12.1-12.5 s to 8.0-8.1 s; the supervisor and the
+// planner, left to the kernel, record on the other CPU. Only the first owner (the strongest) joins
+// the plant: with spider4-swap's standby on the same CPU too, it competed with the owner for it and
+// the run was no faster than the kernel's placement (2.36-2.47 s against 2.05-2.45 s); left to the
+// kernel, 1.06-1.08 s against 1.32-1.34 s, and 2.28-2.34 s against 2.45-2.61 s with 3 s more after
+// the swap, when the owner runs on the other CPU.
+Scheduling plan_lockstep_placement(const supervisor::Scenario& s) {
+  Scheduling out;
+  const std::vector<int> allowed = allowed_cpus();
+  nlohmann::json record = {{"fifo_priority", 0}, {"memory_locked", false}, {"cpus", nlohmann::json::array()},
+                           {"refused", nlohmann::json::array()}, {"lockstep_placement", s.lockstep_placement}};
+  if (s.lockstep_placement == "paired" && allowed.size() >= 2) {
+    out.loop_cpus = {allowed.back()};
+    const std::string cpu = std::to_string(allowed.back());
+    const supervisor::ControllerSpec* owner = supervisor::strongest_controller(s);
+    const std::string pair = "the plant and " + (owner != nullptr ? owner->name : std::string("the first owner"));
+    out.report = "lockstep placement: " + pair + " on CPU " + cpu +
+                 ", the other processes where the kernel puts them (lockstep_placement: paired)";
+    record["asked"] = "nothing (lockstep); " + pair + " on CPU " + cpu;
+    record["loop_cpus"] = out.loop_cpus;
+  } else {
+    record["asked"] = s.lockstep_placement == "paired" ? "nothing (lockstep; one CPU allowed)" : "nothing (lockstep)";
+    record["loop_cpus"] = nlohmann::json::array();
+  }
+  out.record = std::move(record);
+  return out;
+}
+
 Scheduling plan_scheduling(const supervisor::Scenario& s) {
+  if (s.timing != "realtime") return plan_lockstep_placement(s);
   Scheduling out;
   const auto& spec = s.realtime_scheduling;
-  if (s.timing != "realtime" || spec.policy == "other") {
-    out.report = s.timing != "realtime" ? "" : "real-time scheduling: none asked (realtime_scheduling.policy: other)";
-    out.record = {{"asked", s.timing != "realtime" ? "nothing (lockstep)" : "nothing (policy other)"},
+  if (spec.policy == "other") {
+    out.report = "real-time scheduling: none asked (realtime_scheduling.policy: other)";
+    out.record = {{"asked", "nothing (policy other)"},
                   {"fifo_priority", 0}, {"memory_locked", false}, {"cpus", nlohmann::json::array()},
                   {"refused", nlohmann::json::array()}};
     return out;
@@ -341,7 +388,7 @@ int run(const RunRequest& request) {
       return 2;
     }
     try {
-      supervisor::ensure_security_folder(s.security_folder);
+      std::fputs(supervisor::ensure_security_folder(s.security_folder).c_str(), stdout);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "hil run: %s: 'security': %s\n", s.file.c_str(), e.what());
       return 2;
@@ -401,6 +448,7 @@ int run(const RunRequest& request) {
   }
 
   std::vector<Child> children;
+  const supervisor::ControllerSpec* first_owner = supervisor::strongest_controller(s);
   for (const auto& c : commands) {
     if (std::find(external.begin(), external.end(), c.name) != external.end()) {
       // Started by the user, on this host or another: the exact command, for that host's shell.
@@ -413,7 +461,8 @@ int run(const RunRequest& request) {
     o.capture_stdout = false;
     o.stderr_file = (fs::path(out) / "logs" / (c.name + ".log")).string();
     o.fifo_priority = sched.fifo_priority;
-    o.cpus = sched.cpus;
+    const bool in_loop = c.role == "plant" || (c.role == "controller" && first_owner != nullptr && c.name == first_owner->name);
+    o.cpus = in_loop && !sched.loop_cpus.empty() ? sched.loop_cpus : sched.cpus;
     children.push_back({c.name, c.role, std::make_unique<supervisor::Subprocess>(c.argv, o)});
   }
   if (!external.empty()) {

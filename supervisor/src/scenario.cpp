@@ -359,6 +359,7 @@ Scenario read_scenario(const std::string& path, const std::vector<ScenarioOverri
     v.require(s.security, "needs `security: true`");
   }
   if (s.security && s.security_folder.empty()) s.security_folder = fs::absolute(default_security_folder()).string();
+  if (const auto v = m["lockstep_placement"]) s.lockstep_placement = v.choice({"paired", "kernel"});
   if (const Value sched = m["realtime_scheduling"]) {
     Map r = sched.map();
     auto& rs = s.realtime_scheduling;

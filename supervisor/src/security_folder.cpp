@@ -112,13 +112,36 @@ std::string make_security_folder(const fs::path& given, bool force) {
   return made.str();
 }
 
-void ensure_security_folder(const fs::path& dir) {
-  if (security_folder_complete(dir)) return;
+namespace {
+// A folder made by an earlier version holds that version's grants (the planner read joint states
+// before it followed the plant's status): each identity's permissions are written and signed
+// again, with the folder's own permissions CA, where they differ from this version's.
+std::string renew_outdated_permissions(const fs::path& dir) {
+  std::string renewed;
+  if (!fs::exists(dir / "ca" / "permissions_ca_key.pem")) return renewed;  // a host given the folder without the CA key
+  for (const auto& id : dds::security_identities()) {
+    const fs::path own = dir / id.name;
+    std::ifstream in(own / "permissions.xml");
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string current = dds::permissions_xml(id);
+    if (text.str() == current) continue;
+    write_text(own / "permissions.xml", current);
+    sign(dir, own / "permissions.xml", own / "permissions.p7s");
+    renewed += "security: " + id.name + "'s permissions in " + dir.string() + " were an earlier version's: signed again\n";
+  }
+  return renewed;
+}
+}  // namespace
+
+std::string ensure_security_folder(const fs::path& dir) {
+  if (security_folder_complete(dir)) return renew_outdated_permissions(dir);
   if (fs::exists(dir / "identity_ca.pem")) {
     // A partial folder is someone's: name what it lacks rather than replace its CA.
     for (const auto& id : dds::security_identities()) (void)dds::security_files(dir, id.name);
   }
   (void)make_security_folder(dir);
+  return {};
 }
 
 }  // namespace hil::supervisor

@@ -156,15 +156,13 @@ std::string diff_chunk(const wire::TrajectoryChunk& got, TrajectoryStream& ref, 
   return {};
 }
 
-// The test's side of the bus: a stand-in plant (joint states carrying sim_time), the
+// The test's side of the bus: a stand-in plant (its status carrying sim_time), the
 // supervisor's view of the planner's status, run control, and optionally a trajectory reader.
 class Bench {
  public:
-  Bench(Vendor vendor, int domain, double period) : domain_(domain) {
+  Bench(Vendor vendor, int domain) : domain_(domain) {
     participant_ = dds::Participant::create(vendor, {domain, "planner-test"});
-    dds::LoopTiming timing;
-    timing.period = std::chrono::nanoseconds(std::llround(period * 1e9));
-    plant_ = participant_->create_writer(dds::topics::joint_state, dds::profiles::joint_state(timing));
+    plant_ = participant_->create_writer(dds::topics::node_status, dds::profiles::node_status());
     status_ = participant_->create_reader(dds::topics::node_status, dds::profiles::node_status());
     control_ = participant_->create_writer(dds::topics::run_control, dds::profiles::run_control());
   }
@@ -174,19 +172,30 @@ class Bench {
   }
   dds::Reader<wire::TrajectoryChunk>& trajectory() { return *trajectory_; }
 
-  // The plant "is at" sim_time; sent again while waiting, since the planner reads best effort.
+  // The plant "is at" sim_time, as its status says; sent again while waiting, as a plant does.
   void set_plant_time(double t) {
     plant_time_ = t;
     publish_plant_time();
   }
   void publish_plant_time() {
     if (!plant_time_) return;
-    wire::JointState js;
-    js.sequence_number = ++sequence_;
-    js.sim_time = *plant_time_;
-    js.positions.setZero(4);
-    js.applied_command.setZero(4);
-    plant_->write(js);
+    wire::NodeStatus s;
+    s.node = "plant";
+    s.role = wire::NodeRole::plant;
+    s.state = wire::NodeState::running;
+    s.sim_time = *plant_time_;
+    s.samples = ++sequence_;
+    plant_->write(s);
+  }
+  // A status of another run's plant, or of another role, that the planner must not follow.
+  void publish_foreign_time(double t, wire::NodeRole role, const std::string& run_id) {
+    wire::NodeStatus s;
+    s.node = role == wire::NodeRole::plant ? "plant" : "other";
+    s.role = role;
+    s.state = wire::NodeState::running;
+    s.sim_time = t;
+    s.run_id = run_id;
+    plant_->write(s);
   }
 
   // Latest status of the node named "planner" and every state it passed through.
@@ -228,7 +237,7 @@ class Bench {
  private:
   int domain_;
   std::unique_ptr<dds::Participant> participant_;
-  std::unique_ptr<dds::Writer<wire::JointState>> plant_;
+  std::unique_ptr<dds::Writer<wire::NodeStatus>> plant_;
   std::unique_ptr<dds::Reader<wire::NodeStatus>> status_;
   std::unique_ptr<dds::Writer<wire::RunControl>> control_;
   std::unique_ptr<dds::Reader<wire::TrajectoryChunk>> trajectory_;
@@ -283,7 +292,7 @@ TEST_P(PlannerAcrossVendors, ChunksArriveInOrderAndEqualTheCoreStream) {
   const std::size_t chunks = (total + kChunk - 1) / kChunk;
   ASSERT_GT(ref->duration(), kHorizonS + 0.5) << "the program must outlast the horizon";
 
-  Bench bench(other(c.planner), domain, ref->step());
+  Bench bench(other(c.planner), domain);
   bench.open_trajectory_reader();
   const std::string plan_id = std::string("test-") + c.robot;
   std::ostringstream feed, rotation;
@@ -379,7 +388,7 @@ TEST_P(PlannerLateJoiner, GetsEveryChunkFromThePlantsTimeOn) {
   const std::size_t total = ref->total_samples();
   const double period = ref->step();
 
-  Bench bench(other(vendor), domain, period);
+  Bench bench(other(vendor), domain);
   Planner planner = start_planner(vendor, domain, {"--robot", "spider4", "--program", program, "--plan-id", "late"});
   ASSERT_TRUE(bench.wait_status([](const auto& s) { return is_state(s, wire::NodeState::ready); }, 20s))
       << planner.log();
@@ -493,7 +502,7 @@ TEST_P(PlannerStreamingBound, PublishesNoMoreThanItsHorizon) {
   const std::size_t total = ref->total_samples();
   const double period = ref->step();
 
-  Bench bench(other(c.planner), domain, period);
+  Bench bench(other(c.planner), domain);
   bench.open_trajectory_reader();
   Planner planner = start_planner(c.planner, domain, {"--robot", c.robot, "--program", program});
   ASSERT_TRUE(bench.wait_status([](const auto& s) { return is_state(s, wire::NodeState::ready); }, 20s))
@@ -514,6 +523,13 @@ TEST_P(PlannerStreamingBound, PublishesNoMoreThanItsHorizon) {
   EXPECT_NE(bench.latest()->message.find(plan_id), std::string::npos) << bench.latest()->message;
   bench.poll_status();
   EXPECT_EQ(bench.latest()->samples, at_start);
+  EXPECT_EQ(bench.latest()->state, wire::NodeState::ready);
+
+  // Another run's plant on the domain, or a node of another role, does not move it.
+  bench.publish_foreign_time(1.5, wire::NodeRole::plant, "another-run");
+  bench.publish_foreign_time(1.5, wire::NodeRole::controller, "");
+  EXPECT_EQ(receive_until_quiet(bench.trajectory(), at_start / kChunk, count, saw_last), at_start / kChunk);
+  bench.poll_status();
   EXPECT_EQ(bench.latest()->state, wire::NodeState::ready);
 
   // The plant stands at 0.5 s: the horizon moves with it, and no further.
@@ -561,7 +577,7 @@ TEST_P(PlannerRefusal, PublishesFailedNamingTheLineAndExitsWithTwo) {
   const std::string file = std::string(c.name) + ".gcode";
   const std::string program = write_program(file, c.program);
 
-  Bench bench(other(c.planner), domain, 0.4e-3);
+  Bench bench(other(c.planner), domain);
   bench.open_trajectory_reader();
   // A long linger, so that slow discovery on a loaded machine cannot hide FAILED; the supervisor's
   // RUN_SHUTDOWN ends it early.

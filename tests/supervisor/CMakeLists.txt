@@ -17,6 +17,9 @@ hil_add_gtest(test_paper_comparison SOURCES test_paper_comparison.cpp LIBS hil_r
 hil_add_gtest(test_run_recorder SOURCES test_run_recorder.cpp LIBS hil_run_core nlohmann_json::nlohmann_json LABELS unit)
 target_compile_definitions(test_run_recorder PRIVATE HIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 hil_add_gtest(test_topic_record SOURCES test_topic_record.cpp LIBS hil_run_core SQLite::SQLite3 LABELS unit)
+if(TARGET hil_run_tools)
+  hil_add_gtest(test_security_folder SOURCES test_security_folder.cpp LIBS hil_run_tools hil_subprocess LABELS supervisor)
+endif()
 
 if(HIL_WITH_DDS)
   # End to end through the launcher: real processes, real DDS on loopback.

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <sched.h>
 #include <csignal>
 #include <chrono>
 #include <cmath>
@@ -508,9 +509,79 @@ TEST(HilRun, MixedVendorsGiveTheSameNumbers) {
   EXPECT_EQ(same.summary["samples"], mixed.summary["samples"]);
 }
 
+// The kernel's list of the CPUs a process may use ("0-1"), from /proc/PID/status.
+std::string cpus_allowed_list(const std::string& pid) {
+  std::ifstream in("/proc/" + pid + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("Cpus_allowed_list:", 0) == 0) return line.substr(line.find_first_not_of(" \t", 18));
+  }
+  return {};
+}
+std::vector<int> allowed_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  EXPECT_EQ(sched_getaffinity(0, sizeof set, &set), 0);
+  std::vector<int> cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &set)) cpus.push_back(c);
+  }
+  return cpus;
+}
+
+// While the run goes on: the CPUs each of the launcher's children may use, by --name, as the
+// kernel reports them.
+std::map<std::string, std::string> cpus_of_the_runs_processes(supervisor::Subprocess& launcher, std::size_t expected) {
+  std::map<std::string, std::string> found;
+  const auto end = std::chrono::steady_clock::now() + 60s;
+  while (found.size() < expected && std::chrono::steady_clock::now() < end && launcher.running()) {
+    for (const auto& entry : fs::directory_iterator("/proc")) {
+      const std::string pid = entry.path().filename().string();
+      if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+      std::ifstream stat(entry.path() / "stat");
+      std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+      const auto close = text.rfind(')');
+      if (close == std::string::npos) continue;
+      std::istringstream rest(text.substr(close + 2));
+      std::string state, parent;
+      rest >> state >> parent;
+      if (parent != std::to_string(launcher.pid())) continue;
+      std::ifstream cmd(entry.path() / "cmdline");
+      std::vector<std::string> words;
+      for (std::string w; std::getline(cmd, w, '\0');) words.push_back(w);
+      const auto name = std::find(words.begin(), words.end(), "--name");
+      if (name != words.end() && name + 1 != words.end()) found[*(name + 1)] = cpus_allowed_list(pid);
+      if (!words.empty() && words.front().ends_with("hil-supervisor")) found["supervisor"] = cpus_allowed_list(pid);
+    }
+    std::this_thread::sleep_for(50ms);
+  }
+  return found;
+}
+
+// lockstep_placement: paired (the default) puts the plant and the first owner on the last CPU the
+// launcher may use and leaves the standby, the planner and the supervisor to the kernel.
+void expect_paired_placement(const RunResult& r, const std::map<std::string, std::string>& cpus,
+                             const std::string& owner, const std::vector<std::string>& others) {
+  const json& sched = r.summary["scheduling"];
+  EXPECT_EQ(sched["lockstep_placement"], "paired") << sched.dump();
+  const std::vector<int> allowed = allowed_cpus();
+  const std::string all = cpus_allowed_list("self");
+  if (allowed.size() < 2) {
+    EXPECT_EQ(sched["loop_cpus"], json::array()) << sched.dump();
+    return;
+  }
+  EXPECT_EQ(sched["loop_cpus"], json::array({allowed.back()})) << sched.dump();
+  const auto of = [&](const std::string& name) { return cpus.count(name) ? cpus.at(name) : "(not seen)"; };
+  for (const std::string& name : {std::string("plant"), owner}) EXPECT_EQ(of(name), std::to_string(allowed.back())) << name;
+  for (const std::string& name : others) EXPECT_EQ(of(name), all) << name;
+}
+
 TEST(HilRun, ScheduledSwapHandsOverWithABoundedTransient) {
-  const RunResult r = hil_run("spider4-swap.yaml", 54, "swap");
+  std::map<std::string, std::string> cpus;
+  const RunResult r = hil_run("spider4-swap.yaml", 54, "swap",
+                              [&](supervisor::Subprocess& launcher) { cpus = cpus_of_the_runs_processes(launcher, 5); });
   EXPECT_EQ(r.status, 0) << r.output;
+  expect_paired_placement(r, cpus, "ctl-pid", {"ctl-rise", "planner", "supervisor"});
   ASSERT_EQ(r.summary["swaps"].size(), 1U) << r.output;
   const json& sw = r.summary["swaps"][0];
   EXPECT_EQ(sw["from"], "ctl-pid");

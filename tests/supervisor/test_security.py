@@ -210,13 +210,14 @@ def main():
             fail("the supervisor heard an intruder's commands: %s" % heard)
 
         # A controller makes its readers first: the planner's permissions stop it at the first topic
-        # they do not name, before it could ask for the torque-command writer they do not name either.
+        # they do not name (joint states), before it could ask for the torque-command writer they do
+        # not name either. Cyclone DDS refuses the topic itself, Fast DDS the reader on it.
         planner_log = open(logs["intruder-planner"], errors="replace").read()
-        refused = re.search(r"could not create a (reader|writer) on '([^']+)' \(security is on", planner_log)
+        refused = re.search(r"could not create (a reader on|a writer on|topic) '([^']+)' \(security is on", planner_log)
         if planner_code == 0 or not refused:
             fail("the planner identity's controller was not refused by its access control (exit %s):\n%s"
                  % (planner_code, planner_log[-1500:]))
-        print("intruder-planner refused by its own access control at its %s on %s (exit %d)"
+        print("intruder-planner refused by its own access control: %s '%s' (exit %d)"
               % (refused.group(1), refused.group(2), planner_code))
 
         # The same scenario in one process: security must change no number.

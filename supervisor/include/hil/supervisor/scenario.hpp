@@ -122,6 +122,12 @@ struct Scenario {
   MillingSpec milling;
   VerdictSpec verdict;
   SchedulingSpec realtime_scheduling;
+  // Lockstep: `paired` runs the plant and its first owner (the strongest controller) on one CPU,
+  // the last this launcher may use, and the rest where the kernel puts them; `kernel` leaves them
+  // all to the kernel. The two take turns, so one CPU loses nothing, and a wake-up on the same CPU
+  // is a tenth of one across CPUs here (README, "Where a lockstep step's time goes"). The
+  // figures do not depend on it.
+  std::string lockstep_placement = "paired";
   RecordSpec record;
   // DDS Security (dds/include/hil/dds/security.hpp): every process authenticated, encrypted and
   // held to its role's permissions. The folder is made on first use (hil security init).

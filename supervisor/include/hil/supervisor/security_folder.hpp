@@ -17,6 +17,8 @@ namespace hil::supervisor {
 std::string make_security_folder(const std::filesystem::path& dir, bool force = false);
 
 // The folder of a secured run: made when absent; throws, naming what is missing, when partial.
-void ensure_security_folder(const std::filesystem::path& dir);
+// Permissions an earlier version wrote are signed again as this version grants them (where the
+// folder holds its permissions CA's key); returns a line for each, for the terminal.
+std::string ensure_security_folder(const std::filesystem::path& dir);
 
 }  // namespace hil::supervisor
