@@ -142,11 +142,12 @@ std::vector<int> allowed_cpus() {
 // wake-up on the same CPU. Measured on this 2-core VM (2026-12-22, every process on Cyclone DDS):
 // in the default run the round trip from the joint state out to the command in fell from 62-68 us
 // to 6.5 us at the median and the run from 12.1-12.5 s to 8.0-8.1 s; the supervisor and the
-// planner, left to the kernel, record on the other CPU. Only the first owner (the strongest) joins
-// the plant: with spider4-swap's standby on the same CPU too, it competed with the owner for it and
-// the run was no faster than the kernel's placement (2.36-2.47 s against 2.05-2.45 s); left to the
-// kernel, 1.06-1.08 s against 1.32-1.34 s, and 2.28-2.34 s against 2.45-2.61 s with 3 s more after
-// the swap, when the owner runs on the other CPU.
+// planner, left to the kernel, run on the other CPU. Only the first owner (the strongest) joins
+// the plant: with spider4-swap's standby pinned beside them too, it competed with the owner for
+// the CPU and the run was no faster than with the kernel's placement (2.36-2.47 s against
+// 2.05-2.45 s); with the standby left to the kernel, 1.06-1.08 s against 1.32-1.34 s, and
+// 2.28-2.34 s against 2.45-2.61 s with 3 s more after the swap, when the owner runs elsewhere.
+// Processes a user starts (hil node, --external) are theirs to place (taskset -c).
 Scheduling plan_lockstep_placement(const supervisor::Scenario& s) {
   Scheduling out;
   const std::vector<int> allowed = allowed_cpus();
