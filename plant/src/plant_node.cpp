@@ -444,6 +444,8 @@ PlantNode::Answer PlantNode::wait_for_answer(std::uint64_t k, std::int64_t publi
       a.interrupted = true;
       return a;
     }
+    // A plant waiting out step timeouts is alive: two in a row had the supervisor take it for silent.
+    update_status();
     const dds::ReaderStatus rs = command_reader_->status();
     if (rs.alive_writers > 0) writers_gone_ = false;
     if (rs.matched_writers == 0) return a;  // nobody can answer

@@ -16,7 +16,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <fcntl.h>
 #include <sched.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -32,6 +35,7 @@
 #include <iomanip>
 #include <memory>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -148,14 +152,23 @@ std::vector<int> allowed_cpus() {
 // 2.05-2.45 s); with the standby left to the kernel, 1.06-1.08 s against 1.32-1.34 s, and
 // 2.28-2.34 s against 2.45-2.61 s with 3 s more after the swap, when the owner runs elsewhere.
 // Processes a user starts (hil node, --external) are theirs to place (taskset -c).
+// Runs side by side each take a CPU no other run's loop holds (run.json's loop_cpus), the last
+// free one first: in a fresh-clone CI run every lockstep run's loop went to the same CPU, a run
+// beside `hil reproduce`'s crawled at 0.2x real time and its plant waited out the step timeout.
+// With every CPU taken, the kernel places the run.
 Scheduling plan_lockstep_placement(const supervisor::Scenario& s) {
   Scheduling out;
   const std::vector<int> allowed = allowed_cpus();
   nlohmann::json record = {{"fifo_priority", 0}, {"memory_locked", false}, {"cpus", nlohmann::json::array()},
                            {"refused", nlohmann::json::array()}, {"lockstep_placement", s.lockstep_placement}};
-  if (s.lockstep_placement == "paired" && allowed.size() >= 2) {
-    out.loop_cpus = {allowed.back()};
-    const std::string cpu = std::to_string(allowed.back());
+  std::set<int> taken;
+  if (s.lockstep_placement == "paired") {
+    for (const auto& run : supervisor::running_runs()) taken.insert(run.loop_cpus.begin(), run.loop_cpus.end());
+  }
+  const auto free_cpu = std::find_if(allowed.rbegin(), allowed.rend(), [&](int c) { return !taken.count(c); });
+  if (s.lockstep_placement == "paired" && allowed.size() >= 2 && free_cpu != allowed.rend()) {
+    out.loop_cpus = {*free_cpu};
+    const std::string cpu = std::to_string(*free_cpu);
     const supervisor::ControllerSpec* owner = supervisor::strongest_controller(s);
     const std::string pair = "the plant and " + (owner != nullptr ? owner->name : std::string("the first owner"));
     out.report = "lockstep placement: " + pair + " on CPU " + cpu +
@@ -163,7 +176,13 @@ Scheduling plan_lockstep_placement(const supervisor::Scenario& s) {
     record["asked"] = "nothing (lockstep); " + pair + " on CPU " + cpu;
     record["loop_cpus"] = out.loop_cpus;
   } else {
-    record["asked"] = s.lockstep_placement == "paired" ? "nothing (lockstep; one CPU allowed)" : "nothing (lockstep)";
+    std::string asked = "nothing (lockstep)";
+    if (s.lockstep_placement == "paired") {
+      const std::string why = allowed.size() < 2 ? "one CPU allowed" : "every CPU holds another run's loop";
+      asked = "nothing (lockstep; " + why + ")";
+      out.report = "lockstep placement: the kernel's (" + why + ")";
+    }
+    record["asked"] = asked;
     record["loop_cpus"] = nlohmann::json::array();
   }
   out.record = std::move(record);
@@ -287,8 +306,9 @@ std::string shell_line(const std::vector<std::string>& words) {
 // The run's domain, held until the launcher and every process it started have exited: the
 // pinned one (--domain, HIL_DOMAIN_ID, the scenario's `domain`), else the first free one.
 supervisor::DomainLease lease_domain(const supervisor::Scenario& s, const std::string& out,
-                                     std::optional<int> pinned_domain) {
+                                     std::optional<int> pinned_domain, const std::vector<int>& loop_cpus) {
   supervisor::RunInfo info;
+  info.loop_cpus = loop_cpus;  // so that the runs started beside it pin their loops elsewhere
   info.name = fs::path(out).filename().string();
   // Unique among the runs going on (a pid is), readable, and within the wire's bound.
   info.run_id = info.name.substr(0, wire::kRunIdLength - 12) + "." + std::to_string(::getpid());
@@ -397,15 +417,31 @@ int run(const RunRequest& request) {
   }
   if (out.empty()) out = (fs::path(supervisor::project_root()) / "results" / (s.name + "-" + timestamp())).string();
   std::optional<supervisor::DomainLease> lease;
+  Scheduling sched;
   try {
-    lease.emplace(lease_domain(s, out, pinned_domain));
+    // The placement and the lease under one lock: launchers started together must see each
+    // other's loop CPU (the lease's description holds it).
+    if (fs::create_directories(supervisor::runs_folder())) ::chmod(supervisor::runs_folder().c_str(), 01777);  // as the lease makes it
+    const int placing = ::open((fs::path(supervisor::runs_folder()) / "placement.lock").c_str(),
+                               O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (placing >= 0) {
+      ::fchmod(placing, 0666);
+      (void)::flock(placing, LOCK_EX);
+    }
+    sched = plan_scheduling(s);
+    try {
+      lease.emplace(lease_domain(s, out, pinned_domain, sched.loop_cpus));
+    } catch (...) {
+      if (placing >= 0) ::close(placing);
+      throw;
+    }
+    if (placing >= 0) ::close(placing);
   } catch (const supervisor::RunError& e) {
     std::fprintf(stderr, "hil run: %s\n", e.what());
     return 2;
   }
   const int domain = lease->info().domain;
   const std::string& run_id = lease->info().run_id;
-  const Scheduling sched = plan_scheduling(s);
   const std::vector<NodeCommand> commands = node_commands(s, domain, run_id, lease->info().security, log_level, sched);
   for (const auto& name : external) {
     const bool known = std::any_of(commands.begin(), commands.end(), [&](const NodeCommand& c) { return c.name == name; });

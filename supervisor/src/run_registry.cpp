@@ -74,7 +74,7 @@ const std::vector<int>& automatic_domains() {
 std::string to_json(const RunInfo& r) {
   nlohmann::json j{{"name", r.name},     {"run_id", r.run_id}, {"domain", r.domain},   {"pid", r.pid},
                    {"scenario", r.scenario}, {"out", r.out},   {"started", r.started}, {"supervisor_dds", r.supervisor_dds},
-                   {"security", r.security}};
+                   {"security", r.security}, {"loop_cpus", r.loop_cpus}};
   return j.dump(2) + "\n";
 }
 
@@ -91,6 +91,7 @@ RunInfo run_info_from_json(const std::string& text, const std::string& file) {
     r.started = j.value("started", "");
     r.supervisor_dds = j.value("supervisor_dds", "fastdds");
     r.security = j.value("security", "");
+    r.loop_cpus = j.value("loop_cpus", std::vector<int>{});
     return r;
   } catch (const nlohmann::json::exception& e) {
     throw RunError(file + ": not a run description (" + e.what() + ")");

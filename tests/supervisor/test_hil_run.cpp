@@ -998,6 +998,17 @@ TEST(HilRun, ThreeRunsAtOnceGiveTheNumbersOfALoneRun) {
     EXPECT_TRUE(r.summary["foreign_participants"].empty()) << r.summary.dump(1);
   }
   EXPECT_EQ(domains.size(), 3U);
+  // Each took a CPU for its plant and first owner that no other run's loop held, or none when
+  // every CPU was taken (by each other, or by runs of other tests beside them).
+  std::set<int> loop_cpus;
+  std::size_t placed = 0;
+  for (const auto& r : side) {
+    for (const int cpu : r.summary["scheduling"]["loop_cpus"]) {
+      loop_cpus.insert(cpu);
+      ++placed;
+    }
+  }
+  EXPECT_EQ(loop_cpus.size(), placed) << "two runs' loops on one CPU";
   ASSERT_EQ(lone.summary["swaps"].size(), 1U);
   // Both laws' rows carry diagnostics: all but the first row (before any command was applied).
   EXPECT_EQ(rows_with_diagnostics(lone.out) + 1, expected_record.size() - 1);

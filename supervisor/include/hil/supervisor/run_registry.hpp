@@ -30,6 +30,7 @@ struct RunInfo {
   std::string started;         // local time, ISO 8601
   std::string supervisor_dds;  // the vendor a tool may use to reach the supervisor
   std::string security;        // the run's DDS Security folder; empty: unsecured
+  std::vector<int> loop_cpus;  // lockstep: the CPU its plant and first owner are pinned to; empty: none
 };
 
 // HIL_RUNS_DIR, else /tmp/hil-runs (made world-writable, sticky, on first use).
