@@ -558,7 +558,7 @@ std::map<std::string, std::string> cpus_of_the_runs_processes(supervisor::Subpro
   return found;
 }
 
-// lockstep_placement: paired (the default) puts the plant and the first owner on the last CPU the
+// lockstep_placement: paired (the default) puts the plant and the first owner on one CPU the
 // launcher may use and leaves the standby, the planner and the supervisor to the kernel.
 void expect_paired_placement(const RunResult& r, const std::map<std::string, std::string>& cpus,
                              const std::string& owner, const std::vector<std::string>& others) {
@@ -570,9 +570,17 @@ void expect_paired_placement(const RunResult& r, const std::map<std::string, std
     EXPECT_EQ(sched["loop_cpus"], json::array()) << sched.dump();
     return;
   }
-  EXPECT_EQ(sched["loop_cpus"], json::array({allowed.back()})) << sched.dump();
   const auto of = [&](const std::string& name) { return cpus.count(name) ? cpus.at(name) : "(not seen)"; };
-  for (const std::string& name : {std::string("plant"), owner}) EXPECT_EQ(of(name), std::to_string(allowed.back())) << name;
+  // One of the allowed CPUs, the last that no other run's loop held (a test beside this one may
+  // hold some); none when every CPU was held, and then the kernel places everything.
+  ASSERT_LE(sched["loop_cpus"].size(), 1U) << sched.dump();
+  std::string loop = all;
+  if (sched["loop_cpus"].size() == 1) {
+    const int cpu = sched["loop_cpus"][0].get<int>();
+    EXPECT_NE(std::find(allowed.begin(), allowed.end(), cpu), allowed.end()) << sched.dump();
+    loop = std::to_string(cpu);
+  }
+  for (const std::string& name : {std::string("plant"), owner}) EXPECT_EQ(of(name), loop) << name;
   for (const std::string& name : others) EXPECT_EQ(of(name), all) << name;
 }
 
