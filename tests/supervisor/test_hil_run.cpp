@@ -558,7 +558,7 @@ std::map<std::string, std::string> cpus_of_the_runs_processes(supervisor::Subpro
   return found;
 }
 
-// lockstep_placement: paired (the default) puts the plant and the first owner on one CPU the
+// lockstep_placement: paired (spider4-swap.yaml asks for it) puts the plant and the first owner on one CPU the
 // launcher may use and leaves the standby, the planner and the supervisor to the kernel.
 void expect_paired_placement(const RunResult& r, const std::map<std::string, std::string>& cpus,
                              const std::string& owner, const std::vector<std::string>& others) {

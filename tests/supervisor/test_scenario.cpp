@@ -262,10 +262,10 @@ TEST(Scenario, RealTimeSchedulingHasStatedDefaultsAndIsChecked) {
   EXPECT_NE(cpus.find("'realtime_scheduling.cpus[0]': expected a CPU number, an integer from 0 to 4095"), std::string::npos) << cpus;
 }
 
-TEST(Scenario, LockstepPlacementPairsByDefaultAndIsChecked) {
-  EXPECT_EQ(load_scenario(write_scenario("placement-default.yaml", std::string(kGood))).lockstep_placement, "paired");
-  const Scenario k = load_scenario(write_scenario("placement.yaml", std::string(kGood) + "lockstep_placement: kernel\n"));
-  EXPECT_EQ(k.lockstep_placement, "kernel");
+TEST(Scenario, LockstepPlacementIsTheKernelsByDefaultAndIsChecked) {
+  EXPECT_EQ(load_scenario(write_scenario("placement-default.yaml", std::string(kGood))).lockstep_placement, "kernel");
+  const Scenario k = load_scenario(write_scenario("placement.yaml", std::string(kGood) + "lockstep_placement: paired\n"));
+  EXPECT_EQ(k.lockstep_placement, "paired");
   const std::string bad = error_of(std::string(kGood) + "lockstep_placement: one_cpu\n");
   EXPECT_NE(bad.find("bad.yaml:9: field 'lockstep_placement'"), std::string::npos) << bad;
   EXPECT_NE(bad.find("paired"), std::string::npos) << bad;

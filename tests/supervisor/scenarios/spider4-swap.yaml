@@ -2,6 +2,7 @@ name: spider4-swap
 robot: spider4
 program: ../programs/spider4-short.gcode
 timing: lockstep
+lockstep_placement: paired   # the plant and ctl-pid on one CPU (HilRun tests check it)
 seed: 7
 settle_s: 0.1
 controllers:

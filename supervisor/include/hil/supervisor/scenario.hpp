@@ -126,8 +126,9 @@ struct Scenario {
   // the last this launcher may use, and the rest where the kernel puts them; `kernel` leaves them
   // all to the kernel. The two take turns, so one CPU loses nothing, and a wake-up on the same CPU
   // is a tenth of one across CPUs here (README, "Where a lockstep step's time goes"). The
-  // figures do not depend on it.
-  std::string lockstep_placement = "paired";
+  // figures do not depend on it. Not the default: a pinned loop cannot leave a CPU that other
+  // work takes (a fresh-clone CI run beside real-time tests crawled at 0.3x real time).
+  std::string lockstep_placement = "kernel";
   RecordSpec record;
   // DDS Security (dds/include/hil/dds/security.hpp): every process authenticated, encrypted and
   // held to its role's permissions. The folder is made on first use (hil security init).
