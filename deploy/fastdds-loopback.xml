@@ -14,6 +14,10 @@
         <!-- Participant indices probed on each initial peer: enough for a run with spare
              controllers and tools (Cyclone side: MaxAutoParticipantIndex). -->
         <maxInitialPeersRange>32</maxInitialPeersRange>
+        <!-- Cyclone DDS's receive buffer (1 MiB asked, 2 MiB granted): with the kernel's
+             208 KiB a lockstep supervisor behind by a moment lost thousands of datagrams a
+             run, and each loss held the samples after it until repaired. -->
+        <receiveBufferSize>1048576</receiveBufferSize>
       </transport_descriptor>
     </transport_descriptors>
     <participant profile_name="hil_loopback" is_default_profile="true">

@@ -104,6 +104,12 @@ QosProfile torque_command_recorder() {
   return p;
 }
 
+QosProfile torque_command_monitor() {
+  QosProfile p = torque_command_recorder();
+  p.reliability = Reliability::best_effort;
+  return p;
+}
+
 QosProfile plant_truth() {
   QosProfile p;
   p.reliability = Reliability::reliable;

@@ -295,6 +295,9 @@ class Supervisor final : public dds::RunComponent {
     auto last_truth = Clock::now();
     for (;;) {
       poll_status();
+      // Silence is judged against when the statuses were last taken, not against the clock after
+      // the rest of the loop: a loop held up elsewhere must not take its own delay for the plant's.
+      const auto listened = Clock::now();
       poll_trajectory();
       poll_commands();
       poll_requests();
@@ -328,7 +331,7 @@ class Supervisor final : public dds::RunComponent {
                      std::to_string(recorder_.expected_samples()) + " steps";
           return false;
         }
-        if (Clock::now() - plant->second.seen > 3s) {
+        if (listened - plant->second.seen > 3s) {
           failure_ = "plant fell silent (no status for 3 s)";
           return false;
         }
@@ -343,7 +346,7 @@ class Supervisor final : public dds::RunComponent {
         // the record when it happened, and named if the run is then stopped.
         const bool watched = rec.last.role == wire::NodeRole::plant || rec.last.role == wire::NodeRole::planner ||
                              rec.last.role == wire::NodeRole::controller;
-        const bool silent = watched && rec.last.state != wire::NodeState::done && Clock::now() - rec.seen > 3s;
+        const bool silent = watched && rec.last.state != wire::NodeState::done && listened - rec.seen > 3s;
         if (silent && !silent_nodes_.count(name)) {
           silent_nodes_.insert(name);
           recorder_.observe(name + " fell silent (no status for 3 s)");

@@ -171,8 +171,8 @@ int watch_run(const dds::NodeOptions& node, const std::string& scenario_path, co
   auto truth_reader = p.create_reader(dds::topics::plant_truth, dds::profiles::plant_truth());
   auto chunk_reader = p.create_reader(dds::topics::trajectory, dds::profiles::trajectory());
   auto status_reader = p.create_reader(dds::topics::node_status, dds::profiles::node_status());
-  // As the supervisor's: compatible with every controller's offer, and it holds none back.
-  auto command_reader = p.create_reader(dds::topics::torque_command, dds::profiles::torque_command_recorder());
+  // Compatible with every controller's offer, and it acknowledges none (qos.hpp).
+  auto command_reader = p.create_reader(dds::topics::torque_command, dds::profiles::torque_command_monitor());
   std::unique_ptr<dds::Reader<wire::ContactWrench>> wrench_reader;
 
   const supervisor::ToolTarget target{node.domain_id, "run " + run_name + " (domain " + std::to_string(node.domain_id) + ")",

@@ -85,6 +85,11 @@ QosProfile torque_command_plant_reader(const LoopTiming& timing);
 // 2.5 kHz answers of several controllers between two polls. KEEP_LAST: it never holds a
 // controller back.
 QosProfile torque_command_recorder();
+// A live view's reader of the commands: the recorder's, best effort. A view only plots them
+// (decimated) and counts them, and must not load the run. Reliable, in a run whose supervisor
+// was slower (an experiment), two views spent most of their time in Fast DDS's GAP handling,
+// more as the run went on, until they took a core and the run stalled; best effort, not.
+QosProfile torque_command_monitor();
 // Plant → supervisor, for metrics: nothing may be lost, so the plant is flow-controlled.
 QosProfile plant_truth();
 // Planner → controllers: the whole plan, also for a controller that joins late (a swap).
