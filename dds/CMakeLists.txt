@@ -3,6 +3,7 @@ add_library(hil_dds
   src/participant.cpp
   src/qos.cpp
   src/node.cpp
+  src/cpu_affinity.cpp
   src/run_protocol.cpp
   src/run_dispatcher.cpp
   src/fastdds_backend.cpp

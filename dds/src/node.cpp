@@ -1,10 +1,10 @@
 #include "hil/dds/node.hpp"
+
+#include "hil/dds/cpu_affinity.hpp"
 #include "hil/dds/run_dispatcher.hpp"
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
-
-#include <sched.h>
 
 #include <csignal>
 
@@ -62,24 +62,6 @@ void install_stop_handlers() {
 
 bool stop_requested() { return g_stop.load(); }
 
-namespace {
-// "0-1", "1", "0,2-3": where the process may run (the launcher pins a lockstep run's plant and first owner).
-std::string allowed_cpus_text() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) != 0) return "unknown";
-  std::string text;
-  for (int c = 0; c < CPU_SETSIZE; ++c) {
-    if (!CPU_ISSET(c, &set)) continue;
-    int last = c;
-    while (last + 1 < CPU_SETSIZE && CPU_ISSET(last + 1, &set)) ++last;
-    text += (text.empty() ? "" : ",") + std::to_string(c) + (last > c ? "-" + std::to_string(last) : "");
-    c = last;
-  }
-  return text;
-}
-}  // namespace
-
 Node::Node(const NodeOptions& options, wire::NodeRole role) {
   if (options.name.size() > wire::kNameLength) {
     throw std::invalid_argument("--name '" + options.name + "' is longer than " +
@@ -102,7 +84,7 @@ Node::Node(const NodeOptions& options, wire::NodeRole role) {
                    ? std::string()
                    : ", secured as " + (options.security_identity.empty() ? std::string(wire::role_name(role))
                                                                           : options.security_identity),
-               options.run_id.empty() ? std::string() : ", run " + options.run_id, allowed_cpus_text());
+               options.run_id.empty() ? std::string() : ", run " + options.run_id, cpu_list_text(allowed_cpus()));
 }
 
 void Node::publish_status(bool force) {

@@ -4,6 +4,7 @@
 #include "launcher.hpp"
 
 #include "hil/dds/node.hpp"
+#include "hil/dds/cpu_affinity.hpp"
 #include "hil/supervisor/run_outcome.hpp"
 #include "hil/supervisor/run_plan.hpp"
 #include "hil/supervisor/run_recovery.hpp"
@@ -16,9 +17,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <fcntl.h>
-#include <sched.h>
-#include <sys/file.h>
 #include <sys/stat.h>
 #include <signal.h>
 #include <unistd.h>
@@ -67,7 +65,6 @@ std::string exact_number(double v) {
   return os.str();
 }
 
-
 std::string node_binary(const std::string& role) { return std::string(HIL_BUILD_DIR) + "/" + role + "/hil-" + role; }
 std::string view_binary() { return std::string(HIL_BUILD_DIR) + "/supervisor/hil-view"; }
 
@@ -75,13 +72,11 @@ void check_program(const supervisor::Scenario& s) { (void)supervisor::plan_scena
 
 namespace {
 
-
 struct Child {
   std::string name;
   std::string role;
   std::unique_ptr<supervisor::Subprocess> process;
 };
-
 
 // One process of a scenario's run: its node name, role and command line (argv[0] is the binary).
 struct NodeCommand {
@@ -129,18 +124,6 @@ struct Scheduling {
   nlohmann::json record;     // the same for summary.json
 };
 
-// The CPUs this launcher, and so every process it starts, may run on.
-std::vector<int> allowed_cpus() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  std::vector<int> cpus;
-  if (sched_getaffinity(0, sizeof set, &set) != 0) return cpus;
-  for (int c = 0; c < CPU_SETSIZE; ++c) {
-    if (CPU_ISSET(c, &set)) cpus.push_back(c);
-  }
-  return cpus;
-}
-
 // Lockstep: the plant and its owner take turns (the plant waits for the answer, the controller
 // for the next joint state), so one CPU serves both, and every hand-over between them becomes a
 // wake-up on the same CPU. Measured on this 2-core VM (2026-12-22, every process on Cyclone DDS):
@@ -158,7 +141,7 @@ std::vector<int> allowed_cpus() {
 // With every CPU taken, the kernel places the run.
 Scheduling plan_lockstep_placement(const supervisor::Scenario& s) {
   Scheduling out;
-  const std::vector<int> allowed = allowed_cpus();
+  const std::vector<int> allowed = dds::allowed_cpus();  // the launcher's, so every child's
   nlohmann::json record = {{"fifo_priority", 0}, {"memory_locked", false}, {"cpus", nlohmann::json::array()},
                            {"refused", nlohmann::json::array()}, {"lockstep_placement", s.lockstep_placement}};
   std::set<int> taken;
@@ -421,21 +404,9 @@ int run(const RunRequest& request) {
   try {
     // The placement and the lease under one lock: launchers started together must see each
     // other's loop CPU (the lease's description holds it).
-    if (fs::create_directories(supervisor::runs_folder())) ::chmod(supervisor::runs_folder().c_str(), 01777);  // as the lease makes it
-    const int placing = ::open((fs::path(supervisor::runs_folder()) / "placement.lock").c_str(),
-                               O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (placing >= 0) {
-      ::fchmod(placing, 0666);
-      (void)::flock(placing, LOCK_EX);
-    }
+    const supervisor::PlacementLock placing;
     sched = plan_scheduling(s);
-    try {
-      lease.emplace(lease_domain(s, out, pinned_domain, sched.loop_cpus));
-    } catch (...) {
-      if (placing >= 0) ::close(placing);
-      throw;
-    }
-    if (placing >= 0) ::close(placing);
+    lease.emplace(lease_domain(s, out, pinned_domain, sched.loop_cpus));
   } catch (const supervisor::RunError& e) {
     std::fprintf(stderr, "hil run: %s\n", e.what());
     return 2;

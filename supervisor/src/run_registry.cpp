@@ -98,6 +98,20 @@ RunInfo run_info_from_json(const std::string& text, const std::string& file) {
   }
 }
 
+PlacementLock::PlacementLock() {
+  const std::string folder = runs_folder();
+  std::error_code ec;
+  if (fs::create_directories(folder, ec)) ::chmod(folder.c_str(), 01777);  // as a lease makes it
+  fd_ = ::open((fs::path(folder) / "placement.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+  if (fd_ < 0) return;
+  ::fchmod(fd_, 0666);  // another user's launcher must be able to take it
+  (void)::flock(fd_, LOCK_EX);
+}
+
+PlacementLock::~PlacementLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
 std::optional<DomainLease> DomainLease::try_take(int domain, RunInfo& info, std::optional<RunInfo>* holder) {
   const std::string folder = runs_folder();
   std::error_code ec;

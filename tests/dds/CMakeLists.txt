@@ -22,3 +22,6 @@ set_tests_properties(dds_loopback_only PROPERTIES LABELS "dds;integration;netns"
 add_executable(hil_bench_roundtrip bench_roundtrip.cpp)
 target_link_libraries(hil_bench_roundtrip PRIVATE hil_dds hil_subprocess hil_supervisor_core CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 target_compile_options(hil_bench_roundtrip PRIVATE ${HIL_WARNINGS})
+
+# Where a process may run: no middleware, a unit test.
+hil_add_gtest(test_cpu_affinity SOURCES test_cpu_affinity.cpp LIBS hil_dds LABELS "unit")

@@ -518,6 +518,7 @@ std::string cpus_allowed_list(const std::string& pid) {
   }
   return {};
 }
+// The test's own reading of its affinity, not the launcher's (dds/cpu_affinity.hpp).
 std::vector<int> allowed_cpus() {
   cpu_set_t set;
   CPU_ZERO(&set);

@@ -65,6 +65,20 @@ class DomainLease {
   RunInfo info_;
 };
 
+// Held while a launcher chooses its lockstep loop's CPU and takes its domain, so launchers
+// started together each see the others' choice (in their leases' descriptions). Not inherited
+// by the run's processes. Without the lock file (an unwritable runs folder) it guards nothing.
+class PlacementLock {
+ public:
+  PlacementLock();
+  ~PlacementLock();
+  PlacementLock(const PlacementLock&) = delete;
+  PlacementLock& operator=(const PlacementLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 std::string to_json(const RunInfo& info);
 // Throws RunError naming the file when the text is not a run description.
 RunInfo run_info_from_json(const std::string& text, const std::string& file);
