@@ -331,8 +331,11 @@ class Supervisor final : public dds::RunComponent {
                      std::to_string(recorder_.expected_samples()) + " steps";
           return false;
         }
-        if (listened - plant->second.seen > 3s) {
-          failure_ = "plant fell silent (no status for 3 s)";
+        // A plant whose records still come is stepping: on a starved machine its statuses came
+        // 1-3 s late in bursts (a reliable reader holds them behind a lost or late one) while the
+        // steps went on. A killed or stopped plant sends neither.
+        if (listened - std::max(plant->second.seen, last_truth) > 3s) {
+          failure_ = "plant fell silent (no status or record for 3 s)";
           return false;
         }
       }
