@@ -98,10 +98,18 @@ RunInfo run_info_from_json(const std::string& text, const std::string& file) {
   }
 }
 
+namespace {
+// The runs folder, made writable for every user's launcher (sticky, as /tmp) when this makes it.
+std::error_code make_runs_folder(const std::string& folder) {
+  std::error_code ec;
+  if (fs::create_directories(folder, ec)) ::chmod(folder.c_str(), 01777);
+  return ec;
+}
+}  // namespace
+
 PlacementLock::PlacementLock() {
   const std::string folder = runs_folder();
-  std::error_code ec;
-  if (fs::create_directories(folder, ec)) ::chmod(folder.c_str(), 01777);  // as a lease makes it
+  (void)make_runs_folder(folder);  // without it, no lock file: placement goes on unguarded
   fd_ = ::open((fs::path(folder) / "placement.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
   if (fd_ < 0) return;
   ::fchmod(fd_, 0666);  // another user's launcher must be able to take it
@@ -114,9 +122,9 @@ PlacementLock::~PlacementLock() {
 
 std::optional<DomainLease> DomainLease::try_take(int domain, RunInfo& info, std::optional<RunInfo>* holder) {
   const std::string folder = runs_folder();
-  std::error_code ec;
-  if (fs::create_directories(folder, ec)) ::chmod(folder.c_str(), 01777);
-  if (ec) throw RunError("cannot make the runs folder " + folder + ": " + ec.message());
+  if (const std::error_code ec = make_runs_folder(folder)) {
+    throw RunError("cannot make the runs folder " + folder + ": " + ec.message());
+  }
   const std::string path = lock_path(domain);
   // Not O_CLOEXEC: every process of the run inherits the lock and holds the domain while it lives.
   const int fd = ::open(path.c_str(), O_RDWR | O_CREAT, 0666);
