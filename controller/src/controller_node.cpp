@@ -94,6 +94,9 @@ void add_controller_options(CLI::App& app, ControllerOptions& o) {
       ->capture_default_str();
   app.add_flag("--lock-memory", o.realtime.lock_memory, "lock all current and future pages in RAM (mlockall)");
   app.add_option("--cpu", o.realtime.cpu, "pin the control thread to this CPU")->check(CLI::NonNegativeNumber);
+  app.add_flag("--rt-once-tracking", o.realtime.once_tracking,
+               "take the real-time settings once the controller tracks the plant, not at start, and the policy for "
+               "every thread of the process: how a controller joins a running real-time run (hil node --run adds it)");
   app.add_option_function<std::vector<std::string>>(
          "--swap-at",
          [&o](const std::vector<std::string>& texts) {
@@ -432,6 +435,10 @@ bool ControllerNode::housekeeping() {
     reported_owner_state_ = true;
     reported_standby_ = last_standby_;
   }
+  // A joiner's start-up (libraries, discovery, the plan) ran on normal scheduling: at the run's
+  // priority it held a core the run's owner needed (12-19 answers missed in a row at a joiner's
+  // start, SPIDER4 at 2.5 kHz, 2026-12-22); once it tracks, its answers need the priority.
+  if (options_.realtime.once_tracking && !realtime_taken_ && reported_owner_state_ && !take_realtime()) return false;
 
   const wire::NodeState before = node_.status().state;
   if (now - last_status_ >= kStatusInterval || before == wire::NodeState::starting) {
@@ -461,8 +468,9 @@ void ControllerNode::announce() {
   if (!commands_->write(presence)) commands_->assert_liveliness();
 }
 
-int ControllerNode::run() {
-  const auto outcomes = apply_realtime(options_.realtime);
+bool ControllerNode::take_realtime() {
+  realtime_taken_ = true;
+  const auto outcomes = apply_realtime(options_.realtime, options_.realtime.once_tracking);
   for (const auto& o : outcomes) {
     if (o.granted) {
       spdlog::info("real-time {}: {}", o.setting, o.detail);
@@ -476,12 +484,18 @@ int ControllerNode::run() {
     for (const auto& o : outcomes) {
       if (!o.granted) refused += (refused.empty() ? "" : "; ") + o.detail;
     }
-    spdlog::error("--rt-insist: refusing to start: {}", refused);
+    spdlog::error("--rt-insist: refusing to {}: {}", options_.realtime.once_tracking ? "go on" : "start", refused);
     node_.status().state = wire::NodeState::failed;
     node_.status().message = "real-time settings refused: " + refused;
     node_.publish_status(true);
-    return dds::exit_realtime_refused;
+    realtime_refused_ = true;
+    return false;
   }
+  return true;
+}
+
+int ControllerNode::run() {
+  if (!options_.realtime.once_tracking && !take_realtime()) return dds::exit_realtime_refused;
 
   while (!dds::stop_requested()) {
     if (!housekeeping()) break;
@@ -494,6 +508,8 @@ int ControllerNode::run() {
     }
   }
   update_status();
+  // Leaving (a shutdown or a signal): the supervisor's record ends DONE, and it stops saying the shutdown.
+  if (node_.status().state != wire::NodeState::failed) node_.status().state = wire::NodeState::done;
   node_.publish_status(true);
   spdlog::info("answered {} joint states ({} as owner, {} as standby), {} never received, {} reference gaps, {} "
                "unanswered, {} refused as malformed",
@@ -501,7 +517,7 @@ int ControllerNode::run() {
   if (!options_.answer_delays.empty()) {
     spdlog::info("--delay-answer: {} of {} answers delayed", delayed_, options_.answer_delays.size());
   }
-  return 0;
+  return realtime_refused_ ? dds::exit_realtime_refused : 0;
 }
 
 }  // namespace hil::controller

@@ -104,8 +104,9 @@ class ControllerNode final : public dds::RunComponent {
   ControllerNode(const dds::NodeOptions& node_options, const ControllerOptions& options);
   ~ControllerNode() override;
 
-  // Applies the real-time settings, then serves joint states until RUN_SHUTDOWN or a signal.
-  // Returns the exit code: exit_ok, or exit_realtime_refused when --rt-insist and a setting was refused.
+  // Applies the real-time settings (with --rt-once-tracking, once it tracks the plant), then serves
+  // joint states until RUN_SHUTDOWN or a signal. Returns the exit code: exit_ok, or
+  // exit_realtime_refused when --rt-insist and a setting was refused.
   int run();
 
   // The pieces of run(), public so that tests can drive the node in-process.
@@ -176,6 +177,9 @@ class ControllerNode final : public dds::RunComponent {
   std::size_t next_delay_ = 0;      // index into options_.answer_delays
   std::uint64_t delayed_ = 0;
   bool reported_standby_ = false, reported_owner_state_ = false;
+  // Applies and reports the real-time settings; false when --rt-insist and one was refused.
+  bool take_realtime();
+  bool realtime_taken_ = false, realtime_refused_ = false;
   std::string plan_id_;
   bool plan_id_changed_ = false;
 

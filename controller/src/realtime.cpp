@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <string>
 
 namespace hil::controller {
@@ -24,7 +25,16 @@ std::string rlimit_text(int resource) {
   return std::to_string(static_cast<unsigned long long>(limit.rlim_cur));
 }
 
-RealtimeOutcome apply_scheduling(const RealtimeOptions& o) {
+// The process's threads, by kernel id.
+std::vector<pid_t> process_threads() {
+  std::vector<pid_t> tids;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/task")) {
+    tids.push_back(static_cast<pid_t>(std::stol(entry.path().filename().string())));
+  }
+  return tids;
+}
+
+RealtimeOutcome apply_scheduling(const RealtimeOptions& o, bool every_thread) {
   RealtimeOutcome out{"scheduling", false, {}};
   const int policy = o.policy == "fifo" ? SCHED_FIFO : SCHED_RR;
   const int lowest = sched_get_priority_min(policy);
@@ -37,6 +47,21 @@ RealtimeOutcome apply_scheduling(const RealtimeOptions& o) {
   }
   sched_param param{};
   param.sched_priority = o.priority;
+  if (every_thread) {
+    const auto tids = process_threads();
+    for (const pid_t tid : tids) {
+      if (sched_setscheduler(tid, policy, &param) != 0 && errno != ESRCH) {  // ESRCH: the thread has ended
+        const int error = errno;
+        out.detail = asked + " refused: " + errno_text(error) + "; RLIMIT_RTPRIO " + rlimit_text(RLIMIT_RTPRIO) +
+                     " (needs CAP_SYS_NICE or an RLIMIT_RTPRIO >= the priority)";
+        return out;
+      }
+    }
+    out.granted = sched_getscheduler(0) == policy;
+    out.detail = asked + (out.granted ? " granted" : " not in effect after the call") + " for the process's " +
+                 std::to_string(tids.size()) + " threads";
+    return out;
+  }
   // pthread_setschedparam returns the error instead of setting errno.
   const int error = pthread_setschedparam(pthread_self(), policy, &param);
   if (error != 0) {
@@ -104,11 +129,11 @@ RealtimeOutcome apply_affinity(int cpu) {
 
 }  // namespace
 
-std::vector<RealtimeOutcome> apply_realtime(const RealtimeOptions& options) {
+std::vector<RealtimeOutcome> apply_realtime(const RealtimeOptions& options, bool every_thread) {
   std::vector<RealtimeOutcome> outcomes;
   // Memory first: the locked pages then include everything the other two calls touch.
   if (options.lock_memory) outcomes.push_back(apply_memory_lock());
-  if (options.policy == "fifo" || options.policy == "rr") outcomes.push_back(apply_scheduling(options));
+  if (options.policy == "fifo" || options.policy == "rr") outcomes.push_back(apply_scheduling(options, every_thread));
   if (options.cpu >= 0) outcomes.push_back(apply_affinity(options.cpu));
   return outcomes;
 }

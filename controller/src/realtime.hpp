@@ -6,9 +6,11 @@
 // grants them. With `insist` the process refuses to run with any of them refused.
 //
 // Scope: policy, priority and affinity apply to the calling thread (the control loop); the
-// middleware's own threads keep the settings they were created with. The memory lock is
-// process-wide (MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT: each page locked once touched), followed by
-// pre-faulting the loop thread's stack.
+// middleware's own threads keep the settings they were created with, unless `every_thread`: then
+// the policy and priority are given to every thread the process has, the middleware's receive
+// threads (which deliver the joint states) among them, as a process the launcher starts on
+// SCHED_FIFO has them from exec. The memory lock is process-wide (MCL_CURRENT | MCL_FUTURE |
+// MCL_ONFAULT: each page locked once touched), followed by pre-faulting the loop thread's stack.
 
 #include <string>
 #include <vector>
@@ -21,6 +23,9 @@ struct RealtimeOptions {
   bool lock_memory = false;
   int cpu = -1;                  // pin the loop thread to this CPU; -1: no affinity requested
   bool insist = false;
+  // Taken once the controller tracks the plant, not at start, and for every thread: how a
+  // controller joins a running real-time run (README, "Bring your own controller").
+  bool once_tracking = false;
 };
 
 struct RealtimeOutcome {
@@ -31,7 +36,8 @@ struct RealtimeOutcome {
 
 // Applies every requested setting (nothing is requested by the defaults) and reports each.
 // Never throws for a refusal: the caller decides (see RealtimeOptions::insist).
-[[nodiscard]] std::vector<RealtimeOutcome> apply_realtime(const RealtimeOptions& options);
+// With `every_thread` the scheduling is given to all of the process's threads (/proc/self/task).
+[[nodiscard]] std::vector<RealtimeOutcome> apply_realtime(const RealtimeOptions& options, bool every_thread = false);
 
 // True if no outcome was refused.
 [[nodiscard]] bool all_granted(const std::vector<RealtimeOutcome>& outcomes);

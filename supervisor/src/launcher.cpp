@@ -289,9 +289,12 @@ std::string shell_line(const std::vector<std::string>& words) {
 // The run's domain, held until the launcher and every process it started have exited: the
 // pinned one (--domain, HIL_DOMAIN_ID, the scenario's `domain`), else the first free one.
 supervisor::DomainLease lease_domain(const supervisor::Scenario& s, const std::string& out,
-                                     std::optional<int> pinned_domain, const std::vector<int>& loop_cpus) {
+                                     std::optional<int> pinned_domain, const Scheduling& sched) {
   supervisor::RunInfo info;
-  info.loop_cpus = loop_cpus;  // so that the runs started beside it pin their loops elsewhere
+  info.loop_cpus = sched.loop_cpus;  // so that the runs started beside it pin their loops elsewhere
+  // So that a controller joining the run (hil node --run) gets what the run's own got.
+  info.fifo_priority = sched.fifo_priority;
+  info.memory_locked = sched.lock_memory;
   info.name = fs::path(out).filename().string();
   // Unique among the runs going on (a pid is), readable, and within the wire's bound.
   info.run_id = info.name.substr(0, wire::kRunIdLength - 12) + "." + std::to_string(::getpid());
@@ -406,7 +409,7 @@ int run(const RunRequest& request) {
     // other's loop CPU (the lease's description holds it).
     const supervisor::PlacementLock placing;
     sched = plan_scheduling(s);
-    lease.emplace(lease_domain(s, out, pinned_domain, sched.loop_cpus));
+    lease.emplace(lease_domain(s, out, pinned_domain, sched));
   } catch (const supervisor::RunError& e) {
     std::fprintf(stderr, "hil run: %s\n", e.what());
     return 2;
@@ -612,8 +615,6 @@ int run(const RunRequest& request) {
                  out.c_str());
   }
   const int status = sup_status.value_or(1);
-  if (status != 0) std::fprintf(stderr, "hil run: the run FAILED (supervisor status %d); logs in %s/logs\n", status, out.c_str());
-  view.linger();
   // The exit status names how the run ended (run_outcome.hpp). The supervisor cannot know that
   // the stop it was sent followed a death the launcher saw.
   supervisor::RunOutcome outcome = supervisor::RunOutcome::process_fault;
@@ -626,6 +627,12 @@ int run(const RunRequest& request) {
     outcome = supervisor::RunOutcome::process_fault;
   }
   if (status != 0 && outcome == supervisor::RunOutcome::ok) outcome = supervisor::RunOutcome::process_fault;
+  if (outcome == supervisor::RunOutcome::interrupted) {
+    std::fprintf(stderr, "hil run: the run was stopped before its end; its results so far are in %s\n", out.c_str());
+  } else if (status != 0) {
+    std::fprintf(stderr, "hil run: the run FAILED (supervisor status %d); logs in %s/logs\n", status, out.c_str());
+  }
+  view.linger();
   const int code = supervisor::exit_status(outcome);
   if (code == 0 && !report_made) return supervisor::kExitReportFailed;
   return code;
@@ -731,14 +738,24 @@ std::vector<std::string> node_command_line(const std::string& role, const std::s
     if (absent("--run-id")) args.insert(args.end(), {"--run-id", r.run_id});
     // A secured run admits only a node with the run's certificates.
     if (!r.security.empty() && absent("--security")) args.insert(args.end(), {"--security", r.security});
+    std::string scheduling;
     // A controller joining a run drives the run's robot at the run's timing, unless told otherwise.
     if (role == "controller") {
       const auto sc = supervisor::load_scenario(r.scenario);
       if (absent("--robot")) args.insert(args.end(), {"--robot", sc.robot});
       if (absent("--timing")) args.insert(args.end(), {"--timing", sc.timing});
       if (absent("--step-timeout")) args.insert(args.end(), {"--step-timeout", exact_number(sc.step_timeout_s)});
+      // The run's real-time scheduling, taken once the joiner tracks the plant: at the run's
+      // priority its start-up would preempt the run's owner.
+      if (r.fifo_priority > 0 && absent("--rt-policy")) {
+        args.insert(args.end(), {"--rt-policy", "fifo", "--rt-priority", std::to_string(r.fifo_priority), "--rt-once-tracking"});
+        if (r.memory_locked && absent("--lock-memory")) args.push_back("--lock-memory");
+        scheduling = "hil node: SCHED_FIFO priority " + std::to_string(r.fifo_priority) +
+                     (r.memory_locked ? " and memory locked" : "") + " once it tracks the plant, as the run's controllers";
+      }
     }
     std::fprintf(stderr, "hil node: %s joins run %s on DDS domain %d\n", role.c_str(), r.name.c_str(), r.domain);
+    if (!scheduling.empty()) std::fprintf(stderr, "%s\n", scheduling.c_str());
   } else if (explicit_domain && absent("--domain")) {
     // An explicit --domain before `node` counts for the process too.
     args.insert(args.end(), {"--domain", std::to_string(*explicit_domain)});

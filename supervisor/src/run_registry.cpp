@@ -74,7 +74,8 @@ const std::vector<int>& automatic_domains() {
 std::string to_json(const RunInfo& r) {
   nlohmann::json j{{"name", r.name},     {"run_id", r.run_id}, {"domain", r.domain},   {"pid", r.pid},
                    {"scenario", r.scenario}, {"out", r.out},   {"started", r.started}, {"supervisor_dds", r.supervisor_dds},
-                   {"security", r.security}, {"loop_cpus", r.loop_cpus}};
+                   {"security", r.security}, {"loop_cpus", r.loop_cpus}, {"fifo_priority", r.fifo_priority},
+                   {"memory_locked", r.memory_locked}};
   return j.dump(2) + "\n";
 }
 
@@ -92,6 +93,8 @@ RunInfo run_info_from_json(const std::string& text, const std::string& file) {
     r.supervisor_dds = j.value("supervisor_dds", "fastdds");
     r.security = j.value("security", "");
     r.loop_cpus = j.value("loop_cpus", std::vector<int>{});
+    r.fifo_priority = j.value("fifo_priority", 0);
+    r.memory_locked = j.value("memory_locked", false);
     return r;
   } catch (const nlohmann::json::exception& e) {
     throw RunError(file + ": not a run description (" + e.what() + ")");

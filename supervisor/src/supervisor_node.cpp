@@ -606,10 +606,42 @@ class Supervisor final : public dds::RunComponent {
     return any;
   }
 
+  // A node that joined the run (hil node --run) has no launcher to signal it: the shutdown is its
+  // only way out. A Cyclone DDS joiner of a Fast DDS run never got the one shutdown the
+  // supervisor used to send before writing its results (2 of 2 runs, 2026-12-22; the cause in the
+  // middleware was not found) and answered the next run on the domain. The supervisor now waits
+  // until every node of the run that is still alive has said it is done, saying it again with a
+  // new id every kShutdownRepeat, for at most kShutdownHeardWithin (HilRun.AJoinerThatIsNot...).
+  static constexpr auto kShutdownHeardWithin = std::chrono::seconds(2);
+  static constexpr auto kShutdownRepeat = std::chrono::milliseconds(200);
+  void say_shutdown_until_heard() {
+    const auto until = Clock::now() + kShutdownHeardWithin;
+    auto said = Clock::now();
+    while (Clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      poll_status();
+      std::string unheard;
+      for (const auto& [name, rec] : nodes_) {
+        // Gone: no status for 5 of a controller's status periods (100 ms).
+        const bool left = rec.last.state == wire::NodeState::done || rec.last.state == wire::NodeState::failed ||
+                          Clock::now() - rec.seen > std::chrono::milliseconds(500);
+        if (!left && rec.last.role != wire::NodeRole::supervisor) {
+          unheard += (unheard.empty() ? "" : ", ") + name;
+        }
+      }
+      if (unheard.empty()) return;
+      if (Clock::now() - said < kShutdownRepeat) continue;
+      spdlog::info("shutdown not yet answered by {}: said again", unheard);
+      send(wire::RunCommandKind::shutdown, "", 0);
+      said = Clock::now();
+    }
+  }
+
   // ---------------------------------------------------------------- results
   int finish(bool completed) {
     poll_commands();
     send(wire::RunCommandKind::shutdown, "", 0);
+    say_shutdown_until_heard();
     node_.status().state = completed ? wire::NodeState::done : wire::NodeState::failed;
     node_.status().message = failure_;
     node_.publish_status(true);

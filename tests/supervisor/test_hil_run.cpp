@@ -1145,6 +1145,177 @@ void late_joiner_takes_over(const std::string& vendor, const std::string& tag) {
 TEST(HilRun, ALateCycloneControllerJoinsTakesOverAndTheOldOneRetires) { late_joiner_takes_over("cyclonedds", "join-cyclone"); }
 TEST(HilRun, ALateFastDdsControllerJoinsTakesOverAndTheOldOneRetires) { late_joiner_takes_over("fastdds", "join-fast"); }
 
+// The same in real time, a user's flow from another terminal: SPIDER4 at 2.5 kHz, PID FF owning
+// the plant and PID its hot standby; a PID FF binary the scenario does not name joins
+// (`hil node --run`), is swapped in, swapped out again, retired, and the run is stopped
+// (`hil stop`). The plant's owner changes at the two swaps and nowhere else; the joiner got the
+// run's real-time scheduling once it tracked, and left cleanly when retired.
+// Each vendor, and mixed (the joiner on Cyclone DDS in a Fast DDS run).
+void late_joiner_swapped_in_and_out_in_real_time(const std::string& run_vendor, const std::string& joiner_vendor,
+                                                 const std::string& tag) {
+  const std::string name = "hil-e2e-" + tag + "-" + std::to_string(::getpid());
+  const fs::path scenario = fs::temp_directory_path() / (name + ".yaml");
+  {
+    std::ofstream f(scenario);
+    f << "name: " << tag << "\nrobot: spider4\nprogram: " << (kScenarios.parent_path() / "programs" / "spider4-short.gcode").string()
+      << "\nfeed_mm_min: 1200\ntiming: realtime\nseed: 1\nduration_s: 60\ncontrollers:\n"
+      << "  - {name: ctl-ff, law: pid_ff, strength: 20, dds: " << run_vendor << "}\n"
+      << "  - {name: ctl-pid, law: pid, strength: 10, dds: " << run_vendor << "}\n"
+      << "vendors: {planner: " << run_vendor << ", supervisor: " << run_vendor << "}\n"
+      << "plant: {dds: " << run_vendor << ", watchdog_periods: 250}\n"
+      // Measured, not judged: the subject is ownership, on a shared 2-core machine.
+      << "verdict: {max_late_share: 1.0, max_plant_stall_ms: 1000}\n";
+  }
+  std::unique_ptr<supervisor::Subprocess> joiner;
+  const fs::path joiner_log = fs::temp_directory_path() / (name + "-ctl-new.log");
+  const auto joiner_said = [&] {
+    std::ifstream in(joiner_log);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const RunResult r = hil_run(scenario.string(), kAnyDomain, tag, [&](supervisor::Subprocess& launcher) {
+    ASSERT_TRUE(launcher.wait_for_line("progress", 120s)) << launcher.transcript();
+    supervisor::Subprocess::Options o;
+    o.stderr_file = joiner_log.string();
+    joiner = std::make_unique<supervisor::Subprocess>(
+        std::vector<std::string>{HIL_LAUNCH, "node", "--run", name, "controller", "--law", "pid_ff", "--name", "ctl-new",
+                                 "--strength", "5", "--dds", joiner_vendor, "--log-level", "info"},
+        o);
+    // On this machine the joiner tracked 1-3.5 s after its start, and a tool took 0.4-2.6 s.
+    const std::string in = until_done({HIL_LAUNCH, "swap", "--run", name, "--to", "ctl-new"}, 60s);
+    EXPECT_NE(in.find("done: swap to ctl-new"), std::string::npos) << in;
+    std::this_thread::sleep_for(1s);  // the swap's transient is measured over 0.5 s simulated
+    const std::string out = until_done({HIL_LAUNCH, "swap", "--run", name, "--to", "ctl-ff"}, 30s);
+    EXPECT_NE(out.find("done: swap to ctl-ff"), std::string::npos) << out;
+    std::this_thread::sleep_for(1s);
+    const std::string retired = until_done({HIL_LAUNCH, "retire", "--run", name, "ctl-new"}, 30s);
+    EXPECT_NE(retired.find("done: retire ctl-new"), std::string::npos) << retired;
+    EXPECT_EQ(joiner->wait(30s).value_or(-1), 0) << joiner_said();
+    (void)until_done({HIL_LAUNCH, "stop", "--run", name}, 30s);
+  });
+  fs::remove(scenario);
+  ASSERT_TRUE(joiner);
+  if (joiner->running()) joiner->signal(SIGKILL);
+  ASSERT_FALSE(r.summary.is_null()) << r.output;
+  EXPECT_EQ(r.status, 5) << "stopped by hil stop: interrupted\n" << r.output;
+  ASSERT_EQ(r.summary["joined_controllers"].size(), 1U) << r.summary.dump(1);
+  EXPECT_EQ(r.summary["joined_controllers"][0]["name"], "ctl-new");
+  EXPECT_EQ(r.summary["joined_controllers"][0]["vendor"], joiner_vendor);
+  EXPECT_TRUE(r.summary["foreign_participants"].empty()) << r.summary.dump(1);
+  // The run's scheduling, taken by the joiner once it tracked (for every thread: its middleware's
+  // receive threads deliver its joint states).
+  const json& sched = r.summary["scheduling"];
+  const std::string said = joiner_said();
+  fs::remove(joiner_log);
+  if (sched["fifo_priority"].get<int>() > 0) {
+    const std::string prio = std::to_string(sched["fifo_priority"].get<int>());
+    EXPECT_NE(said.find("hil node: SCHED_FIFO priority " + prio), std::string::npos) << said;
+    const auto taken = said.find("real-time scheduling: SCHED_FIFO priority " + prio + " granted for the process's");
+    EXPECT_NE(taken, std::string::npos) << said;
+    EXPECT_LT(said.find("hot standby: the plant applies 'ctl-ff'"), taken) << "taken once it tracked\n" << said;
+  }
+  ASSERT_EQ(r.summary["swaps"].size(), 2U) << r.summary.dump(1);
+  EXPECT_EQ(r.summary["swaps"][0]["from"], "ctl-ff");
+  EXPECT_EQ(r.summary["swaps"][0]["to"], "ctl-new");
+  EXPECT_EQ(r.summary["swaps"][1]["from"], "ctl-new");
+  EXPECT_EQ(r.summary["swaps"][1]["to"], "ctl-ff");
+  // The owner changes at the swaps. As in RealTimeOwnershipChangesOnlyAtTheSwap, a stall of the
+  // owner longer than its 50 ms lease is a legitimate change on this shared machine: 2 allowed.
+  std::vector<std::pair<std::string, double>> owner_events;
+  for (const json& e : r.summary["events"]) {
+    const std::string what = e["event"].get<std::string>();
+    if (what.rfind("owner ", 0) == 0) owner_events.emplace_back(what, e["time_s"].get<double>());
+  }
+  EXPECT_LE(r.summary["unrequested_owner_changes"].get<int>(), 2) << r.summary["events"].dump(1);
+  const auto changed_at = [&](const std::string& event, const json& swap) {
+    for (const auto& [what, t] : owner_events) {
+      if (what == event && !swap["effective_time_s"].is_null() && t == swap["effective_time_s"].get<double>()) return true;
+    }
+    return false;
+  };
+  for (const json& sw : r.summary["swaps"]) {
+    EXPECT_TRUE(sw["requested"].get<bool>()) << sw.dump();
+    ASSERT_FALSE(sw["effective_time_s"].is_null()) << sw.dump();
+    EXPECT_TRUE(changed_at("owner " + sw["from"].get<std::string>() + " -> " + sw["to"].get<std::string>(), sw))
+        << sw.dump() << "\n" << r.summary["events"].dump(1);
+  }
+  const double late_share = r.summary["late_share"].get<double>();
+  std::printf("%s: joined at t = %.2f s, swaps at t = %.3f and %.3f s; peak error %.1f um after the swap in (%.1f before), "
+              "%.1f um after the swap out (%.1f before); %d unrequested owner change(s), %.0f %% of the steps late\n",
+              tag.c_str(), r.summary["joined_controllers"][0]["joined_at_sim_time_s"].get<double>(),
+              r.summary["swaps"][0]["effective_time_s"].get<double>(), r.summary["swaps"][1]["effective_time_s"].get<double>(),
+              r.summary["swaps"][0]["peak_cartesian_error_m"].get<double>() * 1e6,
+              r.summary["swaps"][0]["peak_cartesian_error_before_m"].get<double>() * 1e6,
+              r.summary["swaps"][1]["peak_cartesian_error_m"].get<double>() * 1e6,
+              r.summary["swaps"][1]["peak_cartesian_error_before_m"].get<double>() * 1e6,
+              r.summary["unrequested_owner_changes"].get<int>(), 100 * late_share);
+  // Tracking is judged when most answers came in time (RealTimeOwnershipChangesOnlyAtTheSwap).
+  if (late_share < 0.2) {
+    EXPECT_EQ(r.summary["safe_stops"], 0) << r.output;
+    // Bumpless within a real-time bound: a joiner that had not been tracking would take over with
+    // its integrators at zero; a generous margin over the error before the swap, as late answers
+    // held by the plant are part of both windows.
+    const json& in = r.summary["swaps"][0];
+    EXPECT_LT(in["peak_cartesian_error_m"].get<double>(), 1.5 * in["peak_cartesian_error_before_m"].get<double>() + 50e-6)
+        << in.dump();
+  }
+}
+
+// A joiner has no launcher to stop it: the end of the run (here `hil stop`) must reach it over
+// the wire. A Cyclone DDS joiner in a Fast DDS run missed the supervisor's one shutdown 2 of 2
+// times (2026-12-22) and went on to answer the next run on the same domain; the supervisor now
+// says it again until every node that is alive has said it is done.
+TEST(HilRun, AJoinerThatIsNotRetiredLeavesWithTheRun) {
+  const std::string tag = "join-leaves";
+  const std::string name = "hil-e2e-" + tag + "-" + std::to_string(::getpid());
+  const fs::path joiner_log = fs::temp_directory_path() / (name + "-ctl-new.log");
+  std::unique_ptr<supervisor::Subprocess> joiner;
+  const RunResult r = hil_run("spider4-tools.yaml", kAnyDomain, tag, [&](supervisor::Subprocess& launcher) {
+    ASSERT_TRUE(launcher.wait_for_line("progress", 120s)) << launcher.transcript();
+    supervisor::Subprocess::Options o;
+    o.stderr_file = joiner_log.string();
+    joiner = std::make_unique<supervisor::Subprocess>(
+        std::vector<std::string>{HIL_LAUNCH, "node", "--run", name, "controller", "--law", "pid_ff", "--name", "ctl-new",
+                                 "--strength", "5", "--dds", "cyclonedds", "--log-level", "info"},
+        o);
+    // Stopped once it tracks as a standby.
+    const auto end = std::chrono::steady_clock::now() + 60s;
+    const auto said = [&] {
+      std::ifstream in(joiner_log);
+      return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    while (said().find("hot standby:") == std::string::npos && std::chrono::steady_clock::now() < end) {
+      std::this_thread::sleep_for(100ms);
+    }
+    ASSERT_NE(said().find("hot standby:"), std::string::npos) << said();
+    (void)until_done({HIL_LAUNCH, "stop", "--run", name}, 30s);
+  });
+  ASSERT_TRUE(joiner);
+  const auto left = joiner->wait(15s);
+  if (!left) joiner->signal(SIGKILL);
+  std::ifstream in(joiner_log);
+  const std::string said(std::istreambuf_iterator<char>(in), {});
+  fs::remove(joiner_log);
+  EXPECT_EQ(left.value_or(-1), 0) << "the joiner outlived its run\n" << said;
+  EXPECT_NE(said.find("shutdown requested"), std::string::npos) << said;
+  ASSERT_FALSE(r.summary.is_null()) << r.output;
+  ASSERT_EQ(r.summary["joined_controllers"].size(), 1U) << r.summary.dump(1);
+  bool done = false;
+  for (const auto& e : r.summary["observed_events"]) {
+    if (e["event"] == "ctl-new standby -> done") done = true;
+  }
+  EXPECT_TRUE(done) << "its record ends DONE\n" << r.summary["observed_events"].dump(1);
+}
+
+TEST(HilRun, RealTimeLateFastDdsControllerIsSwappedInAndOut) {
+  late_joiner_swapped_in_and_out_in_real_time("fastdds", "fastdds", "rt-join-fast");
+}
+TEST(HilRun, RealTimeLateCycloneControllerIsSwappedInAndOut) {
+  late_joiner_swapped_in_and_out_in_real_time("cyclonedds", "cyclonedds", "rt-join-cyclone");
+}
+TEST(HilRun, RealTimeLateControllerIsSwappedInAndOutAcrossVendors) {
+  late_joiner_swapped_in_and_out_in_real_time("fastdds", "cyclonedds", "rt-join-mixed");
+}
+
 // `hil run --set KEY=VALUE` changes the scenario for every process of the run: the supervisor
 // (which ends the run at the duration) as the launcher (which configures the plant), and
 // summary.json keeps the edits. A key the scenario does not have, or a machine the plant would

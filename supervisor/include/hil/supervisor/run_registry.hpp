@@ -31,6 +31,8 @@ struct RunInfo {
   std::string supervisor_dds;  // the vendor a tool may use to reach the supervisor
   std::string security;        // the run's DDS Security folder; empty: unsecured
   std::vector<int> loop_cpus;  // lockstep: the CPU its plant and first owner are pinned to; empty: none
+  int fifo_priority = 0;       // the SCHED_FIFO priority its processes got; 0: normal scheduling
+  bool memory_locked = false;  // its plant and controllers lock their memory
 };
 
 // HIL_RUNS_DIR, else /tmp/hil-runs (made world-writable, sticky, on first use).
