@@ -186,8 +186,14 @@ bool ControlLoop::answer(const wire::JointState& js, const Reference& reference)
   standby_ = standby;
   measurement_.time_s = js.sim_time;
   measurement_.q = js.positions;
-  const Command c = standby_ ? law_.track(*state_, measurement_, reference, js.applied_command)
-                             : law_.step(*state_, measurement_, reference);
+  // A command the plant held (the owner's answer came late) is not the owner's law's output for
+  // this step: back-calculated onto it, a standby's integral took up the difference at every held
+  // step and carried it into its take-over (a real-time hand-over runs through held steps: the old
+  // owner withholds its answer while the plant has not yet applied the new one). Over a held step
+  // the standby advances as the owner does, and follows the applied command again once one comes.
+  const bool follows_applied = standby_ && (js.flags & wire::kFlagCommandHeld) == 0;
+  const Command c = follows_applied ? law_.track(*state_, measurement_, reference, js.applied_command)
+                                    : law_.step(*state_, measurement_, reference);
   saturated_ = c.saturated_actuators > 0;
   command_.answers_sequence = js.sequence_number;
   command_.forces = c.force;

@@ -433,12 +433,16 @@ int RunRecorder::finish(bool completed, const std::string& failure_, const RunFa
   if (metrics_.samples() == 0) reasons.push_back("no sample had a desired value to compare with");
   if (safe_stops_ > 0) reasons.push_back(std::to_string(safe_stops_) + " safe stop(s) of the plant");
   const auto& v = scenario_.verdict;
-  const double late_share = expected_steps_ > 0 ? static_cast<double>(late) / static_cast<double>(expected_steps_) : 0.0;
+  // Of the steps the run took: a run stopped early (hil stop, a fault) did not take the rest, and
+  // a late share of the scenario's duration read 2 % in a stopped real-time run whose held steps
+  // were 10-25 % of those it took.
+  const std::uint64_t stepped = completed ? expected_steps_ : std::min<std::uint64_t>(truth_samples_, expected_steps_);
+  const double late_share = stepped > 0 ? static_cast<double>(late) / static_cast<double>(stepped) : 0.0;
   if (late_share > v.max_late_share) {
     char text[160];
     std::snprintf(text, sizeof text, "%llu late step(s), %.2f %% of %llu, over verdict.max_late_share %.2f %%",
                   static_cast<unsigned long long>(late), 100.0 * late_share,
-                  static_cast<unsigned long long>(expected_steps_), 100.0 * v.max_late_share);
+                  static_cast<unsigned long long>(stepped), 100.0 * v.max_late_share);
     reasons.push_back(text);
   }
   if (unrequested_owner_changes_ > 0 && !v.allow_unrequested_owner_changes) {

@@ -184,7 +184,8 @@ def main():
                 for line in lines:
                     print("   " + line)
         if code != 0:
-            fail("the secured run exited %d" % code)
+            fail("the secured run exited %d; its terminal's last lines:\n%s" %
+                 (code, "\n".join("".join(transcript).splitlines()[-40:])))
 
         with open(os.path.join(out, "summary.json")) as f:
             summary = json.load(f)
