@@ -93,9 +93,10 @@ struct StartedRun {
   fs::path out;
 };
 
-// `prefix`: a command the launcher runs under (setpriv, to run it unprivileged).
+// `prefix`: a command the launcher runs under (setpriv, to run it unprivileged); `sets`: the
+// run's `--set KEY=VALUE` edits of the scenario.
 StartedRun start_run(const std::string& scenario, int domain, const std::string& tag,
-                     const std::vector<std::string>& prefix = {}) {
+                     const std::vector<std::string>& prefix = {}, const std::vector<std::string>& sets = {}) {
   StartedRun s;
   s.out = fs::temp_directory_path() / ("hil-e2e-" + tag + "-" + std::to_string(::getpid()));
   fs::remove_all(s.out);
@@ -103,6 +104,7 @@ StartedRun start_run(const std::string& scenario, int domain, const std::string&
   argv.push_back(HIL_LAUNCH);
   if (domain != kAnyDomain) argv.insert(argv.end(), {"--domain", std::to_string(domain)});
   argv.insert(argv.end(), {"run", (kScenarios / scenario).string(), "--out", s.out.string(), "--log-level", "warn"});
+  for (const auto& kv : sets) argv.insert(argv.end(), {"--set", kv});
   s.launcher = std::make_unique<supervisor::Subprocess>(argv);
   return s;
 }
@@ -119,8 +121,8 @@ RunResult finish_run(StartedRun& s) {
 // Tests that pin a domain use their own (tests/CMakeLists.txt), so that tests side by side never meet.
 RunResult hil_run(const std::string& scenario, int domain, const std::string& tag,
             const std::function<void(supervisor::Subprocess&)>& during = {},
-            const std::vector<std::string>& prefix = {}) {
-  StartedRun s = start_run(scenario, domain, tag, prefix);
+            const std::vector<std::string>& prefix = {}, const std::vector<std::string>& sets = {}) {
+  StartedRun s = start_run(scenario, domain, tag, prefix, sets);
   if (during) during(*s.launcher);
   return finish_run(s);
 }
@@ -1077,7 +1079,8 @@ std::string until_done(const std::vector<std::string>& argv, std::chrono::second
 // as a hot standby, takes the plant over bumplessly on `hil swap`, and the one it replaced is
 // retired; retiring the owner is refused unless forced, saying who would take over, and forced,
 // the strongest one left takes over without a late step or a safe stop.
-void late_joiner_takes_over(const std::string& vendor, const std::string& tag) {
+// `sets`: edits of spider4-tools (its processes on Fast DDS, ctl-rise on Cyclone DDS).
+void late_joiner_takes_over(const std::string& vendor, const std::string& tag, const std::vector<std::string>& sets = {}) {
   const std::string name = "hil-e2e-" + tag + "-" + std::to_string(::getpid());
   std::unique_ptr<supervisor::Subprocess> joiner;
   const RunResult r = hil_run("spider4-tools.yaml", kAnyDomain, tag, [&](supervisor::Subprocess& launcher) {
@@ -1099,7 +1102,7 @@ void late_joiner_takes_over(const std::string& vendor, const std::string& tag) {
     std::this_thread::sleep_for(1s);  // the transient of the swap is measured over 0.5 s simulated
     const std::string forced = until_done({HIL_LAUNCH, "retire", "--run", name, "ctl-new", "--force"}, 30s);
     EXPECT_NE(forced.find("done: retire ctl-new; ctl-rise takes over"), std::string::npos) << forced;
-  });
+  }, {}, sets);
   ASSERT_TRUE(joiner);
   // The joiner left when it was retired, cleanly.
   EXPECT_EQ(joiner->wait(30s).value_or(-1), 0) << joiner->transcript();
@@ -1144,6 +1147,11 @@ void late_joiner_takes_over(const std::string& vendor, const std::string& tag) {
 
 TEST(HilRun, ALateCycloneControllerJoinsTakesOverAndTheOldOneRetires) { late_joiner_takes_over("cyclonedds", "join-cyclone"); }
 TEST(HilRun, ALateFastDdsControllerJoinsTakesOverAndTheOldOneRetires) { late_joiner_takes_over("fastdds", "join-fast"); }
+TEST(HilRun, ALateControllerJoinsARunAllOnCycloneDdsTakesOverAndTheOldOneRetires) {
+  late_joiner_takes_over("cyclonedds", "join-all-cyclone",
+                         {"plant.dds=cyclonedds", "vendors.planner=cyclonedds", "vendors.supervisor=cyclonedds",
+                          "controllers.0.dds=cyclonedds"});
+}
 
 // The same in real time, a user's flow from another terminal: SPIDER4 at 2.5 kHz, PID FF owning
 // the plant and PID its hot standby; a PID FF binary the scenario does not name joins
