@@ -22,18 +22,25 @@ struct Case {
 
 class ControlLoopInput : public ::testing::TestWithParam<Case> {};
 
+// The reference of a machine holding its home pose.
+Reference holding_home(const robots::Robot& nominal) {
+  const int n = nominal.info().actuators;
+  Reference ref;
+  ref.x = nominal.info().home;
+  ref.xd = ref.xdd = robots::PoseVector::Zero(ref.x.size());
+  ref.q.resize(n);
+  nominal.inverse_kinematics(ref.x, ref.q);
+  ref.qd = ref.qdd = robots::ActuatorVector::Zero(n);
+  return ref;
+}
+
 TEST_P(ControlLoopInput, ANonFiniteJointStateIsRefusedAndLeavesTheLawUntouched) {
   const Case c = GetParam();
   const auto nominal = robots::make_robot(c.robot);
   const auto law = make_law(c.robot, c.law, "", *nominal);
   ControlLoop hit(*law, "ctl", 10), clean(*law, "ctl", 10);
   const int n = nominal->info().actuators;
-  Reference ref;
-  ref.x = nominal->info().home;
-  ref.xd = ref.xdd = robots::PoseVector::Zero(ref.x.size());
-  ref.q.resize(n);
-  nominal->inverse_kinematics(ref.x, ref.q);
-  ref.qd = ref.qdd = robots::ActuatorVector::Zero(n);
+  const Reference ref = holding_home(*nominal);
 
   wire::JointState js;
   js.applied_command = robots::ActuatorVector::Zero(n);
@@ -76,12 +83,7 @@ TEST_P(ControlLoopInput, AStandbyTakesOverAfterHeldStepsWhereTheOwnersLawStands)
   ControlLoop owner(*law, "ctl-owner", 20), standby(*law, "ctl-standby", 10);
   const int n = nominal->info().actuators;
   const double ts = nominal->info().period_s;
-  Reference ref;
-  ref.x = nominal->info().home;
-  ref.xd = ref.xdd = robots::PoseVector::Zero(ref.x.size());
-  ref.q.resize(n);
-  nominal->inverse_kinematics(ref.x, ref.q);
-  ref.qd = ref.qdd = robots::ActuatorVector::Zero(n);
+  const Reference ref = holding_home(*nominal);
   // A tracking error that keeps changing, so the integrals have something to do.
   const auto sample = [&](std::uint64_t k, const robots::ActuatorVector& applied, const std::string& applied_owner,
                           std::uint32_t flags) {
