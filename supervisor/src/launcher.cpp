@@ -465,6 +465,9 @@ int run(const RunRequest& request) {
       // Started by the user, on this host or another: the exact command, for that host's shell.
       std::vector<std::string> words{"hil", "node", c.role};
       words.insert(words.end(), c.argv.begin() + 1, c.argv.end());
+      // Not started here, so not on SCHED_FIFO from exec: its scheduling for every thread, taken
+      // once it tracks, as a joiner's (hil node --run).
+      if (c.role == "controller" && sched.fifo_priority > 0) words.push_back("--rt-once-tracking");
       std::printf("external %s: %s\n", c.name.c_str(), shell_line(words).c_str());
       continue;
     }
