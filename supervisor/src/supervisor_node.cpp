@@ -640,6 +640,7 @@ class Supervisor final : public dds::RunComponent {
   // ---------------------------------------------------------------- results
   int finish(bool completed) {
     poll_commands();
+    const auto ended = Clock::now();  // the run's wall time leaves out the wait for the nodes to leave
     send(wire::RunCommandKind::shutdown, "", 0);
     say_shutdown_until_heard();
     node_.status().state = completed ? wire::NodeState::done : wire::NodeState::failed;
@@ -649,7 +650,7 @@ class Supervisor final : public dds::RunComponent {
     supervisor::RunFacts facts;
     facts.run_id = options_.node.run_id;
     facts.domain = options_.node.domain_id;
-    facts.wall_time_s = std::chrono::duration<double>(Clock::now() - started_).count();
+    facts.wall_time_s = std::chrono::duration<double>(ended - started_).count();
     facts.interrupted = interrupted_;
     for (const auto& [name, rec] : nodes_) {
       facts.deadline_misses += rec.last.offered_deadline_missed + rec.last.requested_deadline_missed;
