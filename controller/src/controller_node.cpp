@@ -435,9 +435,10 @@ bool ControllerNode::housekeeping() {
     reported_owner_state_ = true;
     reported_standby_ = last_standby_;
   }
-  // A joiner's start-up (libraries, discovery, the plan) ran on normal scheduling: at the run's
-  // priority it held a core the run's owner needed (12-19 answers missed in a row at a joiner's
-  // start, SPIDER4 at 2.5 kHz, 2026-12-22); once it tracks, its answers need the priority.
+  // A joiner's start-up (libraries, discovery, the plan) runs on normal scheduling: on SCHED_FIFO
+  // from exec it held a core the run's owner needed (SPIDER4 at 2.5 kHz, 2026-12-22: 16-19 % of
+  // the steps of that second held, up to 197 in a row, against 2-4 % and at most 23 this way);
+  // once it tracks, its answers need the priority.
   if (options_.realtime.once_tracking && !realtime_taken_ && reported_owner_state_ && !take_realtime()) return false;
 
   const wire::NodeState before = node_.status().state;
