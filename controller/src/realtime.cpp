@@ -45,15 +45,17 @@ RealtimeOutcome apply_scheduling(const RealtimeOptions& o, bool every_thread) {
     out.detail = asked + " refused: priority outside " + std::to_string(lowest) + ".." + std::to_string(highest);
     return out;
   }
+  const auto refused = [&](int error) {
+    return asked + " refused: " + errno_text(error) + "; RLIMIT_RTPRIO " + rlimit_text(RLIMIT_RTPRIO) +
+           " (needs CAP_SYS_NICE or an RLIMIT_RTPRIO >= the priority)";
+  };
   sched_param param{};
   param.sched_priority = o.priority;
   if (every_thread) {
     const auto tids = process_threads();
     for (const pid_t tid : tids) {
       if (sched_setscheduler(tid, policy, &param) != 0 && errno != ESRCH) {  // ESRCH: the thread has ended
-        const int error = errno;
-        out.detail = asked + " refused: " + errno_text(error) + "; RLIMIT_RTPRIO " + rlimit_text(RLIMIT_RTPRIO) +
-                     " (needs CAP_SYS_NICE or an RLIMIT_RTPRIO >= the priority)";
+        out.detail = refused(errno);
         return out;
       }
     }
@@ -65,8 +67,7 @@ RealtimeOutcome apply_scheduling(const RealtimeOptions& o, bool every_thread) {
   // pthread_setschedparam returns the error instead of setting errno.
   const int error = pthread_setschedparam(pthread_self(), policy, &param);
   if (error != 0) {
-    out.detail = asked + " refused: " + errno_text(error) + "; RLIMIT_RTPRIO " + rlimit_text(RLIMIT_RTPRIO) +
-                 " (needs CAP_SYS_NICE or an RLIMIT_RTPRIO >= the priority)";
+    out.detail = refused(error);
     return out;
   }
   int got_policy = 0;

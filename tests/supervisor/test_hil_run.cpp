@@ -1153,6 +1153,24 @@ TEST(HilRun, ALateControllerJoinsARunAllOnCycloneDdsTakesOverAndTheOldOneRetires
                           "controllers.0.dds=cyclonedds"});
 }
 
+// A file's whole text ("" while it does not exist).
+std::string file_text(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// A PID FF controller the scenario does not name, joining run `run` as ctl-new (`hil node --run`),
+// its log in `log`.
+std::unique_ptr<supervisor::Subprocess> start_joiner(const std::string& run, const std::string& vendor,
+                                                     const fs::path& log) {
+  supervisor::Subprocess::Options o;
+  o.stderr_file = log.string();
+  return std::make_unique<supervisor::Subprocess>(
+      std::vector<std::string>{HIL_LAUNCH, "node", "--run", run, "controller", "--law", "pid_ff", "--name", "ctl-new",
+                               "--strength", "5", "--dds", vendor, "--log-level", "info"},
+      o);
+}
+
 // The same in real time, a user's flow from another terminal: SPIDER4 at 2.5 kHz, PID FF owning
 // the plant and PID its hot standby; a PID FF binary the scenario does not name joins
 // (`hil node --run`), is swapped in, swapped out again, retired, and the run is stopped
@@ -1176,18 +1194,10 @@ void late_joiner_swapped_in_and_out_in_real_time(const std::string& run_vendor, 
   }
   std::unique_ptr<supervisor::Subprocess> joiner;
   const fs::path joiner_log = fs::temp_directory_path() / (name + "-ctl-new.log");
-  const auto joiner_said = [&] {
-    std::ifstream in(joiner_log);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  };
+  const auto joiner_said = [&] { return file_text(joiner_log); };
   const RunResult r = hil_run(scenario.string(), kAnyDomain, tag, [&](supervisor::Subprocess& launcher) {
     ASSERT_TRUE(launcher.wait_for_line("progress", 120s)) << launcher.transcript();
-    supervisor::Subprocess::Options o;
-    o.stderr_file = joiner_log.string();
-    joiner = std::make_unique<supervisor::Subprocess>(
-        std::vector<std::string>{HIL_LAUNCH, "node", "--run", name, "controller", "--law", "pid_ff", "--name", "ctl-new",
-                                 "--strength", "5", "--dds", joiner_vendor, "--log-level", "info"},
-        o);
+    joiner = start_joiner(name, joiner_vendor, joiner_log);
     // On this machine the joiner tracked 1-3.5 s after its start, and a tool took 0.4-2.6 s.
     const std::string in = until_done({HIL_LAUNCH, "swap", "--run", name, "--to", "ctl-new"}, 60s);
     EXPECT_NE(in.find("done: swap to ctl-new"), std::string::npos) << in;
@@ -1283,29 +1293,19 @@ TEST(HilRun, AJoinerThatIsNotRetiredLeavesWithTheRun) {
   std::unique_ptr<supervisor::Subprocess> joiner;
   const RunResult r = hil_run("spider4-tools.yaml", kAnyDomain, tag, [&](supervisor::Subprocess& launcher) {
     ASSERT_TRUE(launcher.wait_for_line("progress", 120s)) << launcher.transcript();
-    supervisor::Subprocess::Options o;
-    o.stderr_file = joiner_log.string();
-    joiner = std::make_unique<supervisor::Subprocess>(
-        std::vector<std::string>{HIL_LAUNCH, "node", "--run", name, "controller", "--law", "pid_ff", "--name", "ctl-new",
-                                 "--strength", "5", "--dds", "cyclonedds", "--log-level", "info"},
-        o);
+    joiner = start_joiner(name, "cyclonedds", joiner_log);
     // Stopped once it tracks as a standby.
     const auto end = std::chrono::steady_clock::now() + 60s;
-    const auto said = [&] {
-      std::ifstream in(joiner_log);
-      return std::string(std::istreambuf_iterator<char>(in), {});
-    };
-    while (said().find("hot standby:") == std::string::npos && std::chrono::steady_clock::now() < end) {
+    while (file_text(joiner_log).find("hot standby:") == std::string::npos && std::chrono::steady_clock::now() < end) {
       std::this_thread::sleep_for(100ms);
     }
-    ASSERT_NE(said().find("hot standby:"), std::string::npos) << said();
+    ASSERT_NE(file_text(joiner_log).find("hot standby:"), std::string::npos) << file_text(joiner_log);
     (void)until_done({HIL_LAUNCH, "stop", "--run", name}, 30s);
   });
   ASSERT_TRUE(joiner);
   const auto left = joiner->wait(15s);
   if (!left) joiner->signal(SIGKILL);
-  std::ifstream in(joiner_log);
-  const std::string said(std::istreambuf_iterator<char>(in), {});
+  const std::string said = file_text(joiner_log);
   fs::remove(joiner_log);
   EXPECT_EQ(left.value_or(-1), 0) << "the joiner outlived its run\n" << said;
   EXPECT_NE(said.find("shutdown requested"), std::string::npos) << said;
