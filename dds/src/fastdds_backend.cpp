@@ -86,8 +86,8 @@ void apply_common(const QosProfile& p, EntityQos& q) {
   q.history().kind = p.history == History::keep_all ? fdds::KEEP_ALL_HISTORY_QOS : fdds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = p.depth;
   if (p.history == History::keep_all) {
-    q.resource_limits().max_samples = 100000;
-    q.resource_limits().max_samples_per_instance = 100000;
+    q.resource_limits().max_samples = p.keep_all_samples;
+    q.resource_limits().max_samples_per_instance = p.keep_all_samples;
   }
   if (p.deadline) q.deadline().period = to_fast(*p.deadline);
   q.ownership().kind = p.ownership == Ownership::exclusive ? fdds::EXCLUSIVE_OWNERSHIP_QOS : fdds::SHARED_OWNERSHIP_QOS;
@@ -102,6 +102,25 @@ void apply_common(const QosProfile& p, EntityQos& q) {
   // Data sharing uses /dev/shm segments that outlive a killed process and was not faster on
   // two cores; the loopback profile is UDP only (shared/notes/dds-on-debian12.md).
   q.data_sharing().off();
+}
+
+// Fast DDS 2.9 drops each sample of a volatile reliable writer from its history once every
+// reader has acknowledged it, but now and then one early sample (sequence number 3 to 5 here,
+// from the start, while readers are still being matched) is never dropped. From then on every
+// periodic heartbeat carries a GAP from that sample to the newest, and a reader processes a GAP
+// one sequence number at a time (StatefulReader::processGapMsg). On the 2.5 kHz command writer
+// the GAP grows by 2,500 a simulated second: measured (RTPS captured on loopback), a controller's
+// GAP of 3..24,768 sent about 19 times a second to the plant and the supervisor, whose receive
+// threads then took a core each, so the loop stalled, which brought more heartbeats: the lockstep
+// run crawled to 0.02 x real time until the plant braked ("plant fell silent"), in about one
+// run in ten, more on a loaded machine. A transient-local writer keeps its samples (KEEP_LAST
+// drops only the oldest, KEEP_ALL only the oldest acknowledged), so its history has no hole to
+// announce. Readers stay volatile: a sample written before a reader matched is not sent to it.
+// The full history would piggyback a heartbeat on every sample, and every reader answer it;
+// the periodic heartbeat (50 ms) repairs losses as before.
+void keep_history_contiguous(fdds::DataWriterQos& q) {
+  if (q.durability().kind == fdds::VOLATILE_DURABILITY_QOS) q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.reliable_writer_qos().disable_heartbeat_piggyback = true;
 }
 
 class Context {
@@ -205,7 +224,10 @@ class FastWriter final : public Writer<T>, private fdds::DataWriterListener {
     if (qos.ownership == Ownership::exclusive) wq.ownership_strength().value = static_cast<uint32_t>(qos.strength);
     // A sample lost on the wire is repaired at the writer's next heartbeat: Fast DDS's default
     // period is 3 s, which stalled a lockstep run for the 2 s step timeout once. Cyclone uses 100 ms.
-    if (qos.reliability == Reliability::reliable) wq.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 50'000'000);
+    if (qos.reliability == Reliability::reliable) {
+      wq.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 50'000'000);
+      keep_history_contiguous(wq);
+    }
     writer_ = context_->publisher()->create_datawriter(context_->template topic<T>(topic.name), wq, this,
                                                        fdds::StatusMask::all());
     if (writer_ == nullptr) throw std::runtime_error("fastdds: could not create a writer on '" + topic_name_ + "'" + detail::permission_hint(context_->secured()));

@@ -114,6 +114,9 @@ QosProfile plant_truth() {
   QosProfile p;
   p.reliability = Reliability::reliable;
   p.history = History::keep_all;
+  // A Fast DDS writer keeps this many samples (see FastWriter: its history is transient-local):
+  // 13 s of SPIDER4, 6.5 s of ARROW. Only a supervisor further behind holds the plant back.
+  p.keep_all_samples = 32768;
   return p;
 }
 
@@ -143,6 +146,9 @@ QosProfile contact_wrench() {
   QosProfile p;
   p.reliability = Reliability::reliable;
   p.history = History::keep_all;
+  // A run's whole schedule, up to about 66,000 segments for the default run, fits: a burst the
+  // plant has not yet acknowledged never waits.
+  p.keep_all_samples = 65536;
   return p;
 }
 

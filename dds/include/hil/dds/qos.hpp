@@ -24,6 +24,9 @@ struct QosProfile {
   Durability durability = Durability::volatile_;
   History history = History::keep_last;
   std::int32_t depth = 1;
+  // KEEP_ALL: the most samples a history holds. A writer past it waits (up to max_blocking) for
+  // the oldest to be acknowledged; a reader past it refuses samples until some are taken.
+  std::int32_t keep_all_samples = 100000;
   std::optional<Duration> deadline;
   Ownership ownership = Ownership::shared;
   std::int32_t strength = 0;
