@@ -18,6 +18,11 @@ add_test(NAME dds_loopback_only
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loopback_only.sh $<TARGET_FILE:test_interop> $<TARGET_FILE:hil_dds_probe>)
 set_tests_properties(dds_loopback_only PROPERTIES LABELS "dds;integration;netns" TIMEOUT 120 RUN_SERIAL TRUE)
 
+add_test(NAME dds_heartbeat_gaps
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/heartbeat_gaps.sh $<TARGET_FILE:hil-launch>
+                 ${CMAKE_SOURCE_DIR}/supervisor/scenarios/default.yaml)
+set_tests_properties(dds_heartbeat_gaps PROPERTIES LABELS "dds;integration;netns" TIMEOUT 180)
+
 # Benchmark, not a test: prints round-trip figures for the README.
 add_executable(hil_bench_roundtrip bench_roundtrip.cpp)
 target_link_libraries(hil_bench_roundtrip PRIVATE hil_dds hil_subprocess hil_supervisor_core CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
