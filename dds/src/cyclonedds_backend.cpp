@@ -220,6 +220,9 @@ class CycloneWriter final : public Writer<T> {
     return dds_write(writer_, &sample_) == DDS_RETCODE_OK;
   }
   void assert_liveliness() override { dds_assert_liveliness(writer_); }
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) override {
+    return dds_wait_for_acks(writer_, detail::to_ns(timeout)) == DDS_RETCODE_OK;
+  }
   WriterStatus status() const override { return counters_.snapshot(); }
 
  private:

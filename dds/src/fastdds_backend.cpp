@@ -114,10 +114,12 @@ void apply_common(const QosProfile& p, EntityQos& q) {
 // threads then took a core each, so the loop stalled, which brought more heartbeats: the lockstep
 // run crawled to 0.02 x real time until the plant braked ("plant fell silent"), in about one
 // run in ten, more on a loaded machine. A transient-local writer keeps its samples (KEEP_LAST
-// drops only the oldest, KEEP_ALL only the oldest acknowledged), so its history has no hole to
-// announce. Readers stay volatile: a sample written before a reader matched is not sent to it.
-// The full history would piggyback a heartbeat on every sample, and every reader answer it;
-// the periodic heartbeat (50 ms) repairs losses as before.
+// drops only the oldest), so its history has no hole to announce. Readers stay volatile: a sample
+// written before the writer matched a reader is not sent to it (a GAP says so). But a sample
+// written after the writer matched a reader that had not yet matched the writer was seen lost
+// (the stranger test's burst, 3 runs of 13 under load): hence only where that is harmless
+// (QosProfile::keep_acknowledged). The full history would piggyback a heartbeat on every sample,
+// and every reader answer it; the periodic heartbeat (50 ms) repairs losses as before.
 void keep_history_contiguous(fdds::DataWriterQos& q) {
   if (q.durability().kind == fdds::VOLATILE_DURABILITY_QOS) q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
   q.reliable_writer_qos().disable_heartbeat_piggyback = true;
@@ -226,7 +228,7 @@ class FastWriter final : public Writer<T>, private fdds::DataWriterListener {
     // period is 3 s, which stalled a lockstep run for the 2 s step timeout once. Cyclone uses 100 ms.
     if (qos.reliability == Reliability::reliable) {
       wq.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 50'000'000);
-      keep_history_contiguous(wq);
+      if (qos.keep_acknowledged) keep_history_contiguous(wq);
     }
     writer_ = context_->publisher()->create_datawriter(context_->template topic<T>(topic.name), wq, this,
                                                        fdds::StatusMask::all());
@@ -242,6 +244,9 @@ class FastWriter final : public Writer<T>, private fdds::DataWriterListener {
     return writer_->write(&sample_);
   }
   void assert_liveliness() override { writer_->assert_liveliness(); }
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) override {
+    return writer_->wait_for_acknowledgments(to_fast(timeout)) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
   WriterStatus status() const override { return counters_.snapshot(); }
 
  private:

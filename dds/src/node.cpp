@@ -87,6 +87,10 @@ Node::Node(const NodeOptions& options, wire::NodeRole role) {
                options.run_id.empty() ? std::string() : ", run " + options.run_id, cpu_list_text(allowed_cpus()));
 }
 
+Node::~Node() {
+  if (status_writer_) status_writer_->wait_for_acknowledgments(kFinalStatusWait);
+}
+
 void Node::publish_status(bool force) {
   const auto now = std::chrono::steady_clock::now();
   if (!force && status_.state == last_published_state_ && now - last_publish_ < std::chrono::milliseconds(100)) {

@@ -81,6 +81,7 @@ QosProfile torque_command(const LoopTiming& timing) {
   p.depth = timing.lockstep ? 4096 : 8;
   p.deadline = timing.period + timing.deadline_slack;
   p.ownership = Ownership::shared;
+  p.keep_acknowledged = true;  // the one writer whose hole was seen to crawl a run
   // The lease lets readers count live controllers (the plant stops waiting when none is).
   p.liveliness = Liveliness::manual_by_topic;
   p.lease = timing.liveliness_lease;
@@ -114,8 +115,8 @@ QosProfile plant_truth() {
   QosProfile p;
   p.reliability = Reliability::reliable;
   p.history = History::keep_all;
-  // A Fast DDS writer keeps this many samples (see FastWriter: its history is transient-local):
-  // 13 s of SPIDER4, 6.5 s of ARROW. Only a supervisor further behind holds the plant back.
+  // 13 s of SPIDER4, 6.5 s of ARROW unacknowledged: only a supervisor further behind holds the
+  // plant back.
   p.keep_all_samples = 32768;
   return p;
 }
@@ -146,8 +147,7 @@ QosProfile contact_wrench() {
   QosProfile p;
   p.reliability = Reliability::reliable;
   p.history = History::keep_all;
-  // A run's whole schedule, up to about 66,000 segments for the default run, fits: a burst the
-  // plant has not yet acknowledged never waits.
+  // A whole horizon's burst the plant has not yet acknowledged never waits.
   p.keep_all_samples = 65536;
   return p;
 }
@@ -165,6 +165,7 @@ QosProfile node_status() {
   p.reliability = Reliability::reliable;
   p.history = History::keep_last;
   p.depth = 64;
+  p.keep_acknowledged = true;  // the hole seen most often, in a controller's and the plant's writer
   p.liveliness = Liveliness::manual_by_topic;
   p.lease = std::chrono::seconds(2);
   return p;

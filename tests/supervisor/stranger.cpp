@@ -87,6 +87,7 @@ int main(int argc, char** argv) {
     if (commands->write(c)) ++sent[kind];
   };
   int round = 0;
+  bool settled = false;
   std::uint64_t last_round_step = 0;
   std::uint64_t wrench_id = 9'000'000;
   while (round < o.rounds && Clock::now() < end) {
@@ -106,6 +107,13 @@ int main(int argc, char** argv) {
     // commands, the controller and the supervisor the plan, the plant and the supervisor wrenches.
     if (commands->status().matched_readers < 2 || chunks->status().matched_readers < 2 ||
         wrenches->status().matched_readers < 2) {
+      continue;
+    }
+    // Matched on the writer's side is not yet on the reader's: on Fast DDS the first samples of a
+    // writer that keeps acknowledged ones (commands) were then lost now and then, under load.
+    if (!settled) {
+      std::this_thread::sleep_for(1s);
+      settled = true;
       continue;
     }
     const std::uint64_t k = newest;

@@ -44,6 +44,12 @@ void install_stop_handlers();
 class Node {
  public:
   Node(const NodeOptions& options, wire::NodeRole role);
+  // Waits (at most kFinalStatusWait) until the readers have the last status: a process that exits
+  // right after writing DONE otherwise loses it now and then, and the run's summary its counts.
+  ~Node();
+  Node(Node&&) = default;
+  Node& operator=(Node&&) = default;
+  static constexpr std::chrono::milliseconds kFinalStatusWait{500};
 
   [[nodiscard]] Participant& participant() { return *participant_; }
   [[nodiscard]] const std::string& name() const { return status_.node; }

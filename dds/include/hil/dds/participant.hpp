@@ -104,6 +104,9 @@ class Writer {
   virtual bool write(const T& sample) = 0;
   // For MANUAL_BY_TOPIC liveliness while there is nothing to write.
   virtual void assert_liveliness() = 0;
+  // Blocks until every matched reliable reader has acknowledged what was written, or the
+  // timeout passes; true if all did. For a last sample before the process exits.
+  virtual bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) = 0;
   [[nodiscard]] virtual WriterStatus status() const = 0;
 };
 

@@ -27,6 +27,13 @@ struct QosProfile {
   // KEEP_ALL: the most samples a history holds. A writer past it waits (up to max_blocking) for
   // the oldest to be acknowledged; a reader past it refuses samples until some are taken.
   std::int32_t keep_all_samples = 100000;
+  // The writer keeps its samples after every reader acknowledged them (its history is
+  // transient-local; readers stay volatile). For the topics whose writers write at the loop's
+  // rate or all run long: on Fast DDS 2.9 a volatile writer's history can keep a hole that every
+  // heartbeat then announces, at a cost that grows with the run (fastdds_backend.cpp,
+  // keep_history_contiguous). Not for topics a tool writes the moment it matches (run control,
+  // wrenches): a reader that has not matched the writer yet may then never get those samples.
+  bool keep_acknowledged = false;
   std::optional<Duration> deadline;
   Ownership ownership = Ownership::shared;
   std::int32_t strength = 0;
