@@ -229,6 +229,7 @@ class FastWriter final : public Writer<T>, private fdds::DataWriterListener {
     if (qos.reliability == Reliability::reliable) {
       wq.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 50'000'000);
       if (qos.keep_acknowledged) keep_history_contiguous(wq);
+      keeps_acknowledged_ = qos.keep_acknowledged;
     }
     writer_ = context_->publisher()->create_datawriter(context_->template topic<T>(topic.name), wq, this,
                                                        fdds::StatusMask::all());
@@ -236,6 +237,12 @@ class FastWriter final : public Writer<T>, private fdds::DataWriterListener {
   }
   ~FastWriter() override {
     writer_->set_listener(nullptr);
+    // Fast DDS 2.9 can loop forever when a transient-local writer is deleted while its event
+    // thread sends a heartbeat (the GAP builder walks a history being freed; fixed in later
+    // releases, eProsima/Fast-DDS#4076). A joiner hung so after its DONE, in a fresh-clone CI
+    // run. A writer whose samples are all acknowledged sends no periodic heartbeat, so wait for
+    // that first (bounded: a reader that never answers leaves the old risk).
+    if (keeps_acknowledged_) writer_->wait_for_acknowledgments(to_fast(std::chrono::milliseconds(500)));
     context_->publisher()->delete_datawriter(writer_);
   }
 
@@ -270,6 +277,7 @@ class FastWriter final : public Writer<T>, private fdds::DataWriterListener {
   std::shared_ptr<Context> context_;
   std::string topic_name_;
   EventHandler on_event_;
+  bool keeps_acknowledged_ = false;
   detail::WriterCounters counters_;
   typename Types<T>::Sample sample_;
   fdds::DataWriter* writer_ = nullptr;
