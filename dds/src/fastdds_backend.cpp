@@ -239,9 +239,10 @@ class FastWriter final : public Writer<T>, private fdds::DataWriterListener {
     writer_->set_listener(nullptr);
     // Fast DDS 2.9 can loop forever when a transient-local writer is deleted while its event
     // thread sends a heartbeat (the GAP builder walks a history being freed; fixed in later
-    // releases, eProsima/Fast-DDS#4076). A joiner hung so after its DONE, in a fresh-clone CI
-    // run. A writer whose samples are all acknowledged sends no periodic heartbeat, so wait for
-    // that first (bounded: a reader that never answers leaves the old risk).
+    // releases, eProsima/Fast-DDS#4076; Debian's 2.9.1 predates it). A retired joiner hung after
+    // its DONE in a fresh-clone CI run, most likely so (no stack was taken). A writer whose
+    // samples are all acknowledged sends no periodic heartbeat, so wait for that first (bounded:
+    // a reader that never answers leaves the old risk).
     if (keeps_acknowledged_) writer_->wait_for_acknowledgments(to_fast(std::chrono::milliseconds(500)));
     context_->publisher()->delete_datawriter(writer_);
   }
